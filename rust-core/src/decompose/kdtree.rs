@@ -1,0 +1,411 @@
+//! kd-tree of disjoint same-level blocks (thesis 5.2, Fig. 5.1–5.2).
+//!
+//! Each level Λ_l is cut by axis-aligned planes into blocks that are either not refined at all
+//! (leaves) or refined completely (their subtree continues on level l+1). Planes are chosen
+//! among the boundaries of the objects inside a region — the level-l patch pieces (so that
+//! every block lies in one patch) and the coarsened level-(l+1) patches — preferring free
+//! planes with the most balanced split |n_low − n_up| and else the plane that cuts the fewest
+//! objects. When a region holds one patch, its children are first enclosed in their minimal
+//! bounding box and the outer shell is cut off (Fig. 5.2), which never adds blocks.
+
+use std::sync::Arc;
+
+use crate::model::{Hierarchy, IndexBox};
+use crate::Error;
+
+/// What a kd node stands for (the three node types of 5.2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NodeKind {
+    /// Cells not refined further.
+    Leaf,
+    /// Cells refined completely by the next level; the node continues there.
+    Refined,
+    /// A partition plane only (traversal).
+    Split,
+}
+
+/// A block of same-level cells inside one patch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Block {
+    pub level: usize,
+    /// Cell box in the level's index space.
+    pub cells: IndexBox,
+    /// Global id of the patch holding the block's cells.
+    pub patch: usize,
+}
+
+/// One node of the tree; ids index [`KdTree::nodes`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KdNode {
+    Leaf(Block),
+    /// `child` is the root of the same region's tree on level `block.level + 1`.
+    Refined {
+        block: Block,
+        child: u32,
+    },
+    /// `plane` is in finest-level lattice units: cells with index < plane go `lower`.
+    Split {
+        axis: u8,
+        plane: i64,
+        lower: Option<u32>,
+        upper: Option<u32>,
+    },
+}
+
+/// The kd decomposition of a hierarchy.
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    hierarchy: Arc<Hierarchy>,
+    nodes: Vec<KdNode>,
+    root: Option<u32>,
+    /// Finest-lattice scale of each level: cell index × scale = finest index.
+    scale: Vec<[i64; 3]>,
+}
+
+/// An object a plane must not cut: a patch piece on the region's level or a coarsened child.
+#[derive(Clone, Copy)]
+struct Obj {
+    b: IndexBox,
+    /// Global patch id; `is_child` tells which of the two kinds it is.
+    patch: usize,
+    is_child: bool,
+}
+
+impl KdTree {
+    pub fn build(h: &Arc<Hierarchy>) -> Result<KdTree, Error> {
+        let f = h.finest_level();
+        let scale = (0..h.num_levels()).map(|l| h.ratio_between(l, f)).collect();
+        let mut t = KdTree {
+            hierarchy: h.clone(),
+            nodes: Vec::new(),
+            root: None,
+            scale,
+        };
+        let l0: Vec<usize> = h.level(0).patches.clone();
+        let mut region = h.patch(l0[0]).cells;
+        for &p in &l0 {
+            region = region.union_bounds(&h.patch(p).cells);
+        }
+        let objs = t.objects(0, &region, &l0);
+        t.root = t.split_region(0, region, objs)?;
+        Ok(t)
+    }
+
+    pub fn hierarchy(&self) -> &Arc<Hierarchy> {
+        &self.hierarchy
+    }
+    pub fn nodes(&self) -> &[KdNode] {
+        &self.nodes
+    }
+    pub fn root(&self) -> Option<u32> {
+        self.root
+    }
+    /// Finest-lattice scale of level `l`.
+    pub fn scale(&self, l: usize) -> [i64; 3] {
+        self.scale[l]
+    }
+
+    /// Level-l patch pieces and coarsened level-(l+1) patches inside `region`, from the level-l
+    /// candidates `patches` (the children of those are the only possible finer objects).
+    fn objects(&self, l: usize, region: &IndexBox, patches: &[usize]) -> Vec<Obj> {
+        let h = &self.hierarchy;
+        let mut out = Vec::new();
+        let r = h.levels().get(l + 1).map(|lv| lv.ratio);
+        for &p in patches {
+            let Some(piece) = h.patch(p).cells.intersect(region) else {
+                continue;
+            };
+            out.push(Obj {
+                b: piece,
+                patch: p,
+                is_child: false,
+            });
+            if let Some(r) = r {
+                for c in h.nesting().children(p) {
+                    if let Some(cb) = c.piece.coarsen(r).intersect(&piece) {
+                        out.push(Obj {
+                            b: cb,
+                            patch: c.patch,
+                            is_child: true,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn push(&mut self, n: KdNode) -> Result<u32, Error> {
+        let id = u32::try_from(self.nodes.len())
+            .map_err(|_| Error::InvalidHierarchy("more than 2³² kd nodes".into()))?;
+        self.nodes.push(n);
+        Ok(id)
+    }
+
+    /// Builds the subtree of `region` on level `l`. Recursion depth is bounded by the number
+    /// of distinct object boundaries, each split consuming at least one.
+    fn split_region(
+        &mut self,
+        l: usize,
+        region: IndexBox,
+        objs: Vec<Obj>,
+    ) -> Result<Option<u32>, Error> {
+        let pieces: Vec<&Obj> = objs.iter().filter(|o| !o.is_child).collect();
+        if pieces.is_empty() {
+            return Ok(None); // outside the domain (only possible on level 0)
+        }
+        if pieces.len() == 1 {
+            let patch = pieces[0].patch;
+            let piece = pieces[0].b;
+            if piece != region {
+                // Only on level 0: shrink to the part inside the domain.
+                return self.split_region(l, piece, objs);
+            }
+            let children: Vec<&Obj> = objs.iter().filter(|o| o.is_child).collect();
+            if children.is_empty() {
+                return Ok(Some(self.push(KdNode::Leaf(Block {
+                    level: l,
+                    cells: region,
+                    patch,
+                }))?));
+            }
+            if children.iter().all(|c| c.b == region) {
+                return self.refined(l, region, patch).map(Some);
+            }
+            // Fig. 5.2: cut the shell outside the children's minimal bounding box first.
+            let mut bb = children[0].b;
+            for c in &children {
+                bb = bb.union_bounds(&c.b);
+            }
+            for a in 0..3 {
+                if bb.lo[a] > region.lo[a] {
+                    return self.cut(l, region, objs, a, bb.lo[a]).map(Some);
+                }
+                if bb.hi[a] < region.hi[a] {
+                    return self.cut(l, region, objs, a, bb.hi[a] + 1).map(Some);
+                }
+            }
+        }
+        let (axis, plane) = best_plane(&region, &objs).ok_or_else(|| {
+            Error::InvalidHierarchy(format!(
+                "level {l}: region {region} cannot be split into same-level blocks (patches overlap?)"
+            ))
+        })?;
+        self.cut(l, region, objs, axis, plane).map(Some)
+    }
+
+    /// A split node at cell index `plane` of level `l` along `axis`.
+    fn cut(
+        &mut self,
+        l: usize,
+        region: IndexBox,
+        objs: Vec<Obj>,
+        axis: usize,
+        plane: i64,
+    ) -> Result<u32, Error> {
+        let mut lo_r = region;
+        lo_r.hi[axis] = plane - 1;
+        let mut hi_r = region;
+        hi_r.lo[axis] = plane;
+        let clip = |r: &IndexBox| -> Vec<Obj> {
+            objs.iter()
+                .filter_map(|o| o.b.intersect(r).map(|b| Obj { b, ..*o }))
+                .collect()
+        };
+        let (lo_o, hi_o) = (clip(&lo_r), clip(&hi_r));
+        drop(objs);
+        let lower = self.split_region(l, lo_r, lo_o)?;
+        let upper = self.split_region(l, hi_r, hi_o)?;
+        let plane = plane * self.scale[l][axis];
+        self.push(KdNode::Split {
+            axis: axis as u8,
+            plane,
+            lower,
+            upper,
+        })
+    }
+
+    /// A refined block and the subtree of its cells on level l+1.
+    fn refined(&mut self, l: usize, region: IndexBox, patch: usize) -> Result<u32, Error> {
+        let h = self.hierarchy.clone();
+        let r = h.level(l + 1).ratio;
+        let fine = region.refine(r);
+        // The level-(l+1) patches over this region are children of `patch` (nesting).
+        let cands: Vec<usize> = h
+            .nesting()
+            .children(patch)
+            .iter()
+            .map(|c| c.patch)
+            .collect();
+        let objs = self.objects(l + 1, &fine, &cands);
+        let child = self.split_region(l + 1, fine, objs)?.ok_or_else(|| {
+            Error::InvalidHierarchy(format!(
+                "level {}: refined region {fine} has no patch",
+                l + 1
+            ))
+        })?;
+        self.push(KdNode::Refined {
+            block: Block {
+                level: l,
+                cells: region,
+                patch,
+            },
+            child,
+        })
+    }
+
+    /// All blocks down to `max_level`: leaves, refined blocks, and the refined blocks at
+    /// `max_level` where the tree is cut. Yields (node id, kind, block), depth first.
+    pub fn blocks(&self, max_level: usize) -> Vec<(u32, NodeKind, Block)> {
+        let mut out = Vec::new();
+        let mut stack: Vec<u32> = self.root.into_iter().collect();
+        while let Some(id) = stack.pop() {
+            match self.nodes[id as usize] {
+                KdNode::Leaf(b) => out.push((id, NodeKind::Leaf, b)),
+                KdNode::Refined { block, child } => {
+                    out.push((id, NodeKind::Refined, block));
+                    if block.level < max_level {
+                        stack.push(child);
+                    }
+                }
+                KdNode::Split { lower, upper, .. } => {
+                    stack.extend(upper);
+                    stack.extend(lower);
+                }
+            }
+        }
+        out
+    }
+
+    /// Point location (5.2) on finest-lattice cell `c`: the unique block of level ≤ `max_level`
+    /// holding the cell and not covered by a level ≤ `max_level`. `None` outside the domain.
+    pub fn locate_cell(&self, c: [i64; 3], max_level: usize) -> Option<Block> {
+        let mut id = self.root?;
+        loop {
+            match self.nodes[id as usize] {
+                KdNode::Leaf(b) => return self.inside(&b, c).then_some(b),
+                KdNode::Refined { block, child } => {
+                    if block.level >= max_level {
+                        return self.inside(&block, c).then_some(block);
+                    }
+                    id = child;
+                }
+                KdNode::Split {
+                    axis,
+                    plane,
+                    lower,
+                    upper,
+                } => {
+                    id = if c[axis as usize] < plane {
+                        lower?
+                    } else {
+                        upper?
+                    };
+                }
+            }
+        }
+    }
+
+    fn inside(&self, b: &Block, c: [i64; 3]) -> bool {
+        let s = self.scale[b.level];
+        (0..3).all(|a| c[a] >= b.cells.lo[a] * s[a] && c[a] < (b.cells.hi[a] + 1) * s[a])
+    }
+
+    /// Finest-lattice cell holding physical point `p` (cells are half-open [i, i+1)).
+    pub fn finest_cell(&self, p: [f64; 3]) -> [i64; 3] {
+        let h = &self.hierarchy;
+        let hf = h.level(h.finest_level()).spacing;
+        let o = h.origin();
+        [0, 1, 2].map(|a| ((p[a] - o[a]) / hf[a]).floor() as i64)
+    }
+
+    /// Point location for a physical point.
+    pub fn locate(&self, p: [f64; 3], max_level: usize) -> Option<Block> {
+        if p.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        self.locate_cell(self.finest_cell(p), max_level)
+    }
+
+    /// Blocks (leaves, and refined blocks where the tree is cut at `max_level`) in an order in
+    /// which no block comes after one it occludes as seen from `eye` (4.4.9): at every split
+    /// the half containing the eye first. `back_to_front` reverses it.
+    pub fn visibility_order(
+        &self,
+        eye: [f64; 3],
+        max_level: usize,
+        back_to_front: bool,
+    ) -> Vec<Block> {
+        let h = &self.hierarchy;
+        let hf = h.level(h.finest_level()).spacing;
+        let o = h.origin();
+        let e = [0, 1, 2].map(|a| (eye[a] - o[a]) / hf[a]);
+        let mut out = Vec::new();
+        let mut stack: Vec<u32> = self.root.into_iter().collect();
+        while let Some(id) = stack.pop() {
+            match self.nodes[id as usize] {
+                KdNode::Leaf(b) => out.push(b),
+                KdNode::Refined { block, child } => {
+                    if block.level < max_level {
+                        stack.push(child);
+                    } else {
+                        out.push(block);
+                    }
+                }
+                KdNode::Split {
+                    axis,
+                    plane,
+                    lower,
+                    upper,
+                } => {
+                    let eye_low = e[axis as usize] < plane as f64;
+                    let (near, far) = if eye_low {
+                        (lower, upper)
+                    } else {
+                        (upper, lower)
+                    };
+                    stack.extend(far);
+                    stack.extend(near);
+                }
+            }
+        }
+        if back_to_front {
+            out.reverse();
+        }
+        out
+    }
+}
+
+/// The plane to split `region` at: a free plane (cutting no object) with the most balanced
+/// object count, else the plane cutting the fewest objects (5.2). Candidates are object
+/// boundaries strictly inside the region; `None` if every object spans the whole region.
+fn best_plane(region: &IndexBox, objs: &[Obj]) -> Option<(usize, i64)> {
+    // (cut count, imbalance, axis, plane): smallest wins, deterministic tie-break.
+    let mut best: Option<(usize, usize, usize, i64)> = None;
+    for a in 0..3 {
+        let mut los: Vec<i64> = objs.iter().map(|o| o.b.lo[a]).collect();
+        let mut his: Vec<i64> = objs.iter().map(|o| o.b.hi[a]).collect();
+        los.sort_unstable();
+        his.sort_unstable();
+        let mut cands: Vec<i64> = los
+            .iter()
+            .copied()
+            .chain(his.iter().map(|h| h + 1))
+            .collect();
+        cands.sort_unstable();
+        cands.dedup();
+        for &c in cands
+            .iter()
+            .filter(|&&c| c > region.lo[a] && c <= region.hi[a])
+        {
+            let below = his.partition_point(|&h| h < c); // entirely below: hi ≤ c−1
+            let above = objs.len() - los.partition_point(|&l| l < c); // entirely above: lo ≥ c
+            let cut = objs.len() - below - above;
+            let key = (cut, below.abs_diff(above), a, c);
+            if best.is_none_or(|b| key < b) {
+                best = Some(key);
+            }
+        }
+    }
+    best.map(|(_, _, a, c)| (a, c))
+}

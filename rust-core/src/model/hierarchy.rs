@@ -1,0 +1,373 @@
+//! The SAMR hierarchy H = ∪ Λ_l (thesis 2.2.2, Definition 3): levels of disjoint uniform
+//! patches, each level refining the one below by an integer ratio per axis.
+//!
+//! A [`Hierarchy`] is built once through [`HierarchyBuilder`], validated, and then immutable;
+//! algorithms share it behind an `Arc`. Everything derived (nesting tree, covered cells) is
+//! computed from the boxes, never trusted from input blanking or ghost arrays.
+
+use std::sync::Arc;
+
+use super::field::{Centering, Field, Samples};
+use super::index_box::IndexBox;
+use super::nesting::Nesting;
+use crate::Error;
+
+/// One refinement level Λ_l.
+#[derive(Clone, Debug)]
+pub struct Level {
+    /// Cell size h_l.
+    pub spacing: [f64; 3],
+    /// Refinement ratio from level l−1 to l per axis (`[1, 1, 1]` on level 0).
+    pub ratio: [i64; 3],
+    /// Global ids of the patches on this level.
+    pub patches: Vec<usize>,
+}
+
+/// One patch Γ^l_m: an inclusive cell box in its level's index space.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Patch {
+    pub level: usize,
+    /// Position among the patches of its level (VTK's block index).
+    pub index_in_level: usize,
+    pub cells: IndexBox,
+}
+
+/// A validated, immutable SAMR hierarchy.
+#[derive(Debug)]
+pub struct Hierarchy {
+    origin: [f64; 3],
+    levels: Vec<Level>,
+    patches: Vec<Patch>,
+    fields: Vec<Field>,
+    nesting: Nesting,
+}
+
+impl Hierarchy {
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+    pub fn num_levels(&self) -> usize {
+        self.levels.len()
+    }
+    pub fn finest_level(&self) -> usize {
+        self.levels.len() - 1
+    }
+    pub fn level(&self, l: usize) -> &Level {
+        &self.levels[l]
+    }
+    pub fn levels(&self) -> &[Level] {
+        &self.levels
+    }
+    pub fn num_patches(&self) -> usize {
+        self.patches.len()
+    }
+    pub fn patch(&self, id: usize) -> &Patch {
+        &self.patches[id]
+    }
+    pub fn patches(&self) -> &[Patch] {
+        &self.patches
+    }
+    pub fn fields(&self) -> &[Field] {
+        &self.fields
+    }
+    pub fn field(&self, name: &str) -> Result<&Field, Error> {
+        self.fields.iter().find(|f| f.name == name).ok_or_else(|| {
+            let names: Vec<&str> = self.fields.iter().map(|f| f.name.as_str()).collect();
+            Error::InvalidArgument(format!(
+                "no field named '{name}' (available: {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ))
+        })
+    }
+    /// Parent/child/sibling relations (Definition 3 (ii), (iii)) and the induced tree of 5.2.
+    pub fn nesting(&self) -> &Nesting {
+        &self.nesting
+    }
+
+    /// Product of the ratios from level `coarse` up to level `fine` (fine ≥ coarse).
+    pub fn ratio_between(&self, coarse: usize, fine: usize) -> [i64; 3] {
+        let mut r = [1i64; 3];
+        for l in coarse + 1..=fine {
+            for (a, ra) in r.iter_mut().enumerate() {
+                *ra *= self.levels[l].ratio[a];
+            }
+        }
+        r
+    }
+
+    /// Physical lower and upper corners of a cell box at level `l`.
+    pub fn box_bounds(&self, l: usize, b: &IndexBox) -> ([f64; 3], [f64; 3]) {
+        let h = self.levels[l].spacing;
+        (
+            [0, 1, 2].map(|a| self.origin[a] + b.lo[a] as f64 * h[a]),
+            [0, 1, 2].map(|a| self.origin[a] + (b.hi[a] + 1) as f64 * h[a]),
+        )
+    }
+
+    /// Physical bounds of the whole domain (the level-0 patches).
+    pub fn domain_bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let mut bb = self.patches[self.levels[0].patches[0]].cells;
+        for &p in &self.levels[0].patches {
+            bb = bb.union_bounds(&self.patches[p].cells);
+        }
+        self.box_bounds(0, &bb)
+    }
+
+    /// Per cell of `patch`, whether a finer level covers it (derived from the child boxes).
+    pub fn covered_mask(&self, patch: usize) -> Vec<bool> {
+        let p = &self.patches[patch];
+        let mut mask = vec![false; p.cells.num_cells() as usize];
+        let r = self
+            .levels
+            .get(p.level + 1)
+            .map(|l| l.ratio)
+            .unwrap_or([1; 3]);
+        for child in self.nesting.children(patch) {
+            let coarse = child.piece.coarsen(r);
+            for c in coarse.cells() {
+                mask[p.cells.linear_index(c)] = true;
+            }
+        }
+        mask
+    }
+
+    /// Number of cells not covered by a finer level, summed over all patches.
+    pub fn leaf_cell_count(&self) -> u64 {
+        (0..self.patches.len())
+            .map(|p| self.covered_mask(p).iter().filter(|c| !**c).count() as u64)
+            .sum()
+    }
+}
+
+/// Collects levels, patches and fields and validates them into a [`Hierarchy`].
+#[derive(Default)]
+pub struct HierarchyBuilder {
+    origin: [f64; 3],
+    levels: Vec<(IndexSpacing, Vec<IndexBox>)>,
+    fields: Vec<FieldInput>,
+}
+
+type IndexSpacing = ([f64; 3], [i64; 3]);
+
+struct FieldInput {
+    name: String,
+    centering: Centering,
+    /// Per (level, patch in level): the box the samples span (⊇ the patch box when the
+    /// input carries ghost layers) and the samples.
+    data: Vec<Vec<Option<(IndexBox, Samples)>>>,
+}
+
+impl HierarchyBuilder {
+    pub fn new(origin: [f64; 3]) -> Self {
+        Self {
+            origin,
+            ..Default::default()
+        }
+    }
+
+    /// Appends level `l = num_levels` with cell size `spacing`; `ratio` refines level l−1 into
+    /// level l (ignored for level 0). Returns the level index.
+    pub fn add_level(&mut self, spacing: [f64; 3], ratio: [i64; 3]) -> usize {
+        let ratio = if self.levels.is_empty() {
+            [1; 3]
+        } else {
+            ratio
+        };
+        self.levels.push(((spacing, ratio), Vec::new()));
+        self.levels.len() - 1
+    }
+
+    /// Adds a patch to `level`; returns its index within the level.
+    pub fn add_patch(&mut self, level: usize, cells: IndexBox) -> Result<usize, Error> {
+        let n = self.levels.len();
+        let lv = self.levels.get_mut(level).ok_or_else(|| {
+            Error::InvalidHierarchy(format!(
+                "patch added to level {level}, but only {n} levels exist"
+            ))
+        })?;
+        lv.1.push(cells);
+        Ok(lv.1.len() - 1)
+    }
+
+    /// Declares a field; samples are set per patch with [`HierarchyBuilder::set_samples`].
+    pub fn add_field(&mut self, name: &str, centering: Centering) -> usize {
+        self.fields.push(FieldInput {
+            name: name.to_string(),
+            centering,
+            data: Vec::new(),
+        });
+        self.fields.len() - 1
+    }
+
+    /// Sets the samples of `field` on patch `index` of `level`. `data_box` is the cell box the
+    /// samples span: the patch box itself, or a larger one when the input carries ghost layers,
+    /// which are stripped. Vertex fields hold the vertices of `data_box`'s cells.
+    pub fn set_samples(
+        &mut self,
+        field: usize,
+        level: usize,
+        index: usize,
+        data_box: IndexBox,
+        samples: Samples,
+    ) -> Result<(), Error> {
+        let f = self
+            .fields
+            .get_mut(field)
+            .ok_or_else(|| Error::InvalidArgument(format!("field {field} was not declared")))?;
+        if f.data.len() <= level {
+            f.data.resize_with(level + 1, Vec::new);
+        }
+        let lv = &mut f.data[level];
+        if lv.len() <= index {
+            lv.resize_with(index + 1, || None);
+        }
+        lv[index] = Some((data_box, samples));
+        Ok(())
+    }
+
+    /// Validates everything and freezes the hierarchy.
+    pub fn build(self) -> Result<Arc<Hierarchy>, Error> {
+        let HierarchyBuilder {
+            origin,
+            levels: level_inputs,
+            fields: field_inputs,
+        } = self;
+        let bad = |m: String| Err(Error::InvalidHierarchy(m));
+        if level_inputs.is_empty() {
+            return bad("empty hierarchy: no levels".into());
+        }
+        if origin.iter().any(|v| !v.is_finite()) {
+            return bad(format!("non-finite origin {origin:?}"));
+        }
+        let mut levels = Vec::with_capacity(level_inputs.len());
+        let mut patches = Vec::new();
+        for (l, ((spacing, ratio), boxes)) in level_inputs.into_iter().enumerate() {
+            if spacing.iter().any(|h| !h.is_finite() || *h <= 0.0) {
+                return bad(format!(
+                    "level {l}: spacing {spacing:?} is not finite and positive"
+                ));
+            }
+            if ratio.iter().any(|r| *r < 1) {
+                return bad(format!(
+                    "level {l}: refinement ratio {ratio:?} must be ≥ 1 on every axis"
+                ));
+            }
+            if l > 0 {
+                let hc: [f64; 3] = levels
+                    .last()
+                    .map(|lv: &Level| lv.spacing)
+                    .unwrap_or(spacing);
+                for a in 0..3 {
+                    let expect = hc[a] / ratio[a] as f64;
+                    if ((spacing[a] - expect) / expect).abs() > 1e-4 {
+                        return bad(format!(
+                            "level {l}: spacing {} on axis {a} is inconsistent with ratio {} \
+                             (level {} spacing {} / ratio = {expect})",
+                            spacing[a],
+                            ratio[a],
+                            l - 1,
+                            hc[a]
+                        ));
+                    }
+                }
+            }
+            if boxes.is_empty() {
+                return bad(format!("level {l} has no patches"));
+            }
+            let mut ids = Vec::with_capacity(boxes.len());
+            for (m, b) in boxes.into_iter().enumerate() {
+                if b.is_empty() {
+                    return bad(format!("level {l}, patch {m}: empty box {b}"));
+                }
+                ids.push(patches.len());
+                patches.push(Patch {
+                    level: l,
+                    index_in_level: m,
+                    cells: b,
+                });
+            }
+            levels.push(Level {
+                spacing,
+                ratio,
+                patches: ids,
+            });
+        }
+        let nesting = Nesting::derive(&levels, &patches)?;
+        let fields = field_inputs
+            .into_iter()
+            .map(|f| strip_field(f, &levels, &patches))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Arc::new(Hierarchy {
+            origin,
+            levels,
+            patches,
+            fields,
+            nesting,
+        }))
+    }
+}
+
+/// Checks a field's arrays against the patch boxes and crops ghost layers away.
+fn strip_field(f: FieldInput, levels: &[Level], patches: &[Patch]) -> Result<Field, Error> {
+    let FieldInput {
+        name,
+        centering,
+        mut data,
+    } = f;
+    let mut out = Vec::with_capacity(patches.len());
+    for (l, lv) in levels.iter().enumerate() {
+        for (m, &pid) in lv.patches.iter().enumerate() {
+            let cells = patches[pid].cells;
+            let slot = data
+                .get_mut(l)
+                .and_then(|v| v.get_mut(m))
+                .and_then(Option::take);
+            let Some((data_box, samples)) = slot else {
+                return Err(Error::InvalidField(format!(
+                    "field '{name}': level {l}, patch {m} has no samples"
+                )));
+            };
+            if !data_box.contains_box(&cells) {
+                return Err(Error::InvalidField(format!(
+                    "field '{name}': level {l}, patch {m}: samples span {data_box}, which does \
+                     not contain the patch box {cells}"
+                )));
+            }
+            let (want, keep_box) = match centering {
+                Centering::Cell => (data_box.num_cells(), cells),
+                Centering::Vertex => (data_box.num_vertices(), cells),
+            };
+            if samples.len() as u64 != want {
+                return Err(Error::InvalidField(format!(
+                    "field '{name}': level {l}, patch {m}: array length {} ≠ {} {} of box {data_box}",
+                    samples.len(),
+                    want,
+                    match centering {
+                        Centering::Cell => "cells",
+                        Centering::Vertex => "vertices",
+                    }
+                )));
+            }
+            if let Some(i) = samples.first_non_finite() {
+                return Err(Error::InvalidField(format!(
+                    "field '{name}': level {l}, patch {m}: sample {i} is not finite"
+                )));
+            }
+            let samples = if data_box == keep_box {
+                samples
+            } else {
+                samples.crop(centering, &data_box, &keep_box)
+            };
+            out.push(samples);
+        }
+    }
+    Ok(Field {
+        name,
+        centering,
+        data: out,
+    })
+}

@@ -1,0 +1,153 @@
+//! Generated hierarchies for tests and benchmarks: random, properly nested, unrestricted
+//! (neighbouring cells may differ by several levels), with cell and vertex fields.
+//!
+//! Refinement follows the SAMR recipe of 2.2.3: tag cells near random spheres on each patch,
+//! cluster the tags with Berger–Rigoutsos, refine the boxes by the level's ratio.
+
+use std::sync::Arc;
+
+use crate::cluster::{berger_rigoutsos, ClusterParams, TagMask};
+use crate::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::Error;
+
+/// Small deterministic PRNG (xorshift64*): tests must not depend on a crate's stream.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next_u64() % n.max(1)
+    }
+}
+
+/// Parameters of a generated hierarchy.
+#[derive(Clone, Debug)]
+pub struct SynthParams {
+    pub seed: u64,
+    /// Level-0 cells per axis.
+    pub root_cells: [i64; 3],
+    /// Ratio refining level l−1 into l, for l = 1..; its length + 1 is the number of levels.
+    pub ratios: Vec<[i64; 3]>,
+    /// Spheres whose surfaces are tagged for refinement on every level.
+    pub spheres: usize,
+    /// Berger–Rigoutsos parameters for the clustering of each level's tags.
+    pub cluster: ClusterParams,
+    /// Fraction of a patch's cells considered near a sphere surface (tag band width).
+    pub band: f64,
+}
+
+impl Default for SynthParams {
+    fn default() -> Self {
+        SynthParams {
+            seed: 1,
+            root_cells: [16, 16, 16],
+            ratios: vec![[2; 3], [2; 3]],
+            spheres: 2,
+            cluster: ClusterParams {
+                efficiency: 0.7,
+                min_extent: 2,
+            },
+            band: 0.08,
+        }
+    }
+}
+
+/// The analytic field sampled by generated hierarchies: linear plus a smooth bump, in
+/// physical coordinates, so tests can compare against exact values.
+pub fn analytic(p: [f64; 3]) -> f64 {
+    1.0 + 0.5 * p[0] - 0.25 * p[1]
+        + 0.125 * p[2]
+        + (-(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) * 4.0).exp()
+}
+
+/// Builds a random hierarchy over [0,1]³ with a cell field `cell` and a vertex field `vertex`
+/// sampling [`analytic`] (cell centres and vertices).
+pub fn generate(p: &SynthParams) -> Result<Arc<Hierarchy>, Error> {
+    generate_builder(p)?.build()
+}
+
+/// The unvalidated input of [`generate`] (benchmarks time `build` separately).
+pub fn generate_builder(p: &SynthParams) -> Result<HierarchyBuilder, Error> {
+    let mut rng = Rng::new(p.seed);
+    let spheres: Vec<([f64; 3], f64)> = (0..p.spheres.max(1))
+        .map(|_| ([rng.unit(), rng.unit(), rng.unit()], 0.1 + 0.3 * rng.unit()))
+        .collect();
+    let h0 = p.root_cells.map(|n| 1.0 / n as f64);
+    let mut levels: Vec<([f64; 3], [i64; 3], Vec<IndexBox>)> = vec![(
+        h0,
+        [1; 3],
+        vec![IndexBox::new([0; 3], p.root_cells.map(|n| n - 1))],
+    )];
+    for r in &p.ratios {
+        let (h, _, boxes) = levels.last().cloned().unwrap_or((h0, [1; 3], Vec::new()));
+        let band = p.band
+            * h.iter().cloned().fold(0.0, f64::max)
+            * p.root_cells.iter().copied().max().unwrap_or(1) as f64;
+        let mut fine = Vec::new();
+        for b in &boxes {
+            // Tag cells whose centre lies within `band` (scaled per level) of a sphere surface.
+            let w = band / (levels.len() as f64).sqrt();
+            let tags: Vec<bool> = b
+                .cells()
+                .map(|c| {
+                    let x = [0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]);
+                    spheres.iter().any(|(s, rad)| {
+                        let d =
+                            ((x[0] - s[0]).powi(2) + (x[1] - s[1]).powi(2) + (x[2] - s[2]).powi(2))
+                                .sqrt();
+                        (d - rad).abs() < w
+                    })
+                })
+                .collect();
+            let mask = TagMask::new(*b, tags)?;
+            for cb in berger_rigoutsos(&mask, &p.cluster)? {
+                fine.push(cb.refine(*r));
+            }
+        }
+        if fine.is_empty() {
+            break;
+        }
+        let hf = [0, 1, 2].map(|a| h[a] / r[a] as f64);
+        levels.push((hf, *r, fine));
+    }
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    let cell = b.add_field("cell", Centering::Cell);
+    let vertex = b.add_field("vertex", Centering::Vertex);
+    for (l, (h, r, boxes)) in levels.iter().enumerate() {
+        b.add_level(*h, *r);
+        for bx in boxes {
+            let m = b.add_patch(l, *bx)?;
+            let cv: Vec<f64> = bx
+                .cells()
+                .map(|c| analytic([0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a])))
+                .collect();
+            let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
+            let vv: Vec<f64> = vb
+                .cells()
+                .map(|c| analytic([0, 1, 2].map(|a| c[a] as f64 * h[a])))
+                .collect();
+            b.set_samples(cell, l, m, *bx, Samples::F64(cv))?;
+            b.set_samples(
+                vertex,
+                l,
+                m,
+                *bx,
+                Samples::F32(vv.iter().map(|v| *v as f32).collect()),
+            )?;
+        }
+    }
+    Ok(b)
+}

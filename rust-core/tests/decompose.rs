@@ -1,0 +1,231 @@
+//! kd decomposition properties on generated unrestricted hierarchies (thesis 5.2).
+
+use std::sync::Arc;
+
+use samr::cluster::ClusterParams;
+use samr::decompose::{classify_vertex, KdTree, NodeKind, VertexKind};
+use samr::model::{Hierarchy, IndexBox};
+use samr::synth::{generate, Rng, SynthParams};
+
+fn hierarchies() -> Vec<Arc<Hierarchy>> {
+    let mut out = Vec::new();
+    for (seed, ratios) in [
+        (1, vec![[2; 3], [2; 3], [2; 3]]),
+        (2, vec![[4; 3], [2; 3]]),
+        (3, vec![[4; 3], [4; 3]]),
+        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
+        (5, vec![[2; 3]; 4]),
+    ] {
+        let p = SynthParams {
+            seed,
+            root_cells: [12, 10, 8],
+            ratios,
+            spheres: 3,
+            cluster: ClusterParams {
+                efficiency: 0.7,
+                min_extent: 2,
+            },
+            band: 0.1,
+        };
+        out.push(generate(&p).expect("generated hierarchy is valid"));
+    }
+    out
+}
+
+/// Finest level ≤ max_level whose patches contain finest-lattice cell `c` (brute force).
+fn brute_locate(
+    h: &Hierarchy,
+    kd: &KdTree,
+    c: [i64; 3],
+    max_level: usize,
+) -> Option<(usize, usize)> {
+    (0..=max_level.min(h.finest_level())).rev().find_map(|l| {
+        let s = kd.scale(l);
+        let cl = [0, 1, 2].map(|a| c[a].div_euclid(s[a]));
+        h.level(l)
+            .patches
+            .iter()
+            .find(|&&p| h.patch(p).cells.contains_cell(cl))
+            .map(|&p| (l, p))
+    })
+}
+
+#[test]
+fn generated_hierarchies_are_unrestricted() {
+    // Without level jumps > 1 the other tests would not exercise unrestricted hierarchies.
+    let mut max_jump = 0;
+    for h in hierarchies() {
+        let kd = KdTree::build(&h).unwrap();
+        for (_, kind, b) in kd.blocks(h.finest_level()) {
+            if kind != NodeKind::Leaf {
+                continue;
+            }
+            for v in IndexBox::new(b.cells.lo, b.cells.hi.map(|x| x + 1)).cells() {
+                if let Some(c) = classify_vertex(&kd, b.level, v, h.finest_level()) {
+                    max_jump = max_jump.max(c.finest_level - c.coarsest_level);
+                }
+            }
+        }
+    }
+    assert!(
+        max_jump >= 2,
+        "largest level jump between neighbours only {max_jump}"
+    );
+}
+
+#[test]
+fn blocks_tile_each_level_exactly() {
+    for h in hierarchies() {
+        let kd = KdTree::build(&h).unwrap();
+        let blocks = kd.blocks(h.finest_level());
+        for l in 0..h.num_levels() {
+            let lb: Vec<_> = blocks.iter().filter(|b| b.2.level == l).collect();
+            let level_cells: u64 = h
+                .level(l)
+                .patches
+                .iter()
+                .map(|&p| h.patch(p).cells.num_cells())
+                .sum();
+            let block_cells: u64 = lb.iter().map(|b| b.2.cells.num_cells()).sum();
+            assert_eq!(
+                block_cells, level_cells,
+                "level {l}: blocks do not cover the level"
+            );
+            for (i, a) in lb.iter().enumerate() {
+                assert!(
+                    h.patch(a.2.patch).cells.contains_box(&a.2.cells),
+                    "block outside its patch"
+                );
+                for b in &lb[i + 1..] {
+                    assert!(
+                        a.2.cells.intersect(&b.2.cells).is_none(),
+                        "level {l}: blocks overlap"
+                    );
+                }
+            }
+            // Refined blocks are exactly the covered cells, leaves exactly the uncovered ones.
+            for b in &lb {
+                let p = h.patch(b.2.patch);
+                let mask = h.covered_mask(b.2.patch);
+                let refined = b.1 == NodeKind::Refined;
+                for c in b.2.cells.cells() {
+                    assert_eq!(
+                        mask[p.cells.linear_index(c)],
+                        refined,
+                        "level {l}: block {} mixes refined and unrefined cells",
+                        b.2.cells
+                    );
+                }
+            }
+        }
+        let leaves = blocks
+            .iter()
+            .filter(|b| b.1 == NodeKind::Leaf)
+            .map(|b| b.2.cells.num_cells())
+            .sum::<u64>();
+        assert_eq!(leaves, h.leaf_cell_count());
+    }
+}
+
+#[test]
+fn point_location_equals_brute_force() {
+    let mut rng = Rng::new(99);
+    for h in hierarchies() {
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        for i in 0..20_000 {
+            // Some points slightly outside the domain.
+            let p = [0, 1, 2].map(|a| lo[a] - 0.02 + (hi[a] - lo[a] + 0.04) * rng.unit());
+            let max_level = i % h.num_levels();
+            let c = kd.finest_cell(p);
+            let got = kd.locate(p, max_level).map(|b| (b.level, b.patch));
+            assert_eq!(
+                got,
+                brute_locate(&h, &kd, c, max_level),
+                "point {p:?} max level {max_level}"
+            );
+        }
+    }
+}
+
+#[test]
+fn visibility_order_never_puts_an_occluder_later() {
+    let mut rng = Rng::new(5);
+    for h in hierarchies().into_iter().take(3) {
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        for _ in 0..6 {
+            let eye = [0, 1, 2].map(|a| lo[a] - 1.0 + (hi[a] - lo[a] + 2.0) * rng.unit());
+            let order = kd.visibility_order(eye, h.finest_level(), false);
+            let rank = |l: usize, p: usize, b: &IndexBox| {
+                order
+                    .iter()
+                    .position(|o| o.level == l && o.patch == p && o.cells == *b)
+            };
+            // March rays from the eye: the blocks met along a ray must appear in increasing rank.
+            for _ in 0..300 {
+                let target = [0, 1, 2].map(|a| lo[a] + (hi[a] - lo[a]) * rng.unit());
+                let mut last = None::<usize>;
+                for k in 0..2000 {
+                    let t = k as f64 / 2000.0 * 3.0;
+                    let p = [0, 1, 2].map(|a| eye[a] + (target[a] - eye[a]) * t);
+                    let Some(b) = kd.locate(p, h.finest_level()) else {
+                        continue;
+                    };
+                    let r =
+                        rank(b.level, b.patch, &b.cells).expect("located block is in the order");
+                    if let Some(prev) = last {
+                        assert!(
+                            r >= prev,
+                            "block met later along a ray comes earlier in the order"
+                        );
+                    }
+                    last = Some(r);
+                }
+            }
+            let back = kd.visibility_order(eye, h.finest_level(), true);
+            assert_eq!(back.iter().rev().copied().collect::<Vec<_>>(), order);
+        }
+    }
+}
+
+#[test]
+fn vertex_classes_match_brute_force() {
+    for h in hierarchies().into_iter().take(3) {
+        let kd = KdTree::build(&h).unwrap();
+        let f = h.finest_level();
+        let (mut dangling, mut boundary) = (0, 0);
+        for (_, kind, b) in kd.blocks(f) {
+            if kind != NodeKind::Leaf {
+                continue;
+            }
+            let s = kd.scale(b.level);
+            for v in IndexBox::new(b.cells.lo, b.cells.hi.map(|x| x + 1)).cells() {
+                let got = classify_vertex(&kd, b.level, v, f).unwrap();
+                let vf = [0, 1, 2].map(|a| v[a] * s[a]);
+                let mut levels = Vec::new();
+                let mut dang = false;
+                for o in 0..8 {
+                    let c = [0, 1, 2].map(|a| vf[a] - 1 + ((o >> a) & 1) as i64);
+                    if let Some((l, _)) = brute_locate(&h, &kd, c, f) {
+                        levels.push(l);
+                        let sl = kd.scale(l);
+                        dang |= (0..3).any(|a| vf[a] % sl[a] != 0);
+                    }
+                }
+                let expect = if dang {
+                    VertexKind::Dangling
+                } else if levels.iter().all(|&l| l == b.level) {
+                    VertexKind::Interior
+                } else {
+                    VertexKind::LevelBoundary
+                };
+                assert_eq!(got.kind, expect, "vertex {v:?} on level {}", b.level);
+                assert_eq!(got.on_domain_boundary, levels.len() < 8);
+                dangling += (expect == VertexKind::Dangling) as usize;
+                boundary += (expect == VertexKind::LevelBoundary) as usize;
+            }
+        }
+        assert!(dangling > 0 && boundary > 0);
+    }
+}
