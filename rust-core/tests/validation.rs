@@ -1,0 +1,148 @@
+//! Malformed hierarchies are rejected with a message naming level, patch and rule.
+
+use samr::model::{Centering, HierarchyBuilder, IndexBox, Samples};
+use samr::Error;
+
+fn bx(lo: [i64; 3], hi: [i64; 3]) -> IndexBox {
+    IndexBox::new(lo, hi)
+}
+
+/// Two levels, ratio 2: level 0 is 8³, level 1 one patch; `f` may spoil it.
+fn two_levels(fine: IndexBox) -> HierarchyBuilder {
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([1.0; 3], [1; 3]);
+    b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
+    b.add_level([0.5; 3], [2; 3]);
+    b.add_patch(1, fine).unwrap();
+    b
+}
+
+fn err_of(b: HierarchyBuilder) -> String {
+    match b.build() {
+        Ok(_) => panic!("malformed hierarchy was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn well_formed_hierarchy_builds() {
+    let h = two_levels(bx([2; 3], [9; 3])).build().unwrap();
+    assert_eq!(h.num_patches(), 2);
+    assert_eq!(h.leaf_cell_count(), 512 - 64 + 512);
+}
+
+#[test]
+fn empty_hierarchy() {
+    let e = err_of(HierarchyBuilder::new([0.0; 3]));
+    assert!(e.contains("empty"), "{e}");
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([1.0; 3], [1; 3]);
+    assert!(err_of(b).contains("level 0 has no patches"));
+}
+
+#[test]
+fn overlapping_patches_on_a_level() {
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    b.add_patch(1, bx([2, 2, 2], [5, 5, 5])).unwrap();
+    let e = err_of(b);
+    assert!(e.contains("level 1") && e.contains("overlap"), "{e}");
+}
+
+#[test]
+fn box_not_aligned_to_ratio() {
+    let e = err_of(two_levels(bx([1, 0, 0], [4, 3, 3])));
+    assert!(e.contains("level 1, patch 0") && e.contains("not aligned"), "{e}");
+    // Unaligned siblings that complete each other's coarse cells are fine (VTK test data).
+    let mut b = two_levels(bx([0, 0, 0], [2, 3, 3]));
+    b.add_patch(1, bx([3, 0, 0], [3, 3, 3])).unwrap();
+    assert!(b.build().is_ok());
+}
+
+#[test]
+fn fine_patch_outside_coarser_level() {
+    let e = err_of(two_levels(bx([10, 0, 0], [17, 3, 3])));
+    assert!(e.contains("level 1, patch 0") && e.contains("not covered by level 0"), "{e}");
+}
+
+#[test]
+fn bad_ratio_and_spacing() {
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([1.0; 3], [1; 3]);
+    b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
+    b.add_level([0.5; 3], [0, 2, 2]);
+    b.add_patch(1, bx([0; 3], [1; 3])).unwrap();
+    assert!(err_of(b).contains("ratio"));
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([1.0; 3], [1; 3]);
+    b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
+    b.add_level([0.25; 3], [2; 3]);
+    b.add_patch(1, bx([0; 3], [1; 3])).unwrap();
+    let e = err_of(b);
+    assert!(e.contains("level 1") && e.contains("inconsistent with ratio"), "{e}");
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([f64::NAN, 1.0, 1.0], [1; 3]);
+    b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
+    assert!(err_of(b).contains("spacing"));
+    let mut b = HierarchyBuilder::new([0.0, f64::INFINITY, 0.0]);
+    b.add_level([1.0; 3], [1; 3]);
+    b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
+    assert!(err_of(b).contains("origin"));
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    assert!(matches!(b.add_patch(3, bx([0; 3], [1; 3])), Err(Error::InvalidHierarchy(_))));
+}
+
+#[test]
+fn array_length_and_values() {
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    let f = b.add_field("rho", Centering::Cell);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F32(vec![1.0; 512])).unwrap();
+    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F32(vec![1.0; 63])).unwrap();
+    let e = err_of(b);
+    assert!(e.contains("'rho'") && e.contains("level 1, patch 0") && e.contains("63"), "{e}");
+
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    let f = b.add_field("v", Centering::Vertex);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729])).unwrap();
+    let mut vals = vec![1.0; 125];
+    vals[17] = f64::NAN;
+    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vals)).unwrap();
+    let e = err_of(b);
+    assert!(e.contains("sample 17 is not finite"), "{e}");
+
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    let f = b.add_field("v", Centering::Vertex);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729])).unwrap();
+    assert!(err_of(b).contains("level 1, patch 0 has no samples"));
+}
+
+#[test]
+fn ghost_layers_are_stripped() {
+    // Level-1 samples span one ghost layer around the patch; only the patch's cells remain.
+    let mut b = two_levels(bx([2; 3], [5; 3]));
+    let f = b.add_field("c", Centering::Cell);
+    let g = b.add_field("v", Centering::Vertex);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512])).unwrap();
+    b.set_samples(g, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 729])).unwrap();
+    let ghost = bx([1; 3], [6; 3]);
+    let cells: Vec<f64> = ghost.cells().map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64).collect();
+    let vb = bx([1; 3], [7; 3]);
+    let verts: Vec<f64> = vb.cells().map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64).collect();
+    b.set_samples(f, 1, 0, ghost, Samples::F64(cells)).unwrap();
+    b.set_samples(g, 1, 0, ghost, Samples::F64(verts)).unwrap();
+    let h = b.build().unwrap();
+    let c = &h.field("c").unwrap().data[1];
+    assert_eq!(c.len(), 64);
+    assert_eq!(c.get(0), 222.0);
+    assert_eq!(c.get(63), 555.0);
+    let v = &h.field("v").unwrap().data[1];
+    assert_eq!(v.len(), 125);
+    assert_eq!(v.get(0), 222.0);
+    assert_eq!(v.get(124), 666.0);
+    assert!(h.field("nope").unwrap_err().to_string().contains("'nope'"));
+    // Samples that do not contain the patch box are an error, not a silent crop.
+    let mut b = two_levels(bx([2; 3], [5; 3]));
+    let f = b.add_field("c", Centering::Cell);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512])).unwrap();
+    b.set_samples(f, 1, 0, bx([3; 3], [5; 3]), Samples::F64(vec![0.0; 27])).unwrap();
+    assert!(err_of(b).contains("does not contain the patch box"));
+}
