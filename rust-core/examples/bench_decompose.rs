@@ -12,7 +12,7 @@ fn main() -> Result<(), samr::Error> {
         seed: 7,
         root_cells: [32, 32, 32],
         ratios: vec![[2; 3]; 5],
-        spheres: 3,
+        spheres: 4,
         cluster: ClusterParams {
             efficiency: 0.8,
             min_extent: 4,

@@ -275,6 +275,12 @@ impl HierarchyBuilder {
                     }
                 }
             }
+            // Files round spacings (VTK .vthb keeps 6 digits); deriving h_l = h_{l-1}/r from the
+            // validated input keeps coarse and fine faces exactly on top of each other.
+            let spacing = match levels.last() {
+                Some(c) => [0, 1, 2].map(|a| c.spacing[a] / ratio[a] as f64),
+                None => spacing,
+            };
             if boxes.is_empty() {
                 return bad(format!("level {l} has no patches"));
             }

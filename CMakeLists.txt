@@ -1,0 +1,154 @@
+cmake_minimum_required(VERSION 3.16)
+project(samrvis VERSION 0.1.0 LANGUAGES CXX C)
+
+# samrvis: VTK classes (module samrvis::SAMR, Python package `samrvis`) on top of the Rust
+# core `samr`, reached through the cxx bridge crate `samr-cxx` (cpp-bridge/).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if (NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE "Release" CACHE STRING "Build type" FORCE)
+endif ()
+
+option(SAMRVIS_BUILD_TESTING "Build the samrvis C++ and Python tests" ON)
+option(SAMRVIS_WRAP_PYTHON "Wrap the VTK module for Python (package `samrvis`)" ON)
+set(SAMRVIS_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+  "Folder with the real AMR data sets used by the tests (tests skip when it is missing)")
+
+include(GNUInstallDirs)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
+
+set(samrvis_vtk_components
+  CommonCore
+  CommonDataModel
+  CommonExecutionModel
+  FiltersCore
+  IOAMR
+  IOXML
+  IOImage
+  RenderingCore
+  RenderingOpenGL2
+  InteractionStyle
+  RenderingFreeType)
+if (SAMRVIS_BUILD_TESTING)
+  list(APPEND samrvis_vtk_components TestingCore)
+endif ()
+if (SAMRVIS_WRAP_PYTHON)
+  list(APPEND samrvis_vtk_components Python WrappingPythonCore)
+endif ()
+find_package(VTK 9.1 REQUIRED COMPONENTS ${samrvis_vtk_components})
+find_package(Threads REQUIRED)
+
+# --------------------------------------------------------------------------------------
+# Rust: the samr-cxx staticlib and its cxx headers, built by cargo with a fixed environment.
+find_program(CARGO_EXECUTABLE cargo HINTS "$ENV{HOME}/.cargo/bin" REQUIRED)
+set(SAMRVIS_CARGO_TARGET_DIR "${CMAKE_BINARY_DIR}/cargo")
+set(SAMRVIS_RUST_LIBRARY "${SAMRVIS_CARGO_TARGET_DIR}/release/libsamr_cxx.a")
+set(SAMRVIS_CXXBRIDGE_DIR "${SAMRVIS_CARGO_TARGET_DIR}/cxxbridge")
+if (NOT EXISTS "${CMAKE_SOURCE_DIR}/Cargo.lock")
+  message(FATAL_ERROR
+    "${CMAKE_SOURCE_DIR}/Cargo.lock is missing; run `cargo generate-lockfile` there once "
+    "(the build uses `cargo build --locked`).")
+endif ()
+file(MAKE_DIRECTORY "${SAMRVIS_CXXBRIDGE_DIR}")
+
+add_custom_target(samrvis_cargo
+  COMMAND "${CMAKE_COMMAND}" -E env
+          --unset=RUSTFLAGS --unset=CARGO_BUILD_TARGET --unset=CARGO_BUILD_RUSTFLAGS
+          "CARGO_TARGET_DIR=${SAMRVIS_CARGO_TARGET_DIR}"
+          "CC=${CMAKE_C_COMPILER}"
+          "CXX=${CMAKE_CXX_COMPILER}"
+          "CARGO_TERM_COLOR=never"
+          "CARGO_TERM_PROGRESS_WHEN=never"
+          "${CARGO_EXECUTABLE}" build --release --locked -p samr-cxx
+  WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}"
+  BYPRODUCTS
+    "${SAMRVIS_RUST_LIBRARY}"
+    "${SAMRVIS_CXXBRIDGE_DIR}/samr-cxx/src/lib.rs.h"
+    "${SAMRVIS_CXXBRIDGE_DIR}/rust/cxx.h"
+  COMMENT "cargo build --release --locked -p samr-cxx"
+  USES_TERMINAL
+  VERBATIM)
+
+add_library(samrvis_rust_static STATIC IMPORTED GLOBAL)
+set_target_properties(samrvis_rust_static PROPERTIES
+  IMPORTED_LOCATION "${SAMRVIS_RUST_LIBRARY}")
+
+# What C++ code links to reach Rust: the staticlib, the cxx headers (include as
+# "samr-cxx/src/lib.rs.h"; only from .cxx files or private headers) and the system
+# libraries the Rust standard library needs (`--print native-static-libs`).
+add_library(samrvis_rust INTERFACE)
+add_library(samrvis::rust ALIAS samrvis_rust)
+target_include_directories(samrvis_rust INTERFACE
+  "$<BUILD_INTERFACE:${SAMRVIS_CXXBRIDGE_DIR}>")
+target_link_libraries(samrvis_rust INTERFACE
+  samrvis_rust_static Threads::Threads ${CMAKE_DL_LIBS} m rt util)
+add_dependencies(samrvis_rust samrvis_cargo)
+
+# --------------------------------------------------------------------------------------
+# The VTK module samrvis::SAMR.
+if (SAMRVIS_BUILD_TESTING)
+  enable_testing()
+  set(samrvis_enable_tests ON)
+else ()
+  set(samrvis_enable_tests OFF)
+endif ()
+
+set(BUILD_SHARED_LIBS ON)
+vtk_module_scan(
+  MODULE_FILES      "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/vtk.module"
+  REQUEST_MODULES   samrvis::SAMR
+  PROVIDES_MODULES  samrvis_modules
+  ENABLE_TESTS      "${samrvis_enable_tests}")
+
+vtk_module_build(
+  MODULES             ${samrvis_modules}
+  PACKAGE             samrvis
+  INSTALL_HEADERS     OFF
+  VERSION             "${PROJECT_VERSION}"
+  SOVERSION           "${PROJECT_VERSION_MAJOR}"
+  TEST_DIRECTORY_NAME "Testing")
+
+if (SAMRVIS_WRAP_PYTHON)
+  vtk_module_python_default_destination(SAMRVIS_PYTHON_DESTINATION)
+  set(SAMRVIS_PYTHON_SITE_DIR "${CMAKE_BINARY_DIR}/${SAMRVIS_PYTHON_DESTINATION}")
+  vtk_module_wrap_python(
+    MODULES             ${samrvis_modules}
+    TARGET              samrvis::SAMRPythonModules
+    PYTHON_PACKAGE      samrvis
+    MODULE_DESTINATION  "${SAMRVIS_PYTHON_DESTINATION}"
+    LIBRARY_DESTINATION "${CMAKE_INSTALL_LIBDIR}"
+    BUILD_STATIC        OFF
+    INSTALL_HEADERS     OFF)
+
+  # The wrapper writes no __init__.py: add one next to the wrapped module.
+  configure_file(
+    "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/__init__.py.in"
+    "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/__init__.py"
+    @ONLY)
+  install(
+    FILES       "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/__init__.py"
+    DESTINATION "${SAMRVIS_PYTHON_DESTINATION}/samrvis"
+    COMPONENT   python)
+  # The `samrvis` command: samrvis/cli.py in the package, and a launcher in bin/ that
+  # points Debian's /usr/bin/python3 at the package.
+  configure_file(
+    "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/cli.py"
+    "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
+    COPYONLY)
+  configure_file(
+    "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/samrvis.in"
+    "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis"
+    @ONLY
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  message(STATUS "samrvis: Python package in ${SAMRVIS_PYTHON_SITE_DIR}/samrvis")
+endif ()
+
+# --------------------------------------------------------------------------------------
+# End-to-end tests (Python-VTK pipelines on real data).
+if (SAMRVIS_BUILD_TESTING AND SAMRVIS_WRAP_PYTHON)
+  add_subdirectory(tests)
+endif ()

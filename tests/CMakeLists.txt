@@ -1,0 +1,27 @@
+# End-to-end tests across layers, run by ctest with Debian's /usr/bin/python3 against the
+# Python package in the build tree.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+set(samrvis_python_tests
+  decomposition)
+
+foreach (name IN LISTS samrvis_python_tests)
+  add_test(
+    NAME    "samrvis-python-${name}"
+    COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
+            "${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py")
+  set_tests_properties("samrvis-python-${name}" PROPERTIES
+    ENVIRONMENT
+      "PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+    LABELS "python")
+endforeach ()
+
+# The `samrvis` command (tests/cli), through the launcher in the build tree.
+add_test(
+  NAME    "samrvis-cli"
+  COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py")
+set_tests_properties("samrvis-cli" PROPERTIES
+  ENVIRONMENT
+    "SAMRVIS_CLI=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis;SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+  LABELS "cli")

@@ -1,0 +1,75 @@
+"""The `samrvis` command on the shared datasets and on bad input (run by ctest)."""
+
+import os
+import subprocess
+import xml.etree.ElementTree as ET
+
+import pytest
+
+SAMRVIS = os.environ.get("SAMRVIS_CLI", "samrvis")
+DATA = os.environ.get("SAMRVIS_DATA_DIR", "")
+EMBEDDED = os.path.join(os.path.dirname(__file__), "..", "data", "enzo_moving7", "moving7_0010.hierarchy")
+
+DATASETS = {
+    "enzo": "enzo_moving7/DD0010/moving7_0010.hierarchy",
+    "amrex": "amrex_advection_amrcore_3d/plt00000",
+    "chombo": "chombo3d/chombo3d_v1.1.vthb",
+    "vtk_synthetic": "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb",
+}
+
+
+def run(*args):
+    return subprocess.run([SAMRVIS, "-q", *args], capture_output=True, text=True, timeout=300)
+
+
+def dataset(name):
+    path = os.path.join(DATA, DATASETS[name])
+    if not DATA or not os.path.exists(path):
+        pytest.skip(f"shared dataset {path} not present")
+    return path
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_info_reports_every_level(name):
+    path = dataset(name)
+    r = run("info", path)
+    assert r.returncode == 0, r.stderr
+    levels = int(r.stdout.split("levels:")[1].split()[0])
+    expect = {"enzo": 8, "amrex": 3, "chombo": 3, "vtk_synthetic": 4}[name]
+    assert levels == expect, r.stdout
+    assert "leaf blocks per patch" in r.stdout
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_blocks_writes_vtp_with_arrays(name, tmp_path):
+    out = tmp_path / "blocks.vtp"
+    r = run("blocks", dataset(name), "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    root = ET.parse(out).getroot()
+    piece = root.find("PolyData/Piece")
+    assert int(piece.get("NumberOfPolys")) > 0
+    names = {a.get("Name") for a in piece.findall("CellData/DataArray")}
+    assert {"level", "refined", "patch_id", "block_id"} <= names
+
+
+def test_embedded_dataset_and_picture(tmp_path):
+    out, png = tmp_path / "b.vtp", tmp_path / "b.png"
+    r = run("blocks", EMBEDDED, "-o", str(out), "--png", str(png))
+    assert r.returncode == 0, r.stderr
+    assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_unreadable_inputs_give_clear_messages(tmp_path):
+    r = run("info", str(tmp_path / "missing.hierarchy"))
+    assert r.returncode == 2 and "no such file" in r.stderr
+    bad = tmp_path / "x.txt"
+    bad.write_text("hello")
+    r = run("info", str(bad))
+    assert r.returncode == 2 and "unknown format" in r.stderr
+    r = run("info", str(tmp_path))
+    assert r.returncode == 2 and "not an AMReX plotfile" in r.stderr
+    garbage = tmp_path / "g.vthb"
+    garbage.write_text("<VTKFile> not really")
+    r = run("info", str(garbage))
+    assert r.returncode == 2 and "samrvis: error" in r.stderr
+    assert "Traceback" not in r.stderr

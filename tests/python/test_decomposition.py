@@ -1,0 +1,289 @@
+"""vtkSAMRDecomposition from Python (Debian python3-vtk9 + the samrvis package).
+
+Run by ctest with PYTHONPATH pointing at the build tree's site dir, or by hand:
+    PYTHONPATH=build/lib/python3.11/site-packages /usr/bin/python3 -m pytest tests/python
+Data sets come from $SAMRVIS_DATA_DIR (default: ../shared/data next to the repository);
+tests of a missing data set are skipped.
+"""
+
+import os
+import pathlib
+
+import pytest
+
+from vtkmodules.util.misc import calldata_type
+from vtkmodules.util.vtkConstants import VTK_STRING
+from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkFloatArray
+from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
+from vtkmodules.vtkIOAMR import vtkAMREnzoReader, vtkAMReXGridReader
+from vtkmodules.vtkIOXML import vtkXMLUniformGridAMRReader
+
+import samrvis
+
+VTK_XYZ_GRID = 8  # vtkStructuredData.h (a macro, not wrapped)
+
+DATA_DIR = pathlib.Path(
+    os.environ.get(
+        "SAMRVIS_DATA_DIR",
+        pathlib.Path(__file__).resolve().parents[2] / ".." / "shared" / "data",
+    )
+)
+
+
+class Errors:
+    """Collects ErrorEvents of a filter and its executive (so they are not printed)."""
+
+    def __init__(self, algorithm):
+        self.messages = []
+
+        @calldata_type(VTK_STRING)
+        def on_error(_obj, _event, message):
+            self.messages.append(message)
+
+        self._callback = on_error
+        self._tags = [
+            (algorithm, algorithm.AddObserver("ErrorEvent", on_error)),
+            (algorithm.GetExecutive(), algorithm.GetExecutive().AddObserver("ErrorEvent", on_error)),
+        ]
+
+    def remove(self):
+        for obj, tag in self._tags:
+            obj.RemoveObserver(tag)
+
+
+def run(filt):
+    """Updates `filt`; returns (ok, error text)."""
+    errors = Errors(filt)
+    try:
+        ok = filt.GetExecutive().Update() == 1 and not errors.messages
+    finally:
+        errors.remove()
+    return ok, "\n".join(errors.messages)
+
+
+def domain_volume(amr):
+    h = [0.0] * 3
+    amr.GetSpacing(0, h)
+    cells = 0
+    for i in range(amr.GetNumberOfDataSets(0)):
+        lo, hi = [0] * 3, [0] * 3
+        amr.GetAMRBox(0, i).GetDimensions(lo, hi)
+        n = 1
+        for a in range(3):
+            n *= max(1, hi[a] - lo[a] + 1)
+        cells += n
+    return cells * h[0] * h[1] * h[2]
+
+
+def blocks(poly):
+    """(bounds, level, refined, patch) per block of a vtkSAMRDecomposition output."""
+    ncells, npts = poly.GetNumberOfCells(), poly.GetNumberOfPoints()
+    assert ncells % 6 == 0 and npts == 8 * (ncells // 6)
+    cd = poly.GetCellData()
+    arrays = {name: cd.GetArray(name) for name in ("level", "refined", "patch_id", "block_id")}
+    for name, arr in arrays.items():
+        assert arr is not None, f"cell array {name} missing"
+        assert arr.GetNumberOfTuples() == ncells
+    out = []
+    for b in range(ncells // 6):
+        pts = [poly.GetPoint(8 * b + k) for k in range(8)]
+        bounds = []
+        for a in range(3):
+            bounds += [min(p[a] for p in pts), max(p[a] for p in pts)]
+        values = {}
+        for name, arr in arrays.items():
+            vals = {arr.GetValue(6 * b + f) for f in range(6)}
+            assert len(vals) == 1, f"block {b}: {name} differs between faces"
+            values[name] = vals.pop()
+        out.append((bounds, values["level"], values["refined"], values["patch_id"]))
+    return out
+
+
+def volume(bounds):
+    return (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) * (bounds[5] - bounds[4])
+
+
+def check_cover(poly, amr, max_level=-1):
+    """Leaf blocks: inside the domain, pairwise disjoint, volumes summing to the domain's."""
+    bl = blocks(poly)
+    assert bl, "no blocks"
+    finest = amr.GetNumberOfLevels() - 1 if max_level < 0 else max_level
+    for bounds, level, refined, patch in bl:
+        assert 0 <= level <= finest
+        assert 0 <= patch < amr.GetNumberOfDataSets(level)
+        assert refined == 0 or level == finest
+        assert volume(bounds) > 0
+    dom = domain_volume(amr)
+    total = sum(volume(b[0]) for b in bl)
+    assert abs(total - dom) <= 1e-9 * dom, f"leaf volume {total!r} != domain volume {dom!r}"
+    boxes = sorted((b[0] for b in bl), key=lambda bb: bb[0])
+    for i, p in enumerate(boxes):
+        for q in boxes[i + 1 :]:
+            if q[0] >= p[1]:
+                break
+            ov = 1.0
+            for a in range(3):
+                ov *= max(0.0, min(p[2 * a + 1], q[2 * a + 1]) - max(p[2 * a], q[2 * a]))
+            assert ov <= 1e-9 * min(volume(p), volume(q)), f"blocks {p} and {q} overlap"
+    return len(bl)
+
+
+# --- hand-built hierarchies ---------------------------------------------------------------
+
+def make_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2, short=None):
+    """A vtkOverlappingAMR with a cell array 'density' and a point array 'temperature'.
+    `short` = (level, block) makes that block's density one value too short."""
+    amr = vtkOverlappingAMR()
+    amr.Initialize(len(level_boxes), [len(b) for b in level_boxes])
+    amr.SetOrigin(origin)
+    amr.SetGridDescription(VTK_XYZ_GRID)
+    h = h0
+    for l, boxes in enumerate(level_boxes):
+        if l > 0:
+            h /= ratio
+        amr.SetSpacing(l, [h, h, h])
+        amr.SetRefinementRatio(l, ratio)
+        for i, (lo, hi) in enumerate(boxes):
+            amr.SetAMRBox(l, i, vtkAMRBox(lo, hi))
+            grid = vtkUniformGrid()
+            grid.SetOrigin([origin[a] + h * lo[a] for a in range(3)])
+            grid.SetSpacing(h, h, h)
+            grid.SetDimensions([hi[a] - lo[a] + 2 for a in range(3)])
+            nc = grid.GetNumberOfCells()
+            density = vtkDoubleArray()
+            density.SetName("density")
+            n = nc - 1 if short == (l, i) else nc
+            density.SetNumberOfValues(n)
+            for c in range(n):
+                density.SetValue(c, float(c))
+            temperature = vtkFloatArray()
+            temperature.SetName("temperature")
+            temperature.SetNumberOfValues(grid.GetNumberOfPoints())
+            for p in range(grid.GetNumberOfPoints()):
+                temperature.SetValue(p, 0.5 * p)
+            grid.GetCellData().AddArray(density)
+            grid.GetPointData().AddArray(temperature)
+            amr.SetDataSet(l, i, grid)
+    return amr
+
+
+VALID = [
+    [((0, 0, 0), (7, 7, 7))],
+    [((4, 4, 4), (7, 7, 7)), ((8, 4, 4), (11, 9, 7))],
+]
+
+
+def test_import():
+    assert hasattr(samrvis, "vtkSAMRDecomposition")
+    f = samrvis.vtkSAMRDecomposition()
+    assert f.GetMaxLevel() == -1
+    assert f.GetLeavesOnly()
+    assert f.GetSummary() == ""
+
+
+def test_hand_built():
+    amr = make_amr(VALID)
+    f = samrvis.vtkSAMRDecomposition()
+    f.SetInputData(amr)
+    ok, err = run(f)
+    assert ok, err
+    n = check_cover(f.GetOutput(), amr)
+    assert n > 0
+    summary = f.GetSummary()
+    assert "array density (cell)" in summary
+    assert "array temperature (point)" in summary
+
+    f.SetMaxLevel(0)
+    ok, err = run(f)
+    assert ok, err
+    check_cover(f.GetOutput(), amr, max_level=0)
+    assert f.GetOutput().GetCellData().GetArray("level").GetRange()[1] == 0
+
+    f.SetMaxLevel(-1)
+    f.LeavesOnlyOff()
+    ok, err = run(f)
+    assert ok, err
+    bl = blocks(f.GetOutput())
+    assert len(bl) > n
+    assert any(b[2] == 1 for b in bl)
+
+
+@pytest.mark.parametrize(
+    "name, amr, expected",
+    [
+        (
+            "overlap",
+            make_amr([VALID[0], [((4, 4, 4), (7, 7, 7)), ((6, 4, 4), (9, 7, 7))]]),
+            ["level 1", "overlap"],
+        ),
+        ("wrong length", make_amr(VALID, short=(1, 0)), ["density", "length"]),
+        ("empty", vtkOverlappingAMR(), ["empty AMR input"]),
+    ],
+)
+def test_malformed(name, amr, expected):
+    f = samrvis.vtkSAMRDecomposition()
+    f.SetInputData(amr)
+    ok, err = run(f)
+    assert not ok, f"{name}: malformed input accepted"
+    for e in expected:
+        assert e in err, f"{name}: error lacks {e!r}: {err}"
+    assert f.GetOutput().GetNumberOfCells() == 0
+    assert f.GetSummary() == ""
+    # The same filter recovers on a valid input.
+    f.SetInputData(make_amr(VALID))
+    ok, err = run(f)
+    assert ok, err
+
+
+# --- real data ------------------------------------------------------------------------------
+
+def _enzo(path):
+    r = vtkAMREnzoReader()
+    r.SetFileName(str(path))
+    r.SetMaxLevel(100)
+    r.UpdateInformation()
+    r.GetCellDataArraySelection().EnableAllArrays()
+    return r
+
+
+def _amrex(path):
+    r = vtkAMReXGridReader()
+    r.SetFileName(str(path))
+    r.SetMaxLevel(100)
+    r.UpdateInformation()
+    r.GetCellDataArraySelection().EnableAllArrays()
+    return r
+
+
+def _xml(path):
+    r = vtkXMLUniformGridAMRReader()
+    r.SetFileName(str(path))
+    r.SetMaximumLevelsToReadByDefault(0)
+    return r
+
+
+DATASETS = [
+    ("enzo", "enzo_moving7/DD0010/moving7_0010.hierarchy", _enzo, ["Density", "Temperature"]),
+    ("amrex", "amrex_advection_amrcore_3d/plt00000", _amrex, ["phi"]),
+    ("chombo", "chombo3d/chombo3d_v1.1.vthb", _xml, ["phi"]),
+    ("synthetic", "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb", _xml, ["TestX"]),
+]
+
+
+@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
+def test_dataset(name, rel, make_reader, arrays):
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = make_reader(path)
+    f = samrvis.vtkSAMRDecomposition()
+    f.SetInputConnection(reader.GetOutputPort())
+    ok, err = run(f)
+    assert ok, err
+    amr = reader.GetOutputDataObject(0)
+    assert amr.GetNumberOfLevels() > 1, "the reader loaded only one level"
+    n = check_cover(f.GetOutput(), amr)
+    assert n >= amr.GetNumberOfDataSets(amr.GetNumberOfLevels() - 1)
+    summary = f.GetSummary()
+    for a in arrays:
+        assert f"array {a} (cell)" in summary, summary

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Debian bookworm packages samrvis builds and tests with (DESIGN.md "Build facts").
+# Installs only what is missing, so repeated runs are quick.
+set -euo pipefail
+pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+command -v cargo >/dev/null || { echo "samrvis needs a Rust toolchain (cargo) on PATH" >&2; exit 1; }

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Runs every test: Rust unit/property tests, formatting and lints, C++ (ctest), Python
+# (pytest with Debian's /usr/bin/python3) and CLI tests (both registered in ctest).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/build.sh
+export CARGO_TARGET_DIR="$PWD/build/cargo"
+cargo fmt --all -- --check
+cargo clippy --release --locked --workspace --all-targets -- -D warnings
+cargo test --release --locked --workspace
+xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build --output-on-failure

@@ -1,0 +1,28 @@
+// Shared checks for the samrvis C++ tests.
+#ifndef SAMRTestUtilities_h
+#define SAMRTestUtilities_h
+
+#include <string>
+
+class vtkOverlappingAMR;
+class vtkPolyData;
+
+namespace samrtest
+{
+/// Volume of the domain: the union of the (disjoint) level-0 boxes, from the VTK meta
+/// data alone (independent of samr).
+double DomainVolume(vtkOverlappingAMR* amr);
+
+/// Bounds (xmin, xmax, ymin, ymax, zmin, zmax) of the level-0 boxes.
+void DomainBounds(vtkOverlappingAMR* amr, double bounds[6]);
+
+/// Checks a vtkSAMRDecomposition output: 8 points and 6 quads per block, the cell
+/// arrays level / refined / patch_id / block_id with one value per quad, constant over
+/// the 6 faces of a block. With `leaves` it also checks that the blocks are leaves
+/// (refined == 0, unless on maxLevel), lie inside the domain, do not overlap, and that
+/// their volumes add up to the domain volume (relative 1e-9). Returns "" or the reason.
+std::string CheckDecomposition(
+  vtkPolyData* pd, vtkOverlappingAMR* amr, bool leaves, int maxLevel, int* numBlocks = nullptr);
+}
+
+#endif

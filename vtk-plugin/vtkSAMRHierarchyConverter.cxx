@@ -1,0 +1,352 @@
+#include "vtkSAMRHierarchyConverter.h"
+
+#include "vtkAMRBox.h"
+#include "vtkAMRInformation.h"
+#include "vtkAOSDataArrayTemplate.h"
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkOverlappingAMR.h"
+#include "vtkPointData.h"
+#include "vtkType.h"
+#include "vtkUniformGrid.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace
+{
+
+struct FieldRef
+{
+  std::string Name;
+  bool VertexCentred = false;
+  std::size_t Id = 0;
+};
+
+[[noreturn]] void Fail(const std::string& msg)
+{
+  throw std::runtime_error(msg);
+}
+
+std::string BlockName(unsigned int level, unsigned int index)
+{
+  std::ostringstream s;
+  s << "level " << level << " block " << index;
+  return s.str();
+}
+
+// A scalar array usable as a field: 1 component, numeric, named, not the ghost array.
+bool IsScalarField(vtkDataArray* a)
+{
+  return a && a->GetName() && a->GetName()[0] != '\0' &&
+    std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName() &&
+    a->GetNumberOfComponents() == 1;
+}
+
+// Hands one array to Rust without loss: float and double as they are, other numeric
+// types widened to double.
+void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level,
+  unsigned int index, const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi,
+  vtkDataArray* a)
+{
+  const rust::Slice<const std::int64_t> slo(lo.data(), 3);
+  const rust::Slice<const std::int64_t> shi(hi.data(), 3);
+  const auto n = static_cast<std::size_t>(a->GetNumberOfTuples());
+  switch (a->GetDataType())
+  {
+    case VTK_FLOAT:
+    {
+      if (auto* f = vtkAOSDataArrayTemplate<float>::FastDownCast(a))
+      {
+        builder.set_samples_f32(
+          field, level, index, slo, shi, rust::Slice<const float>(f->GetPointer(0), n));
+      }
+      else
+      {
+        std::vector<float> v(n);
+        for (std::size_t i = 0; i < n; ++i)
+        {
+          v[i] = static_cast<float>(a->GetComponent(static_cast<vtkIdType>(i), 0));
+        }
+        builder.set_samples_f32(field, level, index, slo, shi, rust::Slice<const float>(v.data(), n));
+      }
+      return;
+    }
+    case VTK_DOUBLE:
+      if (auto* d = vtkAOSDataArrayTemplate<double>::FastDownCast(a))
+      {
+        builder.set_samples_f64(
+          field, level, index, slo, shi, rust::Slice<const double>(d->GetPointer(0), n));
+        return;
+      }
+      VTK_FALLTHROUGH;
+    default:
+    {
+      std::vector<double> v(n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        v[i] = a->GetComponent(static_cast<vtkIdType>(i), 0);
+      }
+      builder.set_samples_f64(field, level, index, slo, shi, rust::Slice<const double>(v.data(), n));
+      return;
+    }
+  }
+}
+
+} // namespace
+
+//------------------------------------------------------------------------------
+rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
+  vtkOverlappingAMR* amr, std::vector<std::string>* warnings, std::vector<std::string>* notes)
+{
+  auto warn = [warnings](const std::string& w) {
+    if (warnings)
+    {
+      warnings->push_back(w);
+    }
+  };
+  auto note = [notes](const std::string& w) {
+    if (notes)
+    {
+      notes->push_back(w);
+    }
+  };
+
+  if (!amr)
+  {
+    Fail("no input: expected a vtkOverlappingAMR");
+  }
+  const unsigned int numLevels = amr->GetNumberOfLevels();
+  if (numLevels == 0 || amr->GetTotalNumberOfBlocks() == 0)
+  {
+    Fail("empty AMR input: the vtkOverlappingAMR has no levels or no blocks (did the reader "
+         "run, and does it load any level?)");
+  }
+  vtkAMRInformation* info = amr->GetAMRInfo();
+  if (!info)
+  {
+    Fail("the vtkOverlappingAMR has no AMR meta data (vtkAMRInformation)");
+  }
+
+  // Every block must carry its grid: the geometry of a block comes from its AMR box, but
+  // the ghost layers and the arrays come from the vtkUniformGrid.
+  std::vector<std::vector<vtkUniformGrid*>> grids(numLevels);
+  for (unsigned int l = 0; l < numLevels; ++l)
+  {
+    const unsigned int n = amr->GetNumberOfDataSets(l);
+    if (n == 0)
+    {
+      std::ostringstream s;
+      s << "level " << l << " has no blocks";
+      Fail(s.str());
+    }
+    grids[l].resize(n);
+    for (unsigned int i = 0; i < n; ++i)
+    {
+      vtkUniformGrid* g = amr->GetDataSet(l, i);
+      if (!g)
+      {
+        Fail(BlockName(l, i) +
+          " has no data set (did the reader load all levels? SetMaxLevel / "
+          "SetMaximumLevelsToReadByDefault(0))");
+      }
+      grids[l][i] = g;
+    }
+  }
+
+  // Spacing per level: the AMR meta data, or else the first block's grid.
+  std::vector<std::array<double, 3>> spacing(numLevels);
+  for (unsigned int l = 0; l < numLevels; ++l)
+  {
+    if (info->HasSpacing(l))
+    {
+      amr->GetSpacing(l, spacing[l].data());
+    }
+    else
+    {
+      grids[l][0]->GetSpacing(spacing[l].data());
+    }
+  }
+
+  // A degenerate axis (2-D data) is a single cell layer for Rust.
+  int flatAxes[3] = { 0, 0, 0 };
+  {
+    const vtkAMRBox& b = amr->GetAMRBox(0, 0);
+    for (int a = 0; a < 3; ++a)
+    {
+      flatAxes[a] = b.GetHiCorner()[a] < b.GetLoCorner()[a] ? 1 : 0;
+    }
+  }
+
+  double origin[3];
+  {
+    const double* o = amr->GetOrigin();
+    if (!o)
+    {
+      Fail("the vtkOverlappingAMR has no origin");
+    }
+    origin[0] = o[0];
+    origin[1] = o[1];
+    origin[2] = o[2];
+  }
+
+  rust::Box<samrcxx::Builder> builder =
+    samrcxx::new_builder(rust::Slice<const double>(origin, 3));
+
+  // Levels and patches.
+  const bool hasRatios = info->HasRefinementRatio();
+  for (unsigned int l = 0; l < numLevels; ++l)
+  {
+    std::array<double, 3> h = spacing[l];
+    std::array<std::int64_t, 3> ratio = { 1, 1, 1 };
+    if (l > 0)
+    {
+      const int r = hasRatios ? amr->GetRefinementRatio(l - 1) : 0;
+      for (int a = 0; a < 3; ++a)
+      {
+        if (flatAxes[a])
+        {
+          ratio[a] = 1;
+        }
+        else if (r >= 1)
+        {
+          ratio[a] = r;
+        }
+        else
+        {
+          ratio[a] = static_cast<std::int64_t>(std::llround(spacing[l - 1][a] / spacing[l][a]));
+        }
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      if (flatAxes[a] && !(h[a] > 0.0))
+      {
+        h[a] = l > 0 ? spacing[l - 1][a] : 1.0;
+        spacing[l][a] = h[a];
+      }
+    }
+    builder->add_level(rust::Slice<const double>(h.data(), 3),
+      rust::Slice<const std::int64_t>(ratio.data(), 3));
+
+    for (unsigned int i = 0; i < static_cast<unsigned int>(grids[l].size()); ++i)
+    {
+      const vtkAMRBox& box = amr->GetAMRBox(l, i);
+      std::array<std::int64_t, 3> lo, hi;
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = box.GetLoCorner()[a];
+        hi[a] = flatAxes[a] ? lo[a] : box.GetHiCorner()[a];
+      }
+      builder->add_patch(
+        l, rust::Slice<const std::int64_t>(lo.data(), 3), rust::Slice<const std::int64_t>(hi.data(), 3));
+    }
+  }
+
+  // Fields: the scalar arrays present on every block (cell data = cell-centred, point
+  // data = vertex-centred).
+  std::size_t numBlocks = 0;
+  std::map<std::string, std::size_t> cellCount, pointCount;
+  std::map<std::string, int> skipped;
+  for (unsigned int l = 0; l < numLevels; ++l)
+  {
+    for (vtkUniformGrid* g : grids[l])
+    {
+      ++numBlocks;
+      for (int pass = 0; pass < 2; ++pass)
+      {
+        vtkDataSetAttributes* attrs = pass == 0 ? static_cast<vtkDataSetAttributes*>(g->GetCellData())
+                                                : static_cast<vtkDataSetAttributes*>(g->GetPointData());
+        auto& count = pass == 0 ? cellCount : pointCount;
+        for (int k = 0; k < attrs->GetNumberOfArrays(); ++k)
+        {
+          vtkDataArray* a = attrs->GetArray(k);
+          if (IsScalarField(a))
+          {
+            ++count[a->GetName()];
+          }
+          else if (a && a->GetName() &&
+            std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName())
+          {
+            skipped[a->GetName()] = a->GetNumberOfComponents();
+          }
+        }
+      }
+    }
+  }
+  for (const auto& s : skipped)
+  {
+    std::ostringstream w;
+    w << "array '" << s.first << "' skipped: " << s.second << " components (only scalar arrays are used)";
+    note(w.str());
+  }
+
+  const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
+  std::vector<FieldRef> fields;
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    const bool vertex = pass == 1;
+    for (const auto& c : vertex ? pointCount : cellCount)
+    {
+      if (c.second != numBlocks)
+      {
+        warn("array '" + c.first + "' skipped: it is not on every block");
+        continue;
+      }
+      if (vertex && flat)
+      {
+        warn("point array '" + c.first + "' skipped: vertex data of 2-D AMR is not supported");
+        continue;
+      }
+      FieldRef f;
+      f.Name = c.first;
+      f.VertexCentred = vertex;
+      f.Id = builder->add_field(rust::Str(f.Name.data(), f.Name.size()), vertex);
+      fields.push_back(f);
+    }
+  }
+
+  // Samples: the cell box each grid spans in its level's index space (ghosts included).
+  for (unsigned int l = 0; l < numLevels; ++l)
+  {
+    for (unsigned int i = 0; i < static_cast<unsigned int>(grids[l].size()); ++i)
+    {
+      vtkUniformGrid* g = grids[l][i];
+      double go[3];
+      int dims[3];
+      g->GetOrigin(go);
+      g->GetDimensions(dims);
+      std::array<std::int64_t, 3> lo, hi;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double rel = (go[a] - origin[a]) / spacing[l][a];
+        lo[a] = static_cast<std::int64_t>(std::llround(rel));
+        if (!std::isfinite(rel) || std::abs(rel - static_cast<double>(lo[a])) > 1e-3)
+        {
+          std::ostringstream s;
+          s << BlockName(l, i) << ": grid origin " << go[a] << " on axis " << a
+            << " is not on the level's cell lattice (AMR origin " << origin[a] << ", spacing "
+            << spacing[l][a] << ")";
+          Fail(s.str());
+        }
+        const std::int64_t cells = dims[a] > 1 ? dims[a] - 1 : 1;
+        hi[a] = lo[a] + cells - 1;
+      }
+      for (const FieldRef& f : fields)
+      {
+        vtkDataSetAttributes* attrs = f.VertexCentred
+          ? static_cast<vtkDataSetAttributes*>(g->GetPointData())
+          : static_cast<vtkDataSetAttributes*>(g->GetCellData());
+        vtkDataArray* a = attrs->GetArray(f.Name.c_str());
+        SetSamples(*builder, f.Id, l, i, lo, hi, a);
+      }
+    }
+  }
+
+  return builder->build();
+}

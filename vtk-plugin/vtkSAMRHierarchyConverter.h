@@ -1,0 +1,50 @@
+/**
+ * @class   vtkSAMRHierarchyConverter
+ * @brief   translates a vtkOverlappingAMR into the Rust `samr` hierarchy (private helper)
+ *
+ * Not wrapped and not installed: it includes the cxx-generated bridge header, which must
+ * stay out of the module's public headers (the VTK wrapper tools parse those before
+ * cargo has generated it).
+ *
+ * The conversion copies only what VTK stores: the global origin, per-level spacing and
+ * refinement ratio, per-block AMR boxes, the box each block's vtkUniformGrid actually
+ * spans (ghost layers included, so that Rust strips them) and every scalar (1-component)
+ * cell and point array. It calls no vtkAMRUtilities function (some abort the process on
+ * odd hierarchies); validation is left to Rust, whose errors name level, patch and rule.
+ *
+ * Errors are thrown: std::runtime_error for what the converter detects itself,
+ * rust::Error (also a std::exception) for what the Rust builder rejects.
+ */
+
+#ifndef vtkSAMRHierarchyConverter_h
+#define vtkSAMRHierarchyConverter_h
+
+// Keep the bridge's inline code (rust::*, samrcxx::*) out of the module's exports.
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+#include "samr-cxx/src/lib.rs.h" // rust::Box, samrcxx::SamrHierarchy
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif
+
+#include <string>
+#include <vector>
+
+class vtkOverlappingAMR;
+
+class vtkSAMRHierarchyConverter
+{
+public:
+  /**
+   * Builds and validates the Rust hierarchy for `amr`. Throws std::exception on failure.
+   * When given, `warnings` receives the arrays skipped because they are missing on some
+   * blocks, and `notes` the arrays skipped because they are not scalar.
+   */
+  static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
+    std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr);
+
+  vtkSAMRHierarchyConverter() = delete;
+};
+
+#endif
