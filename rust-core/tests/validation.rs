@@ -51,7 +51,10 @@ fn overlapping_patches_on_a_level() {
 #[test]
 fn box_not_aligned_to_ratio() {
     let e = err_of(two_levels(bx([1, 0, 0], [4, 3, 3])));
-    assert!(e.contains("level 1, patch 0") && e.contains("not aligned"), "{e}");
+    assert!(
+        e.contains("level 1, patch 0") && e.contains("not aligned"),
+        "{e}"
+    );
     // Unaligned siblings that complete each other's coarse cells are fine (VTK test data).
     let mut b = two_levels(bx([0, 0, 0], [2, 3, 3]));
     b.add_patch(1, bx([3, 0, 0], [3, 3, 3])).unwrap();
@@ -61,7 +64,10 @@ fn box_not_aligned_to_ratio() {
 #[test]
 fn fine_patch_outside_coarser_level() {
     let e = err_of(two_levels(bx([10, 0, 0], [17, 3, 3])));
-    assert!(e.contains("level 1, patch 0") && e.contains("not covered by level 0"), "{e}");
+    assert!(
+        e.contains("level 1, patch 0") && e.contains("not covered by level 0"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -78,7 +84,10 @@ fn bad_ratio_and_spacing() {
     b.add_level([0.25; 3], [2; 3]);
     b.add_patch(1, bx([0; 3], [1; 3])).unwrap();
     let e = err_of(b);
-    assert!(e.contains("level 1") && e.contains("inconsistent with ratio"), "{e}");
+    assert!(
+        e.contains("level 1") && e.contains("inconsistent with ratio"),
+        "{e}"
+    );
     let mut b = HierarchyBuilder::new([0.0; 3]);
     b.add_level([f64::NAN, 1.0, 1.0], [1; 3]);
     b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
@@ -88,30 +97,41 @@ fn bad_ratio_and_spacing() {
     b.add_patch(0, bx([0; 3], [7; 3])).unwrap();
     assert!(err_of(b).contains("origin"));
     let mut b = HierarchyBuilder::new([0.0; 3]);
-    assert!(matches!(b.add_patch(3, bx([0; 3], [1; 3])), Err(Error::InvalidHierarchy(_))));
+    assert!(matches!(
+        b.add_patch(3, bx([0; 3], [1; 3])),
+        Err(Error::InvalidHierarchy(_))
+    ));
 }
 
 #[test]
 fn array_length_and_values() {
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("rho", Centering::Cell);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F32(vec![1.0; 512])).unwrap();
-    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F32(vec![1.0; 63])).unwrap();
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F32(vec![1.0; 512]))
+        .unwrap();
+    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F32(vec![1.0; 63]))
+        .unwrap();
     let e = err_of(b);
-    assert!(e.contains("'rho'") && e.contains("level 1, patch 0") && e.contains("63"), "{e}");
+    assert!(
+        e.contains("'rho'") && e.contains("level 1, patch 0") && e.contains("63"),
+        "{e}"
+    );
 
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729])).unwrap();
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729]))
+        .unwrap();
     let mut vals = vec![1.0; 125];
     vals[17] = f64::NAN;
-    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vals)).unwrap();
+    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vals))
+        .unwrap();
     let e = err_of(b);
     assert!(e.contains("sample 17 is not finite"), "{e}");
 
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729])).unwrap();
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729]))
+        .unwrap();
     assert!(err_of(b).contains("level 1, patch 0 has no samples"));
 }
 
@@ -121,12 +141,20 @@ fn ghost_layers_are_stripped() {
     let mut b = two_levels(bx([2; 3], [5; 3]));
     let f = b.add_field("c", Centering::Cell);
     let g = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512])).unwrap();
-    b.set_samples(g, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 729])).unwrap();
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
+        .unwrap();
+    b.set_samples(g, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 729]))
+        .unwrap();
     let ghost = bx([1; 3], [6; 3]);
-    let cells: Vec<f64> = ghost.cells().map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64).collect();
+    let cells: Vec<f64> = ghost
+        .cells()
+        .map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64)
+        .collect();
     let vb = bx([1; 3], [7; 3]);
-    let verts: Vec<f64> = vb.cells().map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64).collect();
+    let verts: Vec<f64> = vb
+        .cells()
+        .map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64)
+        .collect();
     b.set_samples(f, 1, 0, ghost, Samples::F64(cells)).unwrap();
     b.set_samples(g, 1, 0, ghost, Samples::F64(verts)).unwrap();
     let h = b.build().unwrap();
@@ -142,7 +170,9 @@ fn ghost_layers_are_stripped() {
     // Samples that do not contain the patch box are an error, not a silent crop.
     let mut b = two_levels(bx([2; 3], [5; 3]));
     let f = b.add_field("c", Centering::Cell);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512])).unwrap();
-    b.set_samples(f, 1, 0, bx([3; 3], [5; 3]), Samples::F64(vec![0.0; 27])).unwrap();
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
+        .unwrap();
+    b.set_samples(f, 1, 0, bx([3; 3], [5; 3]), Samples::F64(vec![0.0; 27]))
+        .unwrap();
     assert!(err_of(b).contains("does not contain the patch box"));
 }
