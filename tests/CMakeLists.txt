@@ -3,7 +3,10 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(samrvis_python_tests
-  decomposition)
+  decomposition
+  slice
+  cell_to_point
+  height_field)
 
 foreach (name IN LISTS samrvis_python_tests)
   add_test(

@@ -1,6 +1,9 @@
 # Module samrvis::SAMR (processed by vtk_module_build from the top-level CMakeLists.txt).
 set(classes
-  vtkSAMRDecomposition)
+  vtkSAMRDecomposition
+  vtkSAMRCellToPoint
+  vtkSAMRHeightField
+  vtkSAMRSlice)
 
 # Not wrapped, not installed: these include the cxx-generated header.
 set(private_classes

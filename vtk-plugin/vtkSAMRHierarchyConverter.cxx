@@ -5,7 +5,9 @@
 #include "vtkAOSDataArrayTemplate.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
+#include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkInformation.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
 #include "vtkType.h"
@@ -349,4 +351,78 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
   }
 
   return builder->build();
+}
+
+//------------------------------------------------------------------------------
+std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
+  const samrcxx::SamrHierarchy& hierarchy, bool cellOnly, bool* vertex)
+{
+  const rust::Vec<rust::String> names = hierarchy.field_names();
+  auto has = [&names](const std::string& n) {
+    for (const rust::String& f : names)
+    {
+      if (std::string(f) == n)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  const char* requested = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
+    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  if (requested && requested[0] != '\0')
+  {
+    const std::string name = requested;
+    const int assoc = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
+      ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
+      : vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS;
+    if (!has(name))
+    {
+      Fail("unknown array '" + name +
+        "': it is not a scalar array on every block of the input (available: " +
+        [&names] {
+          std::string all;
+          for (const rust::String& f : names)
+          {
+            all += (all.empty() ? "" : ", ") + std::string(f);
+          }
+          return all.empty() ? std::string("none") : all;
+        }() + ")");
+    }
+    const bool isVertex = hierarchy.field_is_vertex(rust::Str(name.data(), name.size()));
+    if ((assoc == vtkDataObject::FIELD_ASSOCIATION_CELLS && isVertex) ||
+      (assoc == vtkDataObject::FIELD_ASSOCIATION_POINTS && !isVertex))
+    {
+      Fail("array '" + name + "' is " + (isVertex ? "point" : "cell") + " data, not " +
+        (isVertex ? "cell" : "point") + " data");
+    }
+    if (cellOnly && isVertex)
+    {
+      Fail("array '" + name + "' is point data; a cell array is needed");
+    }
+    if (vertex)
+    {
+      *vertex = isVertex;
+    }
+    return name;
+  }
+  for (const rust::String& f : names)
+  {
+    const bool isVertex = hierarchy.field_is_vertex(rust::Str(f.data(), f.size()));
+    if (cellOnly && isVertex)
+    {
+      continue;
+    }
+    if (vertex)
+    {
+      *vertex = isVertex;
+    }
+    return std::string(f);
+  }
+  if (vertex)
+  {
+    *vertex = false;
+  }
+  return std::string();
 }

@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+class vtkInformation;
 class vtkOverlappingAMR;
 
 class vtkSAMRHierarchyConverter
@@ -43,6 +44,17 @@ public:
    */
   static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
     std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr);
+
+  /**
+   * The field to use for an algorithm's input array 0: `arrayInfo` is what
+   * vtkAlgorithm::GetInputArrayInformation(0) returns. A named array must be a field of
+   * `hierarchy` with the matching centring (cell data: cell-centred, point data:
+   * vertex-centred), else std::runtime_error. Without a name: the first field (the first
+   * cell-centred one with `cellOnly`), or "" if there is none. `vertex` receives whether
+   * the chosen field is vertex-centred.
+   */
+  static std::string SelectField(vtkInformation* arrayInfo,
+    const samrcxx::SamrHierarchy& hierarchy, bool cellOnly = false, bool* vertex = nullptr);
 
   vtkSAMRHierarchyConverter() = delete;
 };

@@ -24,6 +24,35 @@ mod ffi {
         block_id: Vec<i32>,
     }
 
+    /// A slice as flat arrays (VTK polygon storage).
+    struct SliceResult {
+        /// x, y, z per point.
+        points: Vec<f64>,
+        /// Polygon `i` is `connectivity[offsets[i]..offsets[i + 1]]`; `offsets[0] = 0`.
+        offsets: Vec<i64>,
+        connectivity: Vec<i64>,
+        /// Level of each polygon's cell.
+        level: Vec<i32>,
+        /// Index of each polygon's patch within its level (VTK block index).
+        patch_id: Vec<i32>,
+        has_point_values: bool,
+        /// One value per point (vertex data), empty unless `has_point_values`.
+        point_values: Vec<f64>,
+        has_cell_values: bool,
+        /// One value per polygon (cell data), empty unless `has_cell_values`.
+        cell_values: Vec<f64>,
+    }
+
+    /// A height-field triangle mesh as flat arrays.
+    struct HeightResult {
+        /// x, y, z per point.
+        points: Vec<f64>,
+        /// Three point ids per triangle.
+        triangles: Vec<i64>,
+        /// One value per point.
+        values: Vec<f64>,
+    }
+
     extern "Rust" {
         type Builder;
         type SamrHierarchy;
@@ -61,6 +90,40 @@ mod ffi {
         /// The kd-tree blocks up to `max_level` (< 0: all levels); `leaves_only` drops refined
         /// blocks (a refined block at `max_level` counts as a leaf of the cut tree).
         fn kd_blocks(self: &SamrHierarchy, max_level: i32, leaves_only: bool) -> Result<BlockList>;
+        /// Names of the fields, in the order they were added.
+        fn field_names(self: &SamrHierarchy) -> Vec<String>;
+        /// Whether field `name` is vertex-centred (point data); fails for an unknown field.
+        fn field_is_vertex(self: &SamrHierarchy, name: &str) -> Result<bool>;
+        /// The slice of the leaf cells up to `max_level` (< 0: all levels) by the plane through
+        /// `origin` with normal `normal`; `field` (empty: none) gives point or cell values.
+        fn slice(
+            self: &SamrHierarchy,
+            field: &str,
+            origin: &[f64],
+            normal: &[f64],
+            max_level: i32,
+        ) -> Result<SliceResult>;
+        /// The height field of `field` over the slice `x_axis = position` (leaf cells up to
+        /// `max_level`, < 0: all), lifted by `scale * value` along `axis`.
+        fn height_field(
+            self: &SamrHierarchy,
+            field: &str,
+            axis: i32,
+            position: f64,
+            scale: f64,
+            max_level: i32,
+        ) -> Result<HeightResult>;
+        /// Cell field `field` resampled to the vertices: same levels and patches, one vertex
+        /// field of the same name.
+        fn cell_to_vertex(self: &SamrHierarchy, field: &str) -> Result<Box<SamrHierarchy>>;
+        /// The samples of `field` on patch `index` of `level` (ghosts stripped), x fastest:
+        /// (nx+1)(ny+1)(nz+1) values for vertex data, nx·ny·nz for cell data.
+        fn patch_values(
+            self: &SamrHierarchy,
+            field: &str,
+            level: usize,
+            index: usize,
+        ) -> Result<Vec<f64>>;
     }
 }
 
@@ -237,6 +300,113 @@ impl SamrHierarchy {
                 out.block_id.push(id as i32);
             }
             Ok(out)
+        })
+    }
+
+    fn max_level(&self, max_level: i32) -> usize {
+        if max_level < 0 {
+            self.hierarchy.finest_level()
+        } else {
+            max_level as usize
+        }
+    }
+
+    fn field_names(&self) -> Vec<String> {
+        self.hierarchy
+            .fields()
+            .iter()
+            .map(|f| f.name.clone())
+            .collect()
+    }
+
+    fn field_is_vertex(&self, name: &str) -> Result<bool, String> {
+        guarded("field_is_vertex", || {
+            let f = self.hierarchy.field(name).map_err(|e| e.to_string())?;
+            Ok(f.centering == Centering::Vertex)
+        })
+    }
+
+    fn slice(
+        &self,
+        field: &str,
+        origin: &[f64],
+        normal: &[f64],
+        max_level: i32,
+    ) -> Result<ffi::SliceResult, String> {
+        guarded("slice", || {
+            let (o, n) = (triple("origin", origin)?, triple("normal", normal)?);
+            let field = (!field.is_empty()).then_some(field);
+            let m = samr::slice::slice(&self.kd, field, o, n, self.max_level(max_level))
+                .map_err(|e| e.to_string())?;
+            let h = &self.hierarchy;
+            Ok(ffi::SliceResult {
+                points: m.points.iter().flatten().copied().collect(),
+                offsets: m.offsets.iter().map(|&v| v as i64).collect(),
+                connectivity: m.connectivity.iter().map(|&v| v as i64).collect(),
+                level: m.cell_level.iter().map(|&l| l as i32).collect(),
+                patch_id: m
+                    .cell_patch
+                    .iter()
+                    .map(|&p| h.patch(p).index_in_level as i32)
+                    .collect(),
+                has_point_values: m.point_values.is_some(),
+                point_values: m.point_values.unwrap_or_default(),
+                has_cell_values: m.cell_values.is_some(),
+                cell_values: m.cell_values.unwrap_or_default(),
+            })
+        })
+    }
+
+    fn height_field(
+        &self,
+        field: &str,
+        axis: i32,
+        position: f64,
+        scale: f64,
+        max_level: i32,
+    ) -> Result<ffi::HeightResult, String> {
+        guarded("height_field", || {
+            let axis =
+                usize::try_from(axis).map_err(|_| format!("axis {axis} is not 0, 1 or 2"))?;
+            let m = samr::heightfield::height_field(
+                &self.kd,
+                field,
+                axis,
+                position,
+                scale,
+                self.max_level(max_level),
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(ffi::HeightResult {
+                points: m.points.iter().flatten().copied().collect(),
+                triangles: m.triangles.iter().flatten().map(|&v| v as i64).collect(),
+                values: m.values,
+            })
+        })
+    }
+
+    fn cell_to_vertex(&self, field: &str) -> Result<Box<SamrHierarchy>, String> {
+        guarded("cell_to_vertex", || {
+            let hierarchy =
+                samr::interp::cell_to_vertex(&self.kd, field).map_err(|e| e.to_string())?;
+            let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrHierarchy { hierarchy, kd }))
+        })
+    }
+
+    fn patch_values(&self, field: &str, level: usize, index: usize) -> Result<Vec<f64>, String> {
+        guarded("patch_values", || {
+            let h = &self.hierarchy;
+            let f = h.field(field).map_err(|e| e.to_string())?;
+            let pid = *h
+                .levels()
+                .get(level)
+                .ok_or_else(|| format!("no level {level}"))?
+                .patches
+                .get(index)
+                .ok_or_else(|| format!("level {level} has no patch {index}"))?;
+            let s = &f.data[pid];
+            Ok((0..s.len()).map(|i| s.get(i)).collect())
         })
     }
 }

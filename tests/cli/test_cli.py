@@ -73,3 +73,60 @@ def test_unreadable_inputs_give_clear_messages(tmp_path):
     r = run("info", str(garbage))
     assert r.returncode == 2 and "samrvis: error" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_slice_writes_vtp(name, tmp_path):
+    out = tmp_path / "slice.vtp"
+    r = run("slice", dataset(name), "--normal", "1", "0", "0", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    piece = ET.parse(out).getroot().find("PolyData/Piece")
+    assert int(piece.get("NumberOfPolys")) > 0
+    names = {a.get("Name") for a in piece.findall("CellData/DataArray")}
+    assert {"level", "patch_id"} <= names
+    assert len(names) == 3, names  # plus the first array of the data set
+
+
+def test_slice_array_origin_and_picture(tmp_path):
+    out, png = tmp_path / "s.vtp", tmp_path / "s.png"
+    r = run("slice", EMBEDDED, "--origin", "0.5", "0.5", "0.5", "--normal", "0.2", "0.3", "1",
+            "--array", "Density", "--max-level", "1", "-o", str(out), "--png", str(png))
+    assert r.returncode == 0, r.stderr
+    assert "polygons" in r.stdout
+    piece = ET.parse(out).getroot().find("PolyData/Piece")
+    names = {a.get("Name") for a in piece.findall("CellData/DataArray")}
+    assert "Density" in names
+    assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_slice_errors(tmp_path):
+    out = tmp_path / "s.vtp"
+    r = run("slice", EMBEDDED, "--normal", "0", "0", "0", "-o", str(out))
+    assert r.returncode == 2
+    assert "normal" in r.stderr.lower()
+    r = run("slice", EMBEDDED, "--array", "no_such_array", "-o", str(out))
+    assert r.returncode == 2
+    assert "no_such_array" in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_height_writes_vtp(name, tmp_path):
+    out = tmp_path / "h.vtp"
+    r = run("height", dataset(name), "--axis", "2", "--scale", "0.1", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    piece = ET.parse(out).getroot().find("PolyData/Piece")
+    assert int(piece.get("NumberOfPolys")) > 0
+    assert len(piece.findall("PointData/DataArray")) == 1
+
+
+def test_height_array_position_and_picture(tmp_path):
+    out, png = tmp_path / "h.vtp", tmp_path / "h.png"
+    r = run("height", EMBEDDED, "--axis", "1", "--position", "0.4", "--scale", "0.5",
+            "--array", "Density", "-o", str(out), "--png", str(png))
+    assert r.returncode == 0, r.stderr
+    assert "triangles" in r.stdout
+    piece = ET.parse(out).getroot().find("PolyData/Piece")
+    assert {a.get("Name") for a in piece.findall("PointData/DataArray")} == {"Density"}
+    assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = run("height", EMBEDDED, "--array", "no_such_array", "-o", str(out))
+    assert r.returncode == 2 and "no_such_array" in r.stderr

@@ -162,6 +162,150 @@ def render_png(poly, path, array="level", size=(800, 600), wireframe_edges=True)
     writer.Write()
 
 
+def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
+    """Offscreen picture of a polydata coloured by `array` (point or cell data) through a
+    vtkLookupTable over its range. With `view_normal` the camera looks along -view_normal;
+    otherwise it looks obliquely at the data."""
+    vtk = _vtk()
+    mapper = vtk.vtkPolyDataMapper()
+    mapper.SetInputData(poly)
+    arr = poly.GetPointData().GetArray(array) if array else None
+    if arr is not None:
+        mapper.SetScalarModeToUsePointFieldData()
+    elif array:
+        arr = poly.GetCellData().GetArray(array)
+        if arr is not None:
+            mapper.SetScalarModeToUseCellFieldData()
+    if arr is not None:
+        mapper.SelectColorArray(array)
+        lo, hi = arr.GetRange()
+        lut = vtk.vtkLookupTable()
+        lut.SetHueRange(0.66, 0.0)
+        lut.SetTableRange(lo, hi if hi > lo else lo + 1.0)
+        lut.Build()
+        mapper.SetLookupTable(lut)
+        mapper.SetScalarRange(lut.GetTableRange())
+        mapper.ScalarVisibilityOn()
+    else:
+        mapper.ScalarVisibilityOff()
+    actor = vtk.vtkActor()
+    actor.SetMapper(mapper)
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(1, 1, 1)
+    ren.AddActor(actor)
+    ren.ResetCamera()
+    cam = ren.GetActiveCamera()
+    if view_normal is not None:
+        n = list(view_normal)
+        norm = sum(x * x for x in n) ** 0.5 or 1.0
+        n = [x / norm for x in n]
+        focal = cam.GetFocalPoint()
+        dist = cam.GetDistance()
+        cam.SetPosition(*[focal[a] + dist * n[a] for a in range(3)])
+        up = (0.0, 0.0, 1.0) if abs(n[2]) < 0.9 else (0.0, 1.0, 0.0)
+        cam.SetViewUp(*up)
+        cam.OrthogonalizeViewUp()
+        ren.ResetCamera()
+    else:
+        cam.Azimuth(35)
+        cam.Elevation(25)
+    ren.ResetCameraClippingRange()
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(*size)
+    win.AddRenderer(ren)
+    win.Render()
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    writer = vtk.vtkPNGWriter()
+    writer.SetFileName(path)
+    writer.SetInputConnection(grab.GetOutputPort())
+    writer.Write()
+
+
+def _select_array(vtk, flt, name):
+    """Input array 0 of `flt` by name: cell data if the name is a cell array of the input's
+    first block, else point data."""
+    if not name:
+        return
+    assoc = vtk.vtkDataObject.FIELD_ASSOCIATION_CELLS
+    amr = flt.GetInputDataObject(0, 0)
+    block = amr.GetDataSet(0, 0) if amr is not None and amr.GetNumberOfLevels() else None
+    if block is not None and block.GetCellData().GetArray(name) is None:
+        if block.GetPointData().GetArray(name) is not None:
+            assoc = vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS
+    flt.SetInputArrayToProcess(0, 0, 0, assoc, name)
+
+
+def _shown_array(poly, requested):
+    """The data array of the output to colour by: the requested one, or the one that is not
+    `level` / `patch_id`."""
+    if requested:
+        return requested
+    for attrs in (poly.GetPointData(), poly.GetCellData()):
+        for i in range(attrs.GetNumberOfArrays()):
+            name = attrs.GetArrayName(i)
+            if name not in ("level", "patch_id"):
+                return name
+    return "level"
+
+
+def cmd_slice(args):
+    import samrvis
+
+    vtk = _vtk()
+    reader = open_reader(args.file)
+    flt = samrvis.vtkSAMRSlice()
+    flt.SetInputConnection(reader.GetOutputPort())
+    if args.origin is not None:
+        flt.UseDomainCentreOff()
+        flt.SetOrigin(*args.origin)
+    flt.SetNormal(*args.normal)
+    flt.SetMaxLevel(args.max_level)
+    _select_array(vtk, flt, args.array)
+    run_filter(flt, reader, "slice", args.quiet)
+    poly = flt.GetOutput()
+    write_polydata(poly, args.output)
+    if args.png:
+        render_coloured(poly, args.png, _shown_array(poly, args.array), view_normal=args.normal)
+    print(
+        f"wrote {args.output}: {poly.GetNumberOfCells()} polygons"
+        + (f", picture {args.png}" if args.png else "")
+    )
+    return 0
+
+
+def cmd_height(args):
+    import samrvis
+
+    vtk = _vtk()
+    reader = open_reader(args.file)
+    flt = samrvis.vtkSAMRHeightField()
+    flt.SetInputConnection(reader.GetOutputPort())
+    flt.SetAxis(args.axis)
+    if args.position is not None:
+        flt.UseDomainCentreOff()
+        flt.SetPosition(args.position)
+    flt.SetScaleFactor(args.scale)
+    flt.SetMaxLevel(args.max_level)
+    _select_array(vtk, flt, args.array)
+    run_filter(flt, reader, "height", args.quiet)
+    poly = flt.GetOutput()
+    write_polydata(poly, args.output)
+    if args.png:
+        # Obliquely from above the slice, so that the heights show.
+        view = [0.9, -1.2, 0.9]
+        view[args.axis] = 1.0
+        render_coloured(poly, args.png, _shown_array(poly, args.array), view_normal=view)
+    print(
+        f"wrote {args.output}: {poly.GetNumberOfCells()} triangles"
+        + (f", picture {args.png}" if args.png else "")
+    )
+    return 0
+
+
 def cmd_info(args):
     import samrvis
 
@@ -206,6 +350,29 @@ def main(argv=None):
     p.add_argument("--all-nodes", action="store_true", help="also write refined blocks")
     p.add_argument("--png", help="also write a picture of the blocks")
     p.set_defaults(run=cmd_blocks)
+
+    p = sub.add_parser("slice", help="write a planar slice through the leaf cells as .vtp")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True, help="output .vtp file")
+    p.add_argument("--origin", type=float, nargs=3, metavar=("X", "Y", "Z"),
+                   help="a point of the plane (default: the domain centre)")
+    p.add_argument("--normal", type=float, nargs=3, metavar=("X", "Y", "Z"), default=[0.0, 0.0, 1.0],
+                   help="plane normal (default: 0 0 1)")
+    p.add_argument("--array", help="array to carry (default: the first array found)")
+    p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
+    p.add_argument("--png", help="also write a picture, coloured by the array")
+    p.set_defaults(run=cmd_slice)
+
+    p = sub.add_parser("height", help="write a height field over an axis-aligned slice as .vtp")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True, help="output .vtp file")
+    p.add_argument("--axis", type=int, choices=(0, 1, 2), default=2, help="slice normal (default: 2)")
+    p.add_argument("--position", type=float, help="slice position on the axis (default: the domain centre)")
+    p.add_argument("--scale", type=float, default=1.0, help="height per unit of the value (default: 1)")
+    p.add_argument("--array", help="array to lift (default: the first array found)")
+    p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
+    p.add_argument("--png", help="also write a picture, coloured by the array")
+    p.set_defaults(run=cmd_height)
 
     args = parser.parse_args(argv)
     try:

@@ -4,6 +4,18 @@ set(DecompositionEnzo_ARGS enzo)
 set(DecompositionAMReX_ARGS amrex)
 set(DecompositionChombo_ARGS chombo)
 set(DecompositionSyntheticBox_ARGS synthetic)
+set(SliceEnzo_ARGS enzo)
+set(SliceAMReX_ARGS amrex)
+set(SliceChombo_ARGS chombo)
+set(SliceSyntheticBox_ARGS synthetic)
+set(CellToPointEnzo_ARGS enzo)
+set(CellToPointAMReX_ARGS amrex)
+set(CellToPointChombo_ARGS chombo)
+set(CellToPointSyntheticBox_ARGS synthetic)
+set(HeightFieldEnzo_ARGS enzo)
+set(HeightFieldAMReX_ARGS amrex)
+set(HeightFieldChombo_ARGS chombo)
+set(HeightFieldSyntheticBox_ARGS synthetic)
 
 vtk_add_test_cxx(vtkSAMRCxxTests tests
   NO_DATA NO_VALID NO_OUTPUT
@@ -11,7 +23,19 @@ vtk_add_test_cxx(vtkSAMRCxxTests tests
   DecompositionEnzo,TestSAMRDecompositionData.cxx
   DecompositionAMReX,TestSAMRDecompositionData.cxx
   DecompositionChombo,TestSAMRDecompositionData.cxx
-  DecompositionSyntheticBox,TestSAMRDecompositionData.cxx)
+  DecompositionSyntheticBox,TestSAMRDecompositionData.cxx
+  SliceEnzo,TestSAMRSliceData.cxx
+  SliceAMReX,TestSAMRSliceData.cxx
+  SliceChombo,TestSAMRSliceData.cxx
+  SliceSyntheticBox,TestSAMRSliceData.cxx
+  CellToPointEnzo,TestSAMRCellToPointData.cxx
+  CellToPointAMReX,TestSAMRCellToPointData.cxx
+  CellToPointChombo,TestSAMRCellToPointData.cxx
+  CellToPointSyntheticBox,TestSAMRCellToPointData.cxx
+  HeightFieldEnzo,TestSAMRHeightFieldData.cxx
+  HeightFieldAMReX,TestSAMRHeightFieldData.cxx
+  HeightFieldChombo,TestSAMRHeightFieldData.cxx
+  HeightFieldSyntheticBox,TestSAMRHeightFieldData.cxx)
 list(REMOVE_DUPLICATES tests)
 vtk_test_cxx_executable(vtkSAMRCxxTests tests
   SAMRTestUtilities.cxx)

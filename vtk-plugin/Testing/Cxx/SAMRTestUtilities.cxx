@@ -1,6 +1,12 @@
 #include "SAMRTestUtilities.h"
 
 #include "vtkAMRBox.h"
+#include "vtkAMREnzoReader.h"
+#include "vtkAMReXGridReader.h"
+#include "vtkAlgorithm.h"
+#include "vtkDataArraySelection.h"
+#include "vtkXMLUniformGridAMRReader.h"
+#include <vtksys/SystemTools.hxx>
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
@@ -232,4 +238,85 @@ std::string CheckDecomposition(
   return "";
 }
 
+
+vtkSmartPointer<vtkAlgorithm> OpenDataSet(const std::string& which, const std::string& dir,
+  std::string& path, std::string& array, bool& known)
+{
+  known = true;
+  if (which == "enzo")
+  {
+    path = dir + "/enzo_moving7/DD0010/moving7_0010.hierarchy";
+    array = "Density";
+    if (!vtksys::SystemTools::FileExists(path))
+    {
+      return nullptr;
+    }
+    vtkNew<vtkAMREnzoReader> r;
+    r->SetFileName(path.c_str());
+    r->SetMaxLevel(100);
+    r->UpdateInformation();
+    r->GetCellDataArraySelection()->EnableAllArrays();
+    return vtkSmartPointer<vtkAlgorithm>(r.Get());
+  }
+  if (which == "amrex")
+  {
+    path = dir + "/amrex_advection_amrcore_3d/plt00000";
+    array = "phi";
+    if (!vtksys::SystemTools::FileExists(path + "/Header"))
+    {
+      return nullptr;
+    }
+    vtkNew<vtkAMReXGridReader> r;
+    r->SetFileName(path.c_str());
+    r->SetMaxLevel(100);
+    r->UpdateInformation();
+    r->GetCellDataArraySelection()->EnableAllArrays();
+    return vtkSmartPointer<vtkAlgorithm>(r.Get());
+  }
+  if (which == "chombo" || which == "synthetic")
+  {
+    path = which == "chombo"
+      ? dir + "/chombo3d/chombo3d_v1.1.vthb"
+      : dir + "/vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb";
+    array = which == "chombo" ? "phi" : "TestX";
+    if (!vtksys::SystemTools::FileExists(path))
+    {
+      return nullptr;
+    }
+    vtkNew<vtkXMLUniformGridAMRReader> r;
+    r->SetFileName(path.c_str());
+    r->SetMaximumLevelsToReadByDefault(0);
+    return vtkSmartPointer<vtkAlgorithm>(r.Get());
+  }
+  known = false;
+  return nullptr;
+}
+
+double PolygonArea(vtkPolyData* pd)
+{
+  double total = 0.0;
+  vtkNew<vtkIdList> ids;
+  vtkCellArray* polys = pd->GetPolys();
+  for (vtkIdType c = 0; c < polys->GetNumberOfCells(); ++c)
+  {
+    polys->GetCellAtId(c, ids);
+    double p0[3], a[3], b[3], s[3] = { 0, 0, 0 };
+    pd->GetPoint(ids->GetId(0), p0);
+    for (vtkIdType k = 1; k + 1 < ids->GetNumberOfIds(); ++k)
+    {
+      pd->GetPoint(ids->GetId(k), a);
+      pd->GetPoint(ids->GetId(k + 1), b);
+      for (int i = 0; i < 3; ++i)
+      {
+        a[i] -= p0[i];
+        b[i] -= p0[i];
+      }
+      s[0] += a[1] * b[2] - a[2] * b[1];
+      s[1] += a[2] * b[0] - a[0] * b[2];
+      s[2] += a[0] * b[1] - a[1] * b[0];
+    }
+    total += 0.5 * std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+  }
+  return total;
+}
 }

@@ -2,8 +2,11 @@
 #ifndef SAMRTestUtilities_h
 #define SAMRTestUtilities_h
 
+#include "vtkSmartPointer.h"
+
 #include <string>
 
+class vtkAlgorithm;
 class vtkOverlappingAMR;
 class vtkPolyData;
 
@@ -23,6 +26,16 @@ void DomainBounds(vtkOverlappingAMR* amr, double bounds[6]);
 /// their volumes add up to the domain volume (relative 1e-9). Returns "" or the reason.
 std::string CheckDecomposition(
   vtkPolyData* pd, vtkOverlappingAMR* amr, bool leaves, int maxLevel, int* numBlocks = nullptr);
+
+/// A VTK 9.1 reader, set to load all levels and arrays, for one of the shared data sets
+/// (enzo | amrex | chombo | synthetic) under `dir`. `path` receives the file; `array` a cell
+/// array of the data set. Returns null if the data set is missing; `known` is false for an
+/// unknown name.
+vtkSmartPointer<vtkAlgorithm> OpenDataSet(const std::string& which, const std::string& dir,
+  std::string& path, std::string& array, bool& known);
+
+/// Sum of the areas of the polygons of `pd`.
+double PolygonArea(vtkPolyData* pd);
 }
 
 #endif

@@ -1,0 +1,300 @@
+//! The canonical value of a lattice vertex: one value per vertex, whichever cell asks, so that
+//! piecewise trilinear interpolation is C0 across level boundaries (thesis 5.3.0.1, Fig. 5.4).
+//!
+//! * A dangling vertex (inside a face or edge of a coarser leaf cell around it) is made a
+//!   *dependent node*: its value is the trilinear interpolant of the coarsest such cell at the
+//!   vertex, whose corners are canonical values again. The coarse interpolant restricted to the
+//!   face is bilinear, so the fine cells' face interpolants reproduce it and no crack opens.
+//!   Recursion ends because every step goes to a strictly coarser level.
+//! * Any other vertex is a corner of every leaf cell around it; its value comes from one
+//!   source chosen by the caller ([`canonical`]'s `leaf`), e.g. the finest level's sample (the
+//!   white circles of Fig. 5.4, which restriction makes agree between levels).
+//!
+//! Vertices are given in finest-lattice units (vertex index × [`KdTree::scale`]), so vertices of
+//! all levels share one integer space and the classification is exact.
+
+use crate::decompose::{Block, KdTree};
+use crate::model::IndexBox;
+
+/// Point location at one maximal search depth with a small cache of the blocks found so far.
+///
+/// The canonical rule locates the 8 cells around each corner of a cell, and those mostly lie
+/// in a few blocks (the cell's own and its neighbours); a located leaf block answers for every
+/// finest cell inside it, so checking the cache first replaces most kd descents by a few
+/// comparisons. The cache only saves work: results are the same with or without it, so they
+/// do not depend on how a batch is split among threads. It lives per call or per batch chunk,
+/// never globally.
+pub(crate) struct Locator<'a> {
+    kd: &'a KdTree,
+    max_level: usize,
+    /// A ring of blocks with their half-open finest-lattice boxes (a fixed array: one is made
+    /// per single-point call, which must not allocate). Unused slots have empty boxes.
+    cache: [Cached; CACHE],
+    next: usize,
+    /// The slot that answered last.
+    last: usize,
+}
+
+#[derive(Clone, Copy)]
+struct Cached {
+    block: Block,
+    lo: [i64; 3],
+    hi: [i64; 3],
+}
+
+impl Cached {
+    #[inline]
+    fn holds(&self, c: [i64; 3]) -> bool {
+        (0..3).all(|a| self.lo[a] <= c[a] && c[a] < self.hi[a])
+    }
+}
+
+const CACHE: usize = 20;
+
+impl<'a> Locator<'a> {
+    pub fn new(kd: &'a KdTree, max_level: usize) -> Self {
+        let empty = Cached {
+            block: Block {
+                level: 0,
+                cells: IndexBox::new([0; 3], [-1; 3]),
+                patch: 0,
+            },
+            lo: [0; 3],
+            hi: [0; 3],
+        };
+        Locator {
+            kd,
+            max_level,
+            cache: [empty; CACHE],
+            next: 0,
+            last: 0,
+        }
+    }
+
+    pub fn kd(&self) -> &'a KdTree {
+        self.kd
+    }
+
+    /// [`KdTree::locate_cell`] of finest-lattice cell `c`. A block found with depth
+    /// `max_level` is a leaf or the tree is cut there, so it is the answer for every finest
+    /// cell inside it.
+    pub fn locate(&mut self, c: [i64; 3]) -> Option<Block> {
+        // The last hit first: consecutive queries mostly fall into the same block.
+        if self.cache[self.last].holds(c) {
+            return Some(self.cache[self.last].block);
+        }
+        if let Some(i) = self.cache.iter().position(|e| e.holds(c)) {
+            self.last = i;
+            return Some(self.cache[i].block);
+        }
+        let b = self.kd.locate_cell(c, self.max_level)?;
+        let s = self.kd.scale(b.level);
+        self.cache[self.next] = Cached {
+            block: b,
+            lo: [0, 1, 2].map(|a| b.cells.lo[a] * s[a]),
+            hi: [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * s[a]),
+        };
+        self.last = self.next;
+        self.next = (self.next + 1) % CACHE;
+        Some(b)
+    }
+}
+
+/// The leaf blocks (of levels ≤ a maximal search depth) holding the 8 finest-lattice cells
+/// around a finest-lattice vertex — the same point locations as
+/// [`crate::decompose::classify_vertex`], but keeping the blocks, because the canonical rule
+/// needs their patches and cells, not only the vertex class.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Around {
+    /// Octant `o` holds the cell `vf − 1 + ((o >> a) & 1)` per axis `a`; `None` outside the
+    /// domain.
+    pub blocks: [Option<Block>; 8],
+}
+
+impl Around {
+    pub fn gather(loc: &mut Locator, vf: [i64; 3]) -> Around {
+        let mut blocks = [None; 8];
+        for (oct, b) in blocks.iter_mut().enumerate() {
+            *b = loc.locate(octant_cell(vf, oct));
+        }
+        Around { blocks }
+    }
+    /// Finest level among the leaf cells around the vertex; `None` outside the domain.
+    pub fn finest(&self) -> Option<usize> {
+        self.blocks.iter().flatten().map(|b| b.level).max()
+    }
+
+    /// Coarsest level among the leaf cells around the vertex.
+    pub fn coarsest(&self) -> Option<usize> {
+        self.blocks.iter().flatten().map(|b| b.level).min()
+    }
+
+    /// Lowest global patch id among the blocks of `level` around the vertex. Patches of one
+    /// level are disjoint, so every level-`level` patch having the vertex on its box contains
+    /// one of these cells: this is the lowest-id such patch.
+    pub fn lowest_patch(&self, level: usize) -> Option<usize> {
+        self.blocks
+            .iter()
+            .flatten()
+            .filter(|b| b.level == level)
+            .map(|b| b.patch)
+            .min()
+    }
+
+    /// The coarsest leaf cell around the vertex for which it is dangling (not on that level's
+    /// lattice): its level and cell index. Several cells of that level may qualify; they share
+    /// the face or edge holding the vertex, so their interpolants agree there and the first
+    /// octant is taken for determinism.
+    pub fn coarsest_dangling(&self, kd: &KdTree, vf: [i64; 3]) -> Option<(usize, [i64; 3])> {
+        let coarsest = self.coarsest()?;
+        // Lattices nest, so the vertex is dangling for exactly the cells coarser than the
+        // coarsest level whose lattice holds it; one lattice test per level, not per cell.
+        let on_lattice = |l: usize| {
+            let s = kd.scale(l);
+            (0..3).all(|a| vf[a].rem_euclid(s[a]) == 0)
+        };
+        if on_lattice(coarsest) {
+            return None;
+        }
+        let (oct, b) = self
+            .blocks
+            .iter()
+            .enumerate()
+            .filter_map(|(o, b)| b.map(|b| (o, b)))
+            .find(|(_, b)| b.level == coarsest)?;
+        let s = kd.scale(b.level);
+        let c = octant_cell(vf, oct);
+        Some((b.level, [0, 1, 2].map(|a| c[a].div_euclid(s[a]))))
+    }
+}
+
+/// The finest-lattice cell of octant `oct` around finest-lattice vertex `vf`.
+#[inline]
+pub(crate) fn octant_cell(vf: [i64; 3], oct: usize) -> [i64; 3] {
+    [0, 1, 2].map(|a| vf[a] - 1 + ((oct >> a) & 1) as i64)
+}
+
+/// The canonical value at finest-lattice vertex `vf` among leaf cells of levels ≤ the
+/// locator's search depth. `leaf(vf, around)` supplies the value of a non-dangling vertex.
+/// `None` outside the domain.
+pub(crate) fn canonical<F>(loc: &mut Locator, vf: [i64; 3], leaf: &F) -> Option<f64>
+where
+    F: Fn([i64; 3], &Around) -> f64,
+{
+    let around = Around::gather(loc, vf);
+    canonical_with(loc, vf, &around, leaf)
+}
+
+/// [`canonical`] with the vertex's surroundings already located (with the same depth).
+pub(crate) fn canonical_with<F>(
+    loc: &mut Locator,
+    vf: [i64; 3],
+    around: &Around,
+    leaf: &F,
+) -> Option<f64>
+where
+    F: Fn([i64; 3], &Around) -> f64,
+{
+    around.finest()?;
+    match around.coarsest_dangling(loc.kd(), vf) {
+        Some((level, cell)) => Some(cell_interpolant(loc, level, cell, vf, leaf)),
+        None => Some(leaf(vf, around)),
+    }
+}
+
+/// The trilinear interpolant of level-`level` cell `cell`, whose corners carry canonical values,
+/// at finest-lattice vertex `vf` on the cell's closure (the dependent-node rule of 5.3). Only
+/// corners of the face or edge holding `vf` have non-zero weight; the others are not visited,
+/// which keeps the recursion to 4 (face) or 2 (edge) corners per step.
+pub(crate) fn cell_interpolant<F>(
+    loc: &mut Locator,
+    level: usize,
+    cell: [i64; 3],
+    vf: [i64; 3],
+    leaf: &F,
+) -> f64
+where
+    F: Fn([i64; 3], &Around) -> f64,
+{
+    let s = loc.kd().scale(level);
+    // Exact local coordinates num/s ∈ [0, 1] per axis.
+    let num = [0, 1, 2].map(|a| vf[a] - cell[a] * s[a]);
+    let mut acc = 0.0;
+    for corner in 0..8 {
+        let mut w = 1.0;
+        for a in 0..3 {
+            let n = if (corner >> a) & 1 == 1 {
+                num[a]
+            } else {
+                s[a] - num[a]
+            };
+            w *= n as f64 / s[a] as f64;
+        }
+        if w == 0.0 {
+            continue;
+        }
+        let cv = [0, 1, 2].map(|a| (cell[a] + ((corner >> a) & 1) as i64) * s[a]);
+        // A corner of an in-domain cell is in the domain; NaN would only flag a broken tree.
+        acc += w * canonical(loc, cv, leaf).unwrap_or(f64::NAN);
+    }
+    acc
+}
+
+/// Trilinear weights of the 8 corners of a cell at local coordinates `t`, corner bit `a` set
+/// meaning the upper side on axis `a` (the ordering [`octant_cell`] uses too).
+#[inline]
+pub(crate) fn trilinear_weights(t: [f64; 3]) -> [f64; 8] {
+    let mut w = [0.0; 8];
+    for (c, wc) in w.iter_mut().enumerate() {
+        let mut x = 1.0;
+        for (a, ta) in t.iter().enumerate() {
+            x *= if (c >> a) & 1 == 1 { *ta } else { 1.0 - ta };
+        }
+        *wc = x;
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_sum_to_one_and_pick_corners() {
+        let w = trilinear_weights([0.25, 0.5, 1.0]);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        // z = 1: only upper-z corners.
+        assert!(w[..4].iter().all(|x| *x == 0.0));
+        let w = trilinear_weights([1.0, 0.0, 1.0]);
+        assert_eq!(w[0b101], 1.0);
+    }
+
+    #[test]
+    fn cached_location_equals_kd_location() {
+        let h = crate::synth::generate(&crate::synth::SynthParams::default()).unwrap();
+        let kd = KdTree::build(&h).unwrap();
+        let n = 16 * kd.scale(0)[0];
+        let mut rng = crate::synth::Rng::new(11);
+        for m in 0..h.num_levels() {
+            let mut loc = Locator::new(&kd, m);
+            let mut c = [0i64; 3];
+            for _ in 0..20_000 {
+                // A random walk (cache hits) with jumps (misses), partly outside the domain.
+                if rng.below(50) == 0 {
+                    c = [0, 1, 2].map(|_| rng.below(n as u64 + 4) as i64 - 2);
+                } else {
+                    c[rng.below(3) as usize] += rng.below(3) as i64 - 1;
+                }
+                assert_eq!(loc.locate(c), kd.locate_cell(c, m), "cell {c:?} depth {m}");
+            }
+        }
+    }
+
+    #[test]
+    fn octant_cells_surround_the_vertex() {
+        let v = [4, -2, 0];
+        let cells: Vec<_> = (0..8).map(|o| octant_cell(v, o)).collect();
+        assert_eq!(cells[0], [3, -3, -1]);
+        assert_eq!(cells[7], [4, -2, 0]);
+    }
+}

@@ -1,0 +1,251 @@
+//! Cell-centred → vertex-centred resampling (thesis 5.3.0.2, Fig. 5.5, eq. 5.1), so that
+//! cell data can be interpolated C0-trilinearly instead of only nearest-neighbour.
+//!
+//! The dual grid of the cell centres breaks up at level boundaries, and stitching cells
+//! (Weber et al.) need restricted hierarchies, so the thesis moves the data to the vertices:
+//!
+//! * A non-dangling vertex X gets the mean of the 8 cell samples at X + (±h/2)³ (eq. 5.1),
+//!   h being the spacing of the finest level among the leaf cells around X. A stencil point
+//!   that lies in a coarser leaf cell has no sample of its own; it is "obtained by trilinear
+//!   interpolation on the highest resolved refinement level that contains the point". This is
+//!   done literally (more precisely than taking the nearest coarse cell): trilinear
+//!   interpolation on that level's dual grid, i.e. between its 8 cell centres around the
+//!   point, shifted by one cell on an axis (linear extrapolation) where the natural 8 are not
+//!   all on that level, and falling back to ever coarser levels (and finally to the nearest
+//!   sample) where no shift fits. So linear functions are reproduced exactly at every vertex
+//!   off the root boundary, also at level jumps ≥ 2.
+//! * On the root boundary the stencil points outside the domain are skipped and the mean of
+//!   the inside ones is taken: a first-order (constant) extrapolation, bounded by the data,
+//!   for "boundary values on the root level Λ0 are generated via extrapolation".
+//! * Dangling vertices get the dependent value (5.3.0.1): the trilinear — on the face
+//!   bilinear — interpolant of the coarsest leaf cell around them, from the resampled values
+//!   of its corners, which makes the result C0 even for plain per-patch trilinear
+//!   interpolation.
+//!
+//! Which leaf cells count: a vertex of level l that is a corner of a leaf cell of level ≤ l
+//! is classified among all leaf cells (maximal search depth = finest level), so that every
+//! patch holding it stores the one value the finest-level interpolant uses. A vertex all of
+//! whose surrounding cells are covered by finer levels has no leaf cell on its level; it is
+//! computed "on its own level", with maximal search depth l, which is the value a coarser
+//! approximation (5.2) at depth l reads.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::canonical::{canonical, canonical_with, octant_cell, Around, Locator};
+use crate::decompose::KdTree;
+use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::Error;
+
+/// Resamples cell field `field` of `kd`'s hierarchy to the vertices: a new hierarchy with the
+/// same levels and patches and one f64 vertex field of the same name, complete on every patch
+/// (vertices of covered cells included). Fails if there is no such field or it is not
+/// cell-centred. Parallel over patches and z-planes; every vertex is computed on its own, so
+/// the result does not depend on the number of threads.
+pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error> {
+    let h = kd.hierarchy();
+    let f = h.field(field)?;
+    if f.centering != Centering::Cell {
+        return Err(Error::InvalidArgument(format!(
+            "field '{field}' is vertex-centred; cell_to_vertex resamples cell-centred data"
+        )));
+    }
+    let finest = h.finest_level();
+    // Every block of the kd decomposition (leaves and refined ones) lies in one patch.
+    let mut blocks_of: Vec<Vec<IndexBox>> = vec![Vec::new(); h.num_patches()];
+    for (_, _, b) in kd.blocks(finest) {
+        if let Some(v) = blocks_of.get_mut(b.patch) {
+            v.push(b.cells);
+        }
+    }
+    let rs = Resampler {
+        kd,
+        field: f,
+        finest,
+    };
+    let values: Vec<Vec<f64>> = (0..h.num_patches())
+        .into_par_iter()
+        .map(|pid| rs.patch_values(pid, &blocks_of[pid]))
+        .collect();
+
+    let mut b = HierarchyBuilder::new(h.origin());
+    let mut index_in_level = vec![0usize; h.num_patches()];
+    for (l, lv) in h.levels().iter().enumerate() {
+        b.add_level(lv.spacing, lv.ratio);
+        for &pid in &lv.patches {
+            index_in_level[pid] = b.add_patch(l, h.patch(pid).cells)?;
+        }
+    }
+    let fid = b.add_field(&f.name, Centering::Vertex);
+    for (pid, v) in values.into_iter().enumerate() {
+        let p = h.patch(pid);
+        b.set_samples(fid, p.level, index_in_level[pid], p.cells, Samples::F64(v))?;
+    }
+    b.build()
+}
+
+struct Resampler<'a> {
+    kd: &'a KdTree,
+    field: &'a Field,
+    finest: usize,
+}
+
+impl Resampler<'_> {
+    #[inline]
+    fn cell_sample(&self, patch: usize, c: [i64; 3]) -> f64 {
+        let cells = self.kd.hierarchy().patch(patch).cells;
+        self.field.data[patch].get(cells.linear_index(c))
+    }
+
+    /// All vertex values of patch `pid`, x fastest. `blocks` are its kd blocks: a vertex
+    /// strictly inside one has the block's 8 cells around it, all on the patch's level and
+    /// either all leaves or all covered, so eq. 5.1 applies with the patch's own cells and no
+    /// classification is needed.
+    fn patch_values(&self, pid: usize, blocks: &[IndexBox]) -> Vec<f64> {
+        let p = self.kd.hierarchy().patch(pid);
+        let (l, cells) = (p.level, p.cells);
+        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let mut fast = vec![false; vb.num_cells() as usize];
+        for b in blocks {
+            for v in IndexBox::new(b.lo.map(|x| x + 1), b.hi).cells() {
+                fast[vb.linear_index(v)] = true;
+            }
+        }
+        let shape = vb.shape();
+        let plane = (shape[0] * shape[1]) as usize;
+        let mut out = vec![0.0; vb.num_cells() as usize];
+        out.par_chunks_mut(plane.max(1))
+            .enumerate()
+            .for_each(|(k, row)| {
+                // Block caches per search depth, shared along the row (speed only).
+                let mut all = Locator::new(self.kd, self.finest);
+                let mut own = Locator::new(self.kd, l);
+                for (n, slot) in row.iter_mut().enumerate() {
+                    let n = n as i64;
+                    let v = [
+                        vb.lo[0] + n % shape[0],
+                        vb.lo[1] + n / shape[0],
+                        vb.lo[2] + k as i64,
+                    ];
+                    *slot = if fast[vb.linear_index(v)] {
+                        let mut sum = 0.0;
+                        for oct in 0..8 {
+                            sum += self.cell_sample(pid, octant_cell(v, oct));
+                        }
+                        sum / 8.0
+                    } else {
+                        self.vertex_value(&mut all, &mut own, l, v)
+                    };
+                }
+            });
+        out
+    }
+
+    /// The resampled value at vertex `v` of level `l` (see the module doc for the depth used).
+    /// `all` and `own` locate with depths `finest` and `l`.
+    fn vertex_value(&self, all: &mut Locator, own: &mut Locator, l: usize, v: [i64; 3]) -> f64 {
+        let s = self.kd.scale(l);
+        let vf = [0, 1, 2].map(|a| v[a] * s[a]);
+        let leaf = |vf: [i64; 3], around: &Around| self.stencil(vf, around);
+        let around = Around::gather(all, vf);
+        let value = if around.coarsest().is_some_and(|c| c <= l) {
+            canonical_with(all, vf, &around, &leaf)
+        } else {
+            canonical(own, vf, &leaf)
+        };
+        value.unwrap_or(f64::NAN)
+    }
+
+    /// Eq. 5.1 at non-dangling finest-lattice vertex `vf` with the spacing of the finest leaf
+    /// level L around it. The stencil point of octant o lies in the same level-L cell as the
+    /// octant's finest cell, hence in the already located block of that octant.
+    fn stencil(&self, vf: [i64; 3], around: &Around) -> f64 {
+        let Some(fl) = around.finest() else {
+            return f64::NAN;
+        };
+        let s = self.kd.scale(fl);
+        let (mut sum, mut n) = (0.0, 0u32);
+        for (oct, b) in around.blocks.iter().enumerate() {
+            let Some(b) = b else { continue }; // outside: first-order extrapolation
+            let up = |a: usize| (oct >> a) & 1 == 1;
+            let value = if b.level == fl {
+                // The level-L cell whose centre is the stencil point (vf is on L's lattice).
+                let c = [0, 1, 2].map(|a| vf[a] / s[a] - 1 + up(a) as i64);
+                self.cell_sample(b.patch, c)
+            } else {
+                // Doubled finest-lattice coordinates keep the half-spacing offset integral.
+                let q2 = [0, 1, 2].map(|a| 2 * vf[a] + if up(a) { s[a] } else { -s[a] });
+                self.dual_trilinear(q2, b.level).unwrap_or_else(|| {
+                    let sb = self.kd.scale(b.level);
+                    let oc = octant_cell(vf, oct);
+                    self.cell_sample(b.patch, [0, 1, 2].map(|a| oc[a].div_euclid(sb[a])))
+                })
+            };
+            sum += value;
+            n += 1;
+        }
+        if n == 0 {
+            f64::NAN
+        } else {
+            sum / n as f64
+        }
+    }
+
+    /// Trilinear interpolation of the cell samples of level `m` (or the first coarser level
+    /// where it works) at the point with doubled finest-lattice coordinates `q2`, on the dual
+    /// grid of that level's cell centres. Per axis the natural pair of centres around the
+    /// point is tried first, then the pair shifted by one towards the cell holding the point
+    /// (weights outside [0, 1]: linear extrapolation); a pair cell with zero weight need not
+    /// exist. `None` if no level has all needed cells.
+    fn dual_trilinear(&self, q2: [i64; 3], m: usize) -> Option<f64> {
+        for m in (0..=m).rev() {
+            let s = self.kd.scale(m);
+            // Level-m cell-centre coordinates x = (q2 − s) / 2s: centre of cell i at x = i.
+            let mut base = [0i64; 3];
+            let mut t = [0.0f64; 3];
+            let mut shift = [0i64; 3];
+            for a in 0..3 {
+                let (num, den) = (q2[a] - s[a], 2 * s[a]);
+                base[a] = num.div_euclid(den);
+                let r = num.rem_euclid(den);
+                t[a] = r as f64 / den as f64;
+                // r = 0: the point is on a centre plane; the other pair is the same stencil.
+                shift[a] = if r == 0 {
+                    0
+                } else if 2 * r < den {
+                    -1
+                } else {
+                    1
+                };
+            }
+            'combo: for combo in 0..8usize {
+                if (0..3).any(|a| (combo >> a) & 1 == 1 && shift[a] == 0) {
+                    continue;
+                }
+                let mut acc = 0.0;
+                for corner in 0..8usize {
+                    let mut w = 1.0;
+                    let mut c = [0i64; 3];
+                    for a in 0..3 {
+                        let d = if (combo >> a) & 1 == 1 { shift[a] } else { 0 };
+                        let ta = t[a] - d as f64;
+                        let hi = (corner >> a) & 1 == 1;
+                        w *= if hi { ta } else { 1.0 - ta };
+                        c[a] = base[a] + d + hi as i64;
+                    }
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let lo_fine = [0, 1, 2].map(|a| c[a] * s[a]);
+                    match self.kd.locate_cell(lo_fine, m) {
+                        Some(b) if b.level == m => acc += w * self.cell_sample(b.patch, c),
+                        _ => continue 'combo,
+                    }
+                }
+                return Some(acc);
+            }
+        }
+        None
+    }
+}
