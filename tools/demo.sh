@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The demo: runs samrvis on the embedded Enzo dataset (tests/data/enzo_moving7) and writes
-# the kd block decomposition (.vtp) and a picture of it (.png) to out/.
+# The demo: runs samrvis on the embedded Enzo dataset (tests/data/enzo_moving7, 8 levels) and
+# writes to out/: the kd block decomposition, a slice through the collapsing core, and a
+# height field over it, each as .vtp plus a .png picture.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -9,4 +10,8 @@ data=tests/data/enzo_moving7/moving7_0010.hierarchy
 run() { xvfb-run -a -s "-screen 0 1280x1024x24" build/bin/samrvis "$@"; }
 run info "$data"
 run blocks "$data" -o out/blocks.vtp --png out/blocks.png
+run slice "$data" --array Temperature --origin 0.75 0.75 0.75 --normal 0 0 1 \
+  -o out/slice.vtp --png out/slice.png
+run height "$data" --array Temperature --axis 2 --position 0.75 --scale 2e-5 \
+  -o out/height.vtp --png out/height.png
 ls -l out
