@@ -25,11 +25,14 @@ set(samrvis_vtk_components
   CommonCore
   CommonDataModel
   CommonExecutionModel
+  CommonMisc
   FiltersCore
   IOAMR
   IOXML
   IOImage
   RenderingCore
+  RenderingVolume
+  RenderingVolumeOpenGL2
   RenderingOpenGL2
   InteractionStyle
   RenderingFreeType)
@@ -54,6 +57,11 @@ if (NOT EXISTS "${CMAKE_SOURCE_DIR}/Cargo.lock")
     "(the build uses `cargo build --locked`).")
 endif ()
 file(MAKE_DIRECTORY "${SAMRVIS_CXXBRIDGE_DIR}")
+# Hand-written bridge headers, found by the generated header as "samr-cxx/include/...".
+configure_file(
+  "${CMAKE_SOURCE_DIR}/cpp-bridge/include/samr_progress.h"
+  "${SAMRVIS_CXXBRIDGE_DIR}/samr-cxx/include/samr_progress.h"
+  COPYONLY)
 
 add_custom_target(samrvis_cargo
   COMMAND "${CMAKE_COMMAND}" -E env

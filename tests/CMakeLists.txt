@@ -4,6 +4,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(samrvis_python_tests
   decomposition
+  contour
   slice
   cell_to_point
   height_field)

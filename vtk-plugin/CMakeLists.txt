@@ -1,5 +1,6 @@
 # Module samrvis::SAMR (processed by vtk_module_build from the top-level CMakeLists.txt).
 set(classes
+  vtkSAMRContour
   vtkSAMRDecomposition
   vtkSAMRCellToPoint
   vtkSAMRHeightField
@@ -11,7 +12,8 @@ set(private_classes
 
 vtk_module_add_module(samrvis::SAMR
   CLASSES         ${classes}
-  PRIVATE_CLASSES ${private_classes})
+  PRIVATE_CLASSES ${private_classes}
+  PRIVATE_HEADERS vtkSAMRProgress.h)
 
 # The Rust staticlib stays private, and its symbols stay out of the module's exports.
 vtk_module_link(samrvis::SAMR PRIVATE samrvis::rust)

@@ -5,9 +5,11 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::pin::Pin;
 use std::sync::Arc;
 
 use samr::decompose::{KdTree, NodeKind};
+use samr::iso::IsoMode;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 
 #[cxx::bridge(namespace = "samrcxx")]
@@ -43,6 +45,20 @@ mod ffi {
         cell_values: Vec<f64>,
     }
 
+    /// An isosurface triangle mesh as flat arrays.
+    struct ContourResult {
+        /// x, y, z per point.
+        points: Vec<f64>,
+        /// Three point ids per triangle.
+        triangles: Vec<i64>,
+        /// Unit normal per point (x, y, z), towards larger values.
+        normals: Vec<f32>,
+        /// The isovalue of each point.
+        values: Vec<f64>,
+        /// Level of the leaf cell each triangle was made in.
+        level: Vec<i32>,
+    }
+
     /// A height-field triangle mesh as flat arrays.
     struct HeightResult {
         /// x, y, z per point.
@@ -51,6 +67,13 @@ mod ffi {
         triangles: Vec<i64>,
         /// One value per point.
         values: Vec<f64>,
+    }
+
+    unsafe extern "C++" {
+        include!("samr-cxx/include/samr_progress.h");
+        /// Implemented by the VTK classes: forwards to UpdateProgress / GetAbortExecute.
+        type ProgressHandle;
+        fn report(self: Pin<&mut ProgressHandle>, fraction: f64) -> bool;
     }
 
     extern "Rust" {
@@ -113,6 +136,16 @@ mod ffi {
             scale: f64,
             max_level: i32,
         ) -> Result<HeightResult>;
+        /// Isosurfaces of `field` for each of `isovalues`; `smooth` contours cell data through
+        /// the cell → vertex resampling instead of as cell faces (vertex data: ignored).
+        fn contour(
+            self: &SamrHierarchy,
+            field: &str,
+            isovalues: &[f64],
+            smooth: bool,
+            max_level: i32,
+            progress: Pin<&mut ProgressHandle>,
+        ) -> Result<ContourResult>;
         /// Cell field `field` resampled to the vertices: same levels and patches, one vertex
         /// field of the same name.
         fn cell_to_vertex(self: &SamrHierarchy, field: &str) -> Result<Box<SamrHierarchy>>;
@@ -353,6 +386,35 @@ impl SamrHierarchy {
                 point_values: m.point_values.unwrap_or_default(),
                 has_cell_values: m.cell_values.is_some(),
                 cell_values: m.cell_values.unwrap_or_default(),
+            })
+        })
+    }
+
+    fn contour(
+        &self,
+        field: &str,
+        isovalues: &[f64],
+        smooth: bool,
+        max_level: i32,
+        mut progress: Pin<&mut ffi::ProgressHandle>,
+    ) -> Result<ffi::ContourResult, String> {
+        guarded("contour", || {
+            let mode = if smooth { IsoMode::Smooth } else { IsoMode::Faces };
+            let m = samr::iso::contour_with_progress(
+                &self.kd,
+                field,
+                isovalues,
+                mode,
+                self.max_level(max_level),
+                &mut |f| progress.as_mut().report(f),
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(ffi::ContourResult {
+                points: m.points.iter().flatten().copied().collect(),
+                triangles: m.triangles.iter().flatten().map(|&v| v as i64).collect(),
+                normals: m.normals.iter().flatten().copied().collect(),
+                values: m.values,
+                level: m.level.iter().map(|&l| l as i32).collect(),
             })
         })
     }

@@ -4,13 +4,14 @@
 //! [`decompose`] (kd-tree of same-level blocks, point location, node classes) → [`interp`]
 //! (C0 sampling of cell and vertex data, cell → vertex resampling) → [`slice`](mod@slice) (planar
 //! slices of the leaf cells, 5.4.1) → [`heightfield`] (bars and transition-fan surfaces over
-//! axis slices, 5.4.2).
+//! axis slices, 5.4.2) and [`iso`] (crack-free isosurfaces of cell and vertex data, 5.4.3).
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod cluster;
 pub mod decompose;
 pub mod heightfield;
 pub mod interp;
+pub mod iso;
 pub mod model;
 pub mod slice;
 pub mod synth;

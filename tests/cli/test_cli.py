@@ -130,3 +130,20 @@ def test_height_array_position_and_picture(tmp_path):
     assert png.stat().st_size > 1000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     r = run("height", EMBEDDED, "--array", "no_such_array", "-o", str(out))
     assert r.returncode == 2 and "no_such_array" in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_contour_writes_vtp_and_picture(name, tmp_path):
+    out, png = tmp_path / "c.vtp", tmp_path / "c.png"
+    array = {"enzo": "Density", "amrex": "phi", "chombo": "phi", "vtk_synthetic": "TestX"}[name]
+    iso = {"enzo": "1e-24", "amrex": "1.5", "chombo": "-0.01", "vtk_synthetic": "-1.7"}[name]
+    r = run("contour", dataset(name), "--array", array, "--iso", iso, "-o", str(out), "--png", str(png))
+    assert r.returncode == 0, r.stderr
+    piece = ET.parse(out).getroot().find("PolyData/Piece")
+    assert int(piece.get("NumberOfPolys")) > 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_contour_errors(tmp_path):
+    r = run("contour", EMBEDDED, "--array", "nope", "--iso", "1", "-o", str(tmp_path / "c.vtp"))
+    assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr

@@ -118,6 +118,27 @@ def write_polydata(poly, path):
         raise CliError(f"{path}: could not write the output file")
 
 
+def write_picture(ren, path, size):
+    """Renders `ren` offscreen and writes it as a PNG."""
+    vtk = _vtk()
+    ren.ResetCameraClippingRange()
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(*size)
+    win.AddRenderer(ren)
+    win.Render()
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    writer = vtk.vtkPNGWriter()
+    writer.SetFileName(path)
+    writer.SetInputConnection(grab.GetOutputPort())
+    writer.Write()
+    if writer.GetErrorCode() != 0 or not os.path.isfile(path):
+        raise CliError(f"{path}: could not write the picture")
+
+
 def render_png(poly, path, array="level", size=(800, 600), wireframe_edges=True):
     """Offscreen picture of a polydata coloured by a cell array."""
     vtk = _vtk()
@@ -146,20 +167,7 @@ def render_png(poly, path, array="level", size=(800, 600), wireframe_edges=True)
     cam = ren.GetActiveCamera()
     cam.Azimuth(35)
     cam.Elevation(25)
-    ren.ResetCameraClippingRange()
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(*size)
-    win.AddRenderer(ren)
-    win.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(win)
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    writer = vtk.vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
+    write_picture(ren, path, size)
 
 
 def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
@@ -209,20 +217,7 @@ def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
     else:
         cam.Azimuth(35)
         cam.Elevation(25)
-    ren.ResetCameraClippingRange()
-    win = vtk.vtkRenderWindow()
-    win.SetOffScreenRendering(1)
-    win.SetSize(*size)
-    win.AddRenderer(ren)
-    win.Render()
-    grab = vtk.vtkWindowToImageFilter()
-    grab.SetInput(win)
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    writer = vtk.vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputConnection(grab.GetOutputPort())
-    writer.Write()
+    write_picture(ren, path, size)
 
 
 def _select_array(vtk, flt, name):
@@ -306,6 +301,142 @@ def cmd_height(args):
     return 0
 
 
+def cmd_contour(args):
+    import samrvis
+
+    vtk = _vtk()
+    reader = open_reader(args.file)
+    flt = samrvis.vtkSAMRContour()
+    flt.SetInputConnection(reader.GetOutputPort())
+    for i, v in enumerate(args.iso):
+        flt.SetValue(i, v)
+    if args.smooth:
+        flt.SetModeToSmooth()
+    flt.SetMaxLevel(args.max_level)
+    _select_array(vtk, flt, args.array)
+    run_filter(flt, reader, "contour", args.quiet)
+    poly = flt.GetOutput()
+    write_polydata(poly, args.output)
+    if args.png:
+        render_coloured(poly, args.png, "level")
+    print(
+        f"wrote {args.output}: {poly.GetNumberOfCells()} triangles"
+        + (f", picture {args.png}" if args.png else "")
+    )
+    return 0
+
+
+def parse_tf(spec, lo, hi):
+    """Transfer function points `v:r,g,b,a` (value, colour, opacity per unit distance); the
+    default ramps from transparent blue at the low end to opaque yellow at the high end."""
+    if not spec:
+        return [(lo, (0.1, 0.2, 1.0, 0.0)), (lo + 0.5 * (hi - lo), (0.9, 0.2, 0.3, 0.3)),
+                (hi, (1.0, 0.9, 0.1, 0.9))]
+    points = []
+    for item in spec:
+        try:
+            v, rgba = item.split(":")
+            c = tuple(float(x) for x in rgba.split(","))
+            if len(c) != 4:
+                raise ValueError
+            points.append((float(v), c))
+        except ValueError:
+            raise CliError(f"transfer function point '{item}' is not VALUE:R,G,B,A") from None
+    return sorted(points)
+
+
+def cmd_render(args):
+    import samrvis
+
+    vtk = _vtk()
+    reader = open_reader(args.file)
+    amr = reader.GetOutputDataObject(0)
+    mapper = samrvis.vtkSAMRVolumeMapper()
+    mapper.SetInputConnection(reader.GetOutputPort())
+    if args.array:
+        mapper.SelectScalarArray(args.array)
+    mapper.SetMaxLevel(args.max_level)
+    mapper.SetLODPixelThreshold(args.lod_pixels)
+    mapper.SetSampleDistance(args.sample_distance)
+    mapper.SetAdaptive(args.adaptive)
+    mapper.SetTolerance(args.tolerance)
+    lo, hi = args.range if args.range else _array_range(amr, args.array)
+    colour = vtk.vtkColorTransferFunction()
+    opacity = vtk.vtkPiecewiseFunction()
+    for v, (r, g, b, a) in parse_tf(args.tf, lo, hi):
+        colour.AddRGBPoint(v, r, g, b)
+        opacity.AddPoint(v, a)
+    prop = vtk.vtkVolumeProperty()
+    prop.SetColor(colour)
+    prop.SetScalarOpacity(opacity)
+    bounds = [0.0] * 6
+    amr.GetBounds(bounds)
+    diag = sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)) ** 0.5
+    prop.SetScalarOpacityUnitDistance(args.unit_distance or diag / 20.0)
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(prop)
+    ren = vtk.vtkRenderer()
+    ren.AddVolume(volume)
+    ren.ResetCamera()
+    cam = ren.GetActiveCamera()
+    cam.Azimuth(args.azimuth)
+    cam.Elevation(args.elevation)
+    cam.OrthogonalizeViewUp()
+    cam.Zoom(args.zoom)
+    errors = ErrorCatcher().watch(mapper)
+    ProgressBar("render", not args.quiet).watch(mapper)
+    image = vtk.vtkImageData()
+    ok = mapper.RenderImage(cam, volume, args.size[0], args.size[1], image)
+    if not ok or errors.messages:
+        raise CliError(errors.messages[-1].splitlines()[-1] if errors.messages else "rendering failed")
+    # Composite over the background colour for the picture.
+    bg = [int(255 * c) for c in args.background]
+    rgba = image.GetPointData().GetScalars()
+    out = vtk.vtkUnsignedCharArray()
+    out.SetNumberOfComponents(3)
+    out.SetNumberOfTuples(rgba.GetNumberOfTuples())
+    for i in range(rgba.GetNumberOfTuples()):
+        r, g, b, a = rgba.GetTuple4(i)
+        out.SetTuple3(i, *(round(c * a / 255.0 + bk * (1.0 - a / 255.0)) for c, bk in zip((r, g, b), bg)))
+    picture = vtk.vtkImageData()
+    picture.SetDimensions(args.size[0], args.size[1], 1)
+    picture.GetPointData().SetScalars(out)
+    writer = vtk.vtkPNGWriter()
+    writer.SetFileName(args.output)
+    writer.SetInputData(picture)
+    writer.Write()
+    if writer.GetErrorCode() != 0 or not os.path.isfile(args.output):
+        raise CliError(f"{args.output}: could not write the picture")
+    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {mapper.GetLastEvaluations()} samples")
+    return 0
+
+
+def _array_range(amr, name):
+    """Range of a cell or point array over all blocks (the first array when `name` is None)."""
+    lo, hi = float("inf"), float("-inf")
+    for level in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(level)):
+            g = amr.GetDataSet(level, i)
+            if g is None:
+                continue
+            for attrs in (g.GetCellData(), g.GetPointData()):
+                arr = attrs.GetArray(name) if name else None
+                if arr is None and not name:
+                    for k in range(attrs.GetNumberOfArrays()):
+                        a = attrs.GetArray(k)
+                        if a is not None and a.GetName() != "vtkGhostType" and a.GetNumberOfComponents() == 1:
+                            arr = a
+                            break
+                if arr is not None:
+                    r = arr.GetRange()
+                    lo, hi = min(lo, r[0]), max(hi, r[1])
+                    break
+    if not hi >= lo:
+        raise CliError(f"no array {name or ''} to render")
+    return (lo, hi if hi > lo else lo + 1.0)
+
+
 def cmd_info(args):
     import samrvis
 
@@ -373,6 +504,39 @@ def main(argv=None):
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by the array")
     p.set_defaults(run=cmd_height)
+
+    p = sub.add_parser("contour", help="write crack-free isosurfaces as .vtp")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True, help="output .vtp file")
+    p.add_argument("--iso", type=float, nargs="+", required=True, metavar="V", help="isovalues")
+    p.add_argument("--array", help="array to contour (default: the first array found)")
+    p.add_argument("--smooth", action="store_true",
+                   help="cell data: contour the resampled vertex data instead of cell faces")
+    p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
+    p.add_argument("--png", help="also write a picture, coloured by level")
+    p.set_defaults(run=cmd_contour)
+
+    p = sub.add_parser("render", help="volume-render the hierarchy to a .png (no window needed)")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True, help="output .png file")
+    p.add_argument("--array", help="array to render (default: the first array found)")
+    p.add_argument("--size", type=int, nargs=2, default=[512, 512], metavar=("W", "H"))
+    p.add_argument("--tf", nargs="+", metavar="V:R,G,B,A",
+                   help="transfer function points (default: a ramp over the range)")
+    p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="value range of the default transfer function (default: the array range)")
+    p.add_argument("--unit-distance", type=float, default=0.0,
+                   help="length the opacities refer to (default: 1/20 of the domain diagonal)")
+    p.add_argument("--azimuth", type=float, default=30.0)
+    p.add_argument("--elevation", type=float, default=20.0)
+    p.add_argument("--zoom", type=float, default=1.0)
+    p.add_argument("--background", type=float, nargs=3, default=[1.0, 1.0, 1.0], metavar=("R", "G", "B"))
+    p.add_argument("--sample-distance", type=float, default=-1.0, help="level-0 step (default: auto)")
+    p.add_argument("--adaptive", action="store_true", help="adaptive trapezoid/Simpson integration")
+    p.add_argument("--tolerance", type=float, default=1e-3, help="adaptive integration tolerance")
+    p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
+    p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
+    p.set_defaults(run=cmd_render)
 
     args = parser.parse_args(argv)
     try:

@@ -16,6 +16,10 @@ set(HeightFieldEnzo_ARGS enzo)
 set(HeightFieldAMReX_ARGS amrex)
 set(HeightFieldChombo_ARGS chombo)
 set(HeightFieldSyntheticBox_ARGS synthetic)
+set(ContourEnzo_ARGS enzo)
+set(ContourAMReX_ARGS amrex)
+set(ContourChombo_ARGS chombo)
+set(ContourSyntheticBox_ARGS synthetic)
 
 vtk_add_test_cxx(vtkSAMRCxxTests tests
   NO_DATA NO_VALID NO_OUTPUT
@@ -35,7 +39,11 @@ vtk_add_test_cxx(vtkSAMRCxxTests tests
   HeightFieldEnzo,TestSAMRHeightFieldData.cxx
   HeightFieldAMReX,TestSAMRHeightFieldData.cxx
   HeightFieldChombo,TestSAMRHeightFieldData.cxx
-  HeightFieldSyntheticBox,TestSAMRHeightFieldData.cxx)
+  HeightFieldSyntheticBox,TestSAMRHeightFieldData.cxx
+  ContourEnzo,TestSAMRContourData.cxx
+  ContourAMReX,TestSAMRContourData.cxx
+  ContourChombo,TestSAMRContourData.cxx
+  ContourSyntheticBox,TestSAMRContourData.cxx)
 list(REMOVE_DUPLICATES tests)
 vtk_test_cxx_executable(vtkSAMRCxxTests tests
   SAMRTestUtilities.cxx)

@@ -1,0 +1,201 @@
+//! Benchmark (not a test): isosurface extraction (thesis 5.4.3) on generated hierarchies —
+//! sized like the shared datasets (AMReX advection: 3 levels, ~2·10⁵ cells; Enzo moving7:
+//! 8 levels with ratio 2) and one large one (~10⁴ patches on 6 levels, as bench_decompose).
+//! Reports triangles, time, triangles/s and open (boundary) edges for cell faces, vertex data
+//! and smooth (resampled) cell data.
+//! Run: `cargo run --release -p samr --example bench_iso [threads]` (`BENCH_ISO_CASE=amrex`,
+//! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path).
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+use samr::cluster::ClusterParams;
+use samr::decompose::KdTree;
+use samr::iso::{contour, IsoMesh, IsoMode};
+use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use samr::synth::{generate, SynthParams};
+
+/// Edges used by one triangle (after merging exactly coincident points), and by more than 2.
+fn edge_stats(m: &IsoMesh) -> (usize, usize) {
+    let mut ids: HashMap<[u64; 4], u32> = HashMap::new();
+    let merged: Vec<u32> = m
+        .points
+        .iter()
+        .zip(&m.values)
+        .map(|(p, v)| {
+            let k = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), v.to_bits()];
+            let n = ids.len() as u32;
+            *ids.entry(k).or_insert(n)
+        })
+        .collect();
+    let mut uses: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in &m.triangles {
+        let g = t.map(|i| merged[i as usize]);
+        for k in 0..3 {
+            let (a, b) = (g[k], g[(k + 1) % 3]);
+            *uses.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    (
+        uses.values().filter(|&&n| n == 1).count(),
+        uses.values().filter(|&&n| n > 2).count(),
+    )
+}
+
+/// The level boxes of the shared Enzo moving7 DD0010 hierarchy (as VTK 9.1 reads them), with
+/// a collapse-like field 1 / (|x − c| + 10⁻³) around the finest box, cell and vertex centred.
+fn enzo_like() -> Result<Arc<Hierarchy>, samr::Error> {
+    let levels: [&[([i64; 3], [i64; 3])]; 8] = [
+        &[([0; 3], [15; 3])],
+        &[
+            ([6; 3], [15; 3]),
+            ([18, 16, 16], [27; 3]),
+            ([16, 18, 18], [17, 27, 27]),
+        ],
+        &[([36; 3], [55; 3])],
+        &[([86; 3], [105; 3])],
+        &[([184; 3], [199; 3])],
+        &[([378; 3], [389; 3])],
+        &[([764; 3], [773; 3])],
+        &[([1534, 1532, 1532], [1541; 3])],
+    ];
+    let c = [1538.0 / 2048.0, 1537.0 / 2048.0, 1537.0 / 2048.0];
+    let f = |p: [f64; 3]| {
+        1.0 / (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
+            + 1e-3)
+    };
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    let cell = b.add_field("cell", Centering::Cell);
+    let vertex = b.add_field("vertex", Centering::Vertex);
+    for (l, boxes) in levels.iter().enumerate() {
+        let h = 1.0 / (16 << l) as f64;
+        b.add_level([h; 3], [2; 3]);
+        for &(lo, hi) in boxes.iter() {
+            let bx = IndexBox::new(lo, hi);
+            let m = b.add_patch(l, bx)?;
+            let cv = bx
+                .cells()
+                .map(|q| f(q.map(|x| (x as f64 + 0.5) * h)))
+                .collect();
+            let vv = IndexBox::new(lo, hi.map(|x| x + 1))
+                .cells()
+                .map(|q| f(q.map(|x| x as f64 * h)))
+                .collect();
+            b.set_samples(cell, l, m, bx, Samples::F64(cv))?;
+            b.set_samples(vertex, l, m, bx, Samples::F64(vv))?;
+        }
+    }
+    b.build()
+}
+
+fn main() -> Result<(), samr::Error> {
+    if let Some(n) = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse::<usize>().ok())
+    {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| samr::Error::InvalidArgument(e.to_string()))?;
+    }
+    let cases = [
+        (
+            "amrex-sized (3 levels)",
+            SynthParams {
+                seed: 3,
+                root_cells: [32, 32, 16],
+                ratios: vec![[2; 3]; 2],
+                spheres: 3,
+                cluster: ClusterParams {
+                    efficiency: 0.7,
+                    min_extent: 4,
+                },
+                band: 0.05,
+            },
+        ),
+        (
+            "large (6 levels)",
+            SynthParams {
+                seed: 7,
+                root_cells: [32, 32, 32],
+                ratios: vec![[2; 3]; 5],
+                spheres: 4,
+                cluster: ClusterParams {
+                    efficiency: 0.8,
+                    min_extent: 4,
+                },
+                band: 0.02,
+            },
+        ),
+    ];
+    println!("threads: {}", rayon::current_num_threads());
+    let only = std::env::var("BENCH_ISO_CASE").ok();
+    let mut inputs = Vec::new();
+    if only.as_deref().is_none_or(|o| "enzo".starts_with(o)) {
+        inputs.push(("enzo-sized (8 levels, moving7's boxes)", enzo_like()?));
+    }
+    for (name, p) in cases {
+        if only.as_deref().is_some_and(|o| !name.starts_with(o)) {
+            continue;
+        }
+        inputs.push((name, generate(&p)?));
+    }
+    for (name, h) in inputs {
+        let kd = KdTree::build(&h)?;
+        let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
+        println!(
+            "{name}: levels {} patches {} cells {cells} leaf cells {}",
+            h.num_levels(),
+            h.num_patches(),
+            h.leaf_cell_count()
+        );
+        let path = std::env::var("BENCH_ISO_PATH").ok();
+        for (field, mode, label) in [
+            ("cell", IsoMode::Faces, "cell faces"),
+            ("vertex", IsoMode::Faces, "vertex (trilinear)"),
+            ("cell", IsoMode::Smooth, "cell smooth"),
+        ] {
+            if path.as_deref().is_some_and(|p| !label.starts_with(p)) {
+                continue;
+            }
+            if mode == IsoMode::Smooth {
+                let t = Instant::now();
+                let _ = samr::interp::cell_to_vertex(&kd, "cell")?;
+                println!(
+                    "  (cell → vertex resampling alone, part of smooth: {:.4} s)",
+                    t.elapsed().as_secs_f64()
+                );
+            }
+            let (a, b) = h.field(field)?.range();
+            // Geometric spacing for positive ranges (the density-like enzo field spans 10³).
+            let isos: Vec<f64> = (1..=3)
+                .map(|i| {
+                    let t = i as f64 / 4.0;
+                    if a > 0.0 {
+                        a * (b / a).powf(t)
+                    } else {
+                        a + (b - a) * t
+                    }
+                })
+                .collect();
+            // Warm-up, then the best of 2.
+            let mut m = contour(&kd, field, &isos, mode, h.finest_level())?;
+            let mut best = f64::INFINITY;
+            for _ in 0..2 {
+                let t = Instant::now();
+                m = contour(&kd, field, &isos, mode, h.finest_level())?;
+                best = best.min(t.elapsed().as_secs_f64());
+            }
+            let (open, over) = edge_stats(&m);
+            println!(
+                "  {label:<19} 3 isovalues: {:>9} triangles {:>9} points {:>8.4} s {:>6.2} Mtri/s | open edges {open} (domain boundary), edges used > 2×: {over}",
+                m.triangles.len(),
+                m.points.len(),
+                best,
+                m.triangles.len() as f64 / best / 1e6
+            );
+        }
+    }
+    Ok(())
+}

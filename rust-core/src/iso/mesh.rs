@@ -1,0 +1,140 @@
+//! Collecting triangles per work unit and welding them into one [`IsoMesh`].
+//!
+//! Each work unit welds its own points by [`Key`] (exact integer identity, no tolerance);
+//! the driver then appends the units in their fixed order, mapping keys to global point ids.
+//! Points are numbered in order of first appearance in that fixed order, and normals are
+//! summed in it, so the output is bit-identical for any number of threads.
+
+use super::lattice::Key;
+use super::IsoMesh;
+use crate::slice::hash::WeldMap;
+
+/// The triangles of one isovalue from one work unit, points welded within the unit.
+#[derive(Default)]
+pub(super) struct LocalMesh {
+    map: WeldMap<Key, u32>,
+    keys: Vec<Key>,
+    pos: Vec<[f64; 3]>,
+    /// Sum of the field-derived unit normals (gradient or face normal) of incident triangles.
+    nrm: Vec<[f64; 3]>,
+    tris: Vec<[u32; 3]>,
+    level: Vec<u32>,
+}
+
+impl LocalMesh {
+    fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
+        if let Some(&i) = self.map.get(&k) {
+            return i;
+        }
+        let i = self.keys.len() as u32;
+        self.map.insert(k, i);
+        self.keys.push(k);
+        self.pos.push(p);
+        self.nrm.push([0.0; 3]);
+        i
+    }
+
+    /// Adds a triangle (already oriented) with the unit normal `n` of the field there. A
+    /// triangle two of whose points weld (an edge crossing exactly at a sample equal to the
+    /// isovalue) is dropped: it has no area, and dropping it removes one use of its remaining
+    /// edge in each direction, which keeps the mesh's edge balance.
+    pub fn triangle(&mut self, pts: [(Key, [f64; 3]); 3], n: [f64; 3], level: usize) {
+        let ids = pts.map(|(k, p)| self.point(k, p));
+        if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
+            return;
+        }
+        for &i in &ids {
+            add(&mut self.nrm[i as usize], n);
+        }
+        self.tris.push(ids);
+        self.level.push(level as u32);
+    }
+}
+
+/// The global weld of one isovalue.
+#[derive(Default)]
+pub(super) struct GlobalMesh {
+    map: WeldMap<Key, u32>,
+    pos: Vec<[f64; 3]>,
+    nrm: Vec<[f64; 3]>,
+    tris: Vec<[u32; 3]>,
+    level: Vec<u32>,
+}
+
+impl GlobalMesh {
+    pub fn append(&mut self, m: LocalMesh) {
+        let mut remap = Vec::with_capacity(m.keys.len());
+        for (i, k) in m.keys.iter().enumerate() {
+            let next = self.pos.len() as u32;
+            let g = *self.map.entry(*k).or_insert(next);
+            if g == next {
+                self.pos.push(m.pos[i]);
+                self.nrm.push([0.0; 3]);
+            }
+            add(&mut self.nrm[g as usize], m.nrm[i]);
+            remap.push(g);
+        }
+        self.tris
+            .extend(m.tris.iter().map(|t| t.map(|i| remap[i as usize])));
+        self.level.extend(m.level);
+    }
+
+    pub fn num_points(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Moves the weld into `out` (after the points already there), with isovalue `iso`.
+    /// Normals: the normalised sum of the field normals; where that sum cancels, the
+    /// normalised sum of the incident triangles' area vectors.
+    pub fn finish_into(self, iso: f64, out: &mut IsoMesh) {
+        let base = out.points.len() as u32;
+        let mut geo = vec![[0.0f64; 3]; self.pos.len()];
+        for t in &self.tris {
+            let [a, b, c] = t.map(|i| self.pos[i as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            for &i in t {
+                add(&mut geo[i as usize], n);
+            }
+        }
+        out.points.extend_from_slice(&self.pos);
+        out.values.extend(std::iter::repeat_n(iso, self.pos.len()));
+        for (n, g) in self.nrm.iter().zip(&geo) {
+            out.normals
+                .push(unit(*n).or_else(|| unit(*g)).unwrap_or([0.0; 3]));
+        }
+        out.triangles
+            .extend(self.tris.iter().map(|t| t.map(|i| i + base)));
+        out.level.extend(self.level);
+    }
+}
+
+#[inline]
+fn add(a: &mut [f64; 3], b: [f64; 3]) {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
+    }
+}
+
+fn unit(v: [f64; 3]) -> Option<[f32; 3]> {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (l > 0.0 && l.is_finite()).then(|| v.map(|x| (x / l) as f32))
+}
+
+#[inline]
+pub(super) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+#[inline]
+pub(super) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline]
+pub(super) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}

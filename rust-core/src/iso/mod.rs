@@ -1,0 +1,279 @@
+//! Isosurfaces of SAMR fields on the leaf cells of the kd decomposition (thesis 3.3.2, 5.4.3).
+//!
+//! The requirements of 3.3.2 drive the design: the approximating surface must be C0 for a
+//! continuous interpolant (no cracks at level boundaries), topologically consistent with the
+//! interpolant's level set, invariant under `f → −f, iso → −iso`, and — for shading — free of
+//! T-vertices (5.4.3.3). Three paths:
+//!
+//! * Cell data, [`IsoMode::Faces`]: nearest-neighbour interpolation, the surface made of cell
+//!   faces between cells below and above the isovalue (5.4.3.1, Fig. 5.10), see `faces`.
+//! * Vertex data (any mode): the C0 trilinear interpolant, contoured by marching tetrahedra on
+//!   a conforming split of the leaf cells into tetrahedra and pyramids (5.4.3.2–5.4.3.3,
+//!   Fig. 5.11–5.14), see `tets`.
+//! * Cell data, [`IsoMode::Smooth`]: the cell data resampled to the vertices
+//!   ([`crate::interp::cell_to_vertex`], 5.3.0.2) and contoured like vertex data.
+//!
+//! All positions are exact integers on the finest lattice (doubled, so centres are integral)
+//! until the very end, so the surface is welded exactly: away from the domain boundary every
+//! edge is used by exactly two triangles, once in each direction (for [`IsoMode::Faces`]
+//! except at discrete saddles, where four faces share one cell edge — the nearest-neighbour
+//! level set itself is not a manifold there; those edges are used twice in each direction).
+//!
+//! Work: the leaf blocks are cut into fixed work units that run in parallel and are welded in
+//! unit order (identical output for any thread count). A block is skipped when no isovalue
+//! lies within the value range of it and the blocks touching it, which bounds every value its
+//! cells can use (most blocks, for the thin surfaces of AMR data).
+//!
+//! Orientation, all paths: a triangle is counter-clockwise seen from the side where the field
+//! is larger, i.e. its right-hand normal points from values `< iso` towards values `≥ iso`
+//! (along the gradient). A sample equal to the isovalue counts as above; for vertex data the
+//! surface then passes through that sample (crossings there weld to it and triangles that
+//! collapse are dropped), and where several sheets meet at such a point it may pinch there.
+//!
+//! Topological consistency (3.3.2) holds, for the trilinear path, with the piecewise linear
+//! interpolant on the tetrahedra, which classifies every lattice vertex as the trilinear one
+//! does but may resolve an ambiguous face the other way than the asymptotic decider (`tets`).
+//!
+//! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right): only the crossing on a
+//! regular cell's main diagonal — inside the cell, so removable without touching the welding
+//! with the neighbours — is removed and its star re-fanned (10–16 % fewer triangles on the
+//! test hierarchies). Not done: merging across cells (compact cubes proper), reduction in
+//! split cells, and any reduction of the cell-face surfaces.
+
+mod faces;
+mod lattice;
+mod mesh;
+mod tets;
+
+use rayon::prelude::*;
+
+use crate::decompose::{Block, KdTree};
+use crate::interp::cell_to_vertex;
+use crate::model::{Centering, IndexBox, Samples};
+use crate::Error;
+use lattice::{leaf_blocks, neighbourhood_ranges, Loc, Positions};
+use mesh::{GlobalMesh, LocalMesh};
+
+/// A welded triangle mesh of one or more isosurfaces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IsoMesh {
+    pub points: Vec<[f64; 3]>,
+    /// Counter-clockwise seen from the side where the field is larger (module docs).
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit normal per point, pointing towards larger values: for vertex data the mean of the
+    /// gradients of the tetrahedra around it, for [`IsoMode::Faces`] the mean of the face
+    /// normals; where that mean cancels, the mean of the triangles' area vectors.
+    pub normals: Vec<[f32; 3]>,
+    /// The isovalue each point belongs to (the surfaces of several isovalues are not welded
+    /// to each other; points come grouped by isovalue, in the order given).
+    pub values: Vec<f64>,
+    /// Level of the leaf cell each triangle was made in.
+    pub level: Vec<u32>,
+}
+
+/// How cell data is contoured; vertex data always takes the trilinear path.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IsoMode {
+    /// Nearest-neighbour: the cell faces between cells below and above the value (5.4.3.1).
+    Faces,
+    /// Resampled to the vertices (5.3.0.2), then trilinear like vertex data.
+    Smooth,
+}
+
+/// The isosurfaces of `field` for every value in `isovalues` on the leaf cells of the kd
+/// tree cut at `max_level` (clamped to the finest level). See the module docs for the paths.
+///
+/// Fails for an unknown field or a non-finite isovalue. Parallel over fixed work units, so the
+/// result is identical for any number of threads.
+pub fn contour(
+    kd: &KdTree,
+    field: &str,
+    isovalues: &[f64],
+    mode: IsoMode,
+    max_level: usize,
+) -> Result<IsoMesh, Error> {
+    contour_with_progress(kd, field, isovalues, mode, max_level, &mut |_| true)
+}
+
+/// [`contour`] with progress reports: `progress(fraction done)` is called on the calling
+/// thread between parallel chunks; returning `false` stops the work with [`Error::Aborted`].
+pub fn contour_with_progress(
+    kd: &KdTree,
+    field: &str,
+    isovalues: &[f64],
+    mode: IsoMode,
+    max_level: usize,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<IsoMesh, Error> {
+    let h = kd.hierarchy();
+    let f = h.field(field)?;
+    if let Some(v) = isovalues.iter().find(|v| !v.is_finite()) {
+        return Err(Error::InvalidArgument(format!(
+            "isovalue {v} is not finite"
+        )));
+    }
+    let max_level = max_level.min(h.finest_level());
+    match (f.centering, mode) {
+        (Centering::Cell, IsoMode::Faces) => {
+            let job = faces::Faces {
+                h,
+                field: f,
+                isos: isovalues,
+                pos: Positions::new(kd),
+            };
+            drive(
+                kd,
+                max_level,
+                isovalues,
+                progress,
+                |b| sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false),
+                |loc, b, sub, out| job.unit(loc, b, sub, &mut faces::Scratch::default(), out),
+            )
+        }
+        (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, progress),
+        (Centering::Cell, IsoMode::Smooth) => {
+            let hv = cell_to_vertex(kd, field)?;
+            let kdv = KdTree::build(&hv)?;
+            if !progress(0.0) {
+                return Err(Error::Aborted);
+            }
+            vertex_path(&kdv, field, isovalues, max_level, progress)
+        }
+    }
+}
+
+fn vertex_path(
+    kd: &KdTree,
+    field: &str,
+    isovalues: &[f64],
+    max_level: usize,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<IsoMesh, Error> {
+    let h = kd.hierarchy();
+    let job = tets::Tets {
+        h,
+        field: h.field(field)?,
+        isos: isovalues,
+        pos: Positions::new(kd),
+    };
+    drive(
+        kd,
+        max_level,
+        isovalues,
+        progress,
+        |b| {
+            sample_range(
+                &job.field.data[b.patch],
+                &h.patch(b.patch).cells,
+                &b.cells,
+                true,
+            )
+        },
+        |loc, b, sub, out| job.unit(loc, b, sub, &mut tets::Scratch::default(), out),
+    )
+}
+
+/// Smallest and largest sample of the cells (or, with `vertices`, the cell vertices) of
+/// `part` in a patch with box `patch`.
+fn sample_range(data: &Samples, patch: &IndexBox, part: &IndexBox, vertices: bool) -> (f64, f64) {
+    let grow = |b: &IndexBox| IndexBox::new(b.lo, b.hi.map(|x| x + 1));
+    let (whole, part) = if vertices {
+        (grow(patch), grow(part))
+    } else {
+        (*patch, *part)
+    };
+    part.cells()
+        .map(|c| data.get(whole.linear_index(c)))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
+/// Cells per work unit: enough to amortise the per-unit weld map, small enough to balance.
+const UNIT_CELLS: u64 = 4096;
+/// Progress reports (and abort checks) per run.
+const CHUNKS: u64 = 32;
+
+/// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
+/// on them in parallel chunks, and welds the unit meshes in unit order.
+fn drive<R, W>(
+    kd: &KdTree,
+    max_level: usize,
+    isovalues: &[f64],
+    progress: &mut dyn FnMut(f64) -> bool,
+    range: R,
+    work: W,
+) -> Result<IsoMesh, Error>
+where
+    R: Fn(&Block) -> (f64, f64) + Sync,
+    W: Fn(&mut Loc, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
+{
+    let blocks = leaf_blocks(kd, max_level);
+    let own: Vec<(f64, f64)> = blocks.par_iter().map(&range).collect();
+    let near = neighbourhood_ranges(kd, &blocks, &own);
+    let mut units: Vec<(Block, IndexBox)> = Vec::new();
+    for (b, (lo, hi)) in blocks.into_iter().zip(near) {
+        // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
+        // outside it (v ≥ iso for all, or v < iso for all).
+        if !isovalues.iter().any(|&iso| lo < iso && iso <= hi) {
+            continue;
+        }
+        let mut stack = vec![b.cells];
+        while let Some(bx) = stack.pop() {
+            if bx.num_cells() <= UNIT_CELLS {
+                units.push((b, bx));
+                continue;
+            }
+            let a = (0..3).max_by_key(|&a| (bx.extent(a), 2 - a)).unwrap_or(0);
+            let mid = bx.lo[a] + bx.extent(a) / 2;
+            let (mut lo, mut hi) = (bx, bx);
+            lo.hi[a] = mid - 1;
+            hi.lo[a] = mid;
+            stack.push(hi);
+            stack.push(lo);
+        }
+    }
+    let total: u64 = units.iter().map(|u| u.1.num_cells()).sum::<u64>().max(1);
+    let per_chunk = total.div_ceil(CHUNKS);
+    let mut global: Vec<GlobalMesh> = isovalues.iter().map(|_| GlobalMesh::default()).collect();
+    let (mut start, mut done) = (0usize, 0u64);
+    while start < units.len() {
+        let mut end = start;
+        let mut cells = 0;
+        while end < units.len() && (cells < per_chunk || end == start) {
+            cells += units[end].1.num_cells();
+            end += 1;
+        }
+        let outs: Vec<Vec<LocalMesh>> = units[start..end]
+            .par_iter()
+            .map(|(b, sub)| {
+                let mut loc = Loc::new(kd, max_level);
+                let mut out: Vec<LocalMesh> =
+                    isovalues.iter().map(|_| LocalMesh::default()).collect();
+                work(&mut loc, b, sub, &mut out);
+                out
+            })
+            .collect();
+        for unit in outs {
+            for (g, m) in global.iter_mut().zip(unit) {
+                g.append(m);
+            }
+        }
+        done += cells;
+        start = end;
+        if !progress(done as f64 / total as f64) {
+            return Err(Error::Aborted);
+        }
+    }
+    let mut mesh = IsoMesh::default();
+    let n: usize = global.iter().map(|g| g.num_points()).sum();
+    if u32::try_from(n).is_err() {
+        return Err(Error::InvalidArgument(format!(
+            "the isosurface has {n} points, more than 32-bit indices can address"
+        )));
+    }
+    for (g, &iso) in global.into_iter().zip(isovalues) {
+        g.finish_into(iso, &mut mesh);
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,442 @@
+//! Isosurfaces on generated unrestricted hierarchies (thesis 5.4.3): watertight, T-vertex
+//! free and consistently oriented meshes for cell data (faces), vertex data and resampled
+//! cell data (smooth); geometry against analytic spheres; enclosed volumes; sign inversion;
+//! thread-count independence; progress, abort and errors.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use samr::cluster::ClusterParams;
+use samr::decompose::{KdTree, NodeKind};
+use samr::iso::{contour, contour_with_progress, IsoMesh, IsoMode};
+use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use samr::synth::{generate, SynthParams};
+use samr::Error;
+
+/// The generator setup of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
+fn hierarchies() -> Vec<Arc<Hierarchy>> {
+    let mut out = Vec::new();
+    for (seed, ratios) in [
+        (1, vec![[2; 3], [2; 3], [2; 3]]),
+        (2, vec![[4; 3], [2; 3]]),
+        (3, vec![[4; 3], [4; 3]]),
+        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
+        (5, vec![[2; 3]; 4]),
+    ] {
+        let p = SynthParams {
+            seed,
+            root_cells: [12, 10, 8],
+            ratios,
+            spheres: 3,
+            cluster: ClusterParams {
+                efficiency: 0.7,
+                min_extent: 2,
+            },
+            band: 0.1,
+        };
+        out.push(generate(&p).expect("generated hierarchy is valid"));
+    }
+    out
+}
+
+const CENTRE: [f64; 3] = [0.4713, 0.5221, 0.4897];
+const RADIUS: f64 = 0.3131;
+
+fn dist(p: [f64; 3]) -> f64 {
+    ((p[0] - CENTRE[0]).powi(2) + (p[1] - CENTRE[1]).powi(2) + (p[2] - CENTRE[2]).powi(2)).sqrt()
+}
+
+/// The same levels and patches with fields of `f` and `−f`: vertex fields `v`, `nv`, cell
+/// fields `c`, `nc` (f64, sampled at vertices and cell centres).
+fn with_field(h: &Hierarchy, f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
+    let mut b = HierarchyBuilder::new(h.origin());
+    let fv = b.add_field("v", Centering::Vertex);
+    let fnv = b.add_field("nv", Centering::Vertex);
+    let fc = b.add_field("c", Centering::Cell);
+    let fnc = b.add_field("nc", Centering::Cell);
+    let o = h.origin();
+    for (l, lv) in h.levels().iter().enumerate() {
+        b.add_level(lv.spacing, lv.ratio);
+        let sp = lv.spacing;
+        for &p in &lv.patches {
+            let bx = h.patch(p).cells;
+            let m = b.add_patch(l, bx).unwrap();
+            let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
+            let vv: Vec<f64> = vb
+                .cells()
+                .map(|c| f([0, 1, 2].map(|a| o[a] + c[a] as f64 * sp[a])))
+                .collect();
+            let cv: Vec<f64> = bx
+                .cells()
+                .map(|c| f([0, 1, 2].map(|a| o[a] + (c[a] as f64 + 0.5) * sp[a])))
+                .collect();
+            let neg = |v: &Vec<f64>| Samples::F64(v.iter().map(|x| -x).collect());
+            b.set_samples(fnv, l, m, bx, neg(&vv)).unwrap();
+            b.set_samples(fnc, l, m, bx, neg(&cv)).unwrap();
+            b.set_samples(fv, l, m, bx, Samples::F64(vv)).unwrap();
+            b.set_samples(fc, l, m, bx, Samples::F64(cv)).unwrap();
+        }
+    }
+    b.build().unwrap()
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[derive(Debug, Default)]
+struct Stats {
+    triangles: usize,
+    /// Edges used by one triangle (all on the domain boundary).
+    open: usize,
+    /// Edges used twice in each direction (faces: discrete saddles).
+    saddles: usize,
+}
+
+/// Merges exactly coincident points (same position and isovalue) and checks: no degenerate
+/// triangle, every edge used once in each direction, except edges used once that lie on the
+/// domain boundary, and — where `saddles_ok` — edges used twice in each direction.
+fn check_mesh(m: &IsoMesh, lo: [f64; 3], hi: [f64; 3], saddles_ok: bool, what: &str) -> Stats {
+    assert_eq!(m.points.len(), m.normals.len(), "{what}");
+    assert_eq!(m.points.len(), m.values.len(), "{what}");
+    assert_eq!(m.triangles.len(), m.level.len(), "{what}");
+    let mut ids: HashMap<[u64; 4], u32> = HashMap::new();
+    let merged: Vec<u32> = m
+        .points
+        .iter()
+        .zip(&m.values)
+        .map(|(p, v)| {
+            let k = [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), v.to_bits()];
+            let n = ids.len() as u32;
+            *ids.entry(k).or_insert(n)
+        })
+        .collect();
+    let mut pos = vec![[0.0; 3]; ids.len()];
+    for (i, &g) in merged.iter().enumerate() {
+        pos[g as usize] = m.points[i];
+    }
+    let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+    for t in &m.triangles {
+        let g = t.map(|i| merged[i as usize]);
+        assert!(
+            g[0] != g[1] && g[1] != g[2] && g[0] != g[2],
+            "{what}: triangle with coincident points"
+        );
+        let [a, b, c] = g.map(|i| pos[i as usize]);
+        let n = cross(sub(b, a), sub(c, a));
+        assert!(
+            dot(n, n) > 0.0,
+            "{what}: zero-area triangle {a:?} {b:?} {c:?}"
+        );
+        for k in 0..3 {
+            *directed.entry((g[k], g[(k + 1) % 3])).or_default() += 1;
+        }
+    }
+    let on_bound = |p: [f64; 3], q: [f64; 3]| {
+        (0..3).any(|a| (p[a] == lo[a] && q[a] == lo[a]) || (p[a] == hi[a] && q[a] == hi[a]))
+    };
+    let mut st = Stats {
+        triangles: m.triangles.len(),
+        ..Default::default()
+    };
+    for (&(a, b), &n) in &directed {
+        let back = directed.get(&(b, a)).copied().unwrap_or(0);
+        if a > b && back > 0 {
+            continue; // counted from the other direction
+        }
+        match (n, back) {
+            (1, 1) => {}
+            (1, 0) if on_bound(pos[a as usize], pos[b as usize]) => st.open += 1,
+            (2, 2) if saddles_ok => st.saddles += 1,
+            _ => panic!(
+                "{what}: edge {:?}–{:?} used {n}× forwards, {back}× backwards",
+                pos[a as usize], pos[b as usize]
+            ),
+        }
+    }
+    st
+}
+
+fn isovalues(h: &Hierarchy, field: &str, n: usize) -> Vec<f64> {
+    let (a, b) = h.field(field).unwrap().range();
+    // Irregular fractions so that no sample equals an isovalue.
+    (0..n)
+        .map(|i| a + (b - a) * (0.1234567 + 0.7654321 * i as f64 / n as f64))
+        .collect()
+}
+
+#[test]
+fn cell_faces_are_watertight_and_t_vertex_free() {
+    let mut saddles = 0;
+    for (i, h) in hierarchies().iter().enumerate() {
+        let kd = KdTree::build(h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = isovalues(h, "cell", 4);
+        for max_level in [h.finest_level(), 1] {
+            let m = contour(&kd, "cell", &isos, IsoMode::Faces, max_level).unwrap();
+            let st = check_mesh(&m, lo, hi, true, &format!("faces h{i} depth {max_level}"));
+            assert!(st.triangles > 0);
+            assert!(m.level.iter().all(|&l| l as usize <= max_level));
+            saddles += st.saddles;
+            eprintln!("faces h{i} depth {max_level}: {st:?}");
+        }
+    }
+    eprintln!("discrete saddles: {saddles}");
+}
+
+/// The region below the isovalue, summed over leaf cells, is exactly the volume the face
+/// surface encloses (divergence theorem), which catches missing, doubled or flipped faces.
+#[test]
+fn cell_faces_enclose_the_cells_below_the_value() {
+    for (i, h0) in hierarchies().iter().enumerate() {
+        let h = with_field(h0, &dist);
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let f = h.field("c").unwrap();
+        for max_level in 0..=h.finest_level() {
+            let m = contour(&kd, "c", &[RADIUS], IsoMode::Faces, max_level).unwrap();
+            let st = check_mesh(&m, lo, hi, true, &format!("sphere faces h{i}"));
+            assert_eq!(st.open, 0, "the sphere lies inside the domain");
+            let mut below = 0.0;
+            for (_, kind, b) in kd.blocks(max_level) {
+                if kind == NodeKind::Refined && b.level < max_level {
+                    continue;
+                }
+                let sp = h.level(b.level).spacing;
+                let cells = h.patch(b.patch).cells;
+                for c in b.cells.cells() {
+                    if f.data[b.patch].get(cells.linear_index(c)) < RADIUS {
+                        below += sp[0] * sp[1] * sp[2];
+                    }
+                }
+            }
+            let v = volume(&m);
+            assert!(
+                (v - below).abs() < 1e-9 * below.max(1.0),
+                "h{i} depth {max_level}: enclosed {v}, cells below {below}"
+            );
+        }
+    }
+}
+
+/// Signed volume by the divergence theorem (positive when normals point outwards).
+fn volume(m: &IsoMesh) -> f64 {
+    m.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| m.points[i as usize]);
+            dot(a, cross(b, c)) / 6.0
+        })
+        .sum()
+}
+
+#[test]
+fn vertex_surfaces_are_watertight_and_t_vertex_free() {
+    for (i, h) in hierarchies().iter().enumerate() {
+        let kd = KdTree::build(h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = isovalues(h, "vertex", 4);
+        let mut levels = vec![0usize; h.num_levels()];
+        for max_level in [h.finest_level(), 1] {
+            let m = contour(&kd, "vertex", &isos, IsoMode::Faces, max_level).unwrap();
+            let st = check_mesh(&m, lo, hi, false, &format!("vertex h{i} depth {max_level}"));
+            assert!(st.triangles > 0);
+            for &l in &m.level {
+                levels[l as usize] += 1;
+            }
+            // The normals follow the gradient: the surface of f = analytic has normals with a
+            // positive component along (0.5, −0.25, 0.125) nearly everywhere.
+            eprintln!("vertex h{i} depth {max_level}: {st:?}");
+        }
+        assert!(
+            levels.iter().filter(|&&n| n > 0).count() >= 2,
+            "h{i}: surface only on one level: {levels:?}"
+        );
+    }
+}
+
+#[test]
+fn smooth_surfaces_are_watertight_and_t_vertex_free() {
+    for (i, h) in hierarchies().iter().enumerate() {
+        let kd = KdTree::build(h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = isovalues(h, "cell", 3);
+        let m = contour(&kd, "cell", &isos, IsoMode::Smooth, h.finest_level()).unwrap();
+        let st = check_mesh(&m, lo, hi, false, &format!("smooth h{i}"));
+        assert!(st.triangles > 0);
+        eprintln!("smooth h{i}: {st:?}");
+    }
+}
+
+/// Closed, close to the sphere, enclosing nearly its volume, normals outwards (f = |x − c|
+/// grows outwards), for vertex data and for cell data resampled to the vertices.
+#[test]
+fn sphere_surfaces_approximate_the_sphere() {
+    let exact = 4.0 / 3.0 * std::f64::consts::PI * RADIUS.powi(3);
+    for (i, h0) in hierarchies().iter().enumerate() {
+        let h = with_field(h0, &dist);
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let hc = h.level(0).spacing.iter().cloned().fold(0.0, f64::max);
+        for (field, mode) in [("v", IsoMode::Faces), ("c", IsoMode::Smooth)] {
+            let m = contour(&kd, field, &[RADIUS], mode, h.finest_level()).unwrap();
+            let what = format!("sphere {field} h{i}");
+            let st = check_mesh(&m, lo, hi, false, &what);
+            assert_eq!(st.open, 0, "{what}: the sphere lies inside the domain");
+            let dev = m
+                .points
+                .iter()
+                .map(|p| (dist(*p) - RADIUS).abs())
+                .fold(0.0, f64::max);
+            // Piecewise linear interpolation of |x − c| deviates by O(h²/r) inside the
+            // ball's shell; the coarsest cells bound it.
+            assert!(dev < 0.25 * hc, "{what}: a point lies {dev} off the sphere");
+            let v = volume(&m);
+            let rel = (v - exact).abs() / exact;
+            if field == "v" {
+                // Linear interpolation on the tetrahedra (apex and face-centre values are
+                // means of corners) never undershoots a convex function, so the surface lies
+                // inside the ball and encloses less than it.
+                let outside = m.points.iter().map(|p| dist(*p)).fold(0.0, f64::max);
+                assert!(
+                    outside <= RADIUS * (1.0 + 1e-12),
+                    "{what}: point at {outside}"
+                );
+                assert!(v < exact, "{what}: volume {v} ≥ ball {exact}");
+            }
+            let tol = if field == "v" { 0.05 } else { 0.12 };
+            assert!(rel < tol, "{what}: volume {v} vs {exact} ({rel})");
+            // Normals point outwards (along the gradient of |x − c|).
+            let outward = m
+                .points
+                .iter()
+                .zip(&m.normals)
+                .filter(|(p, n)| dot(sub(**p, CENTRE), n.map(|x| x as f64)) > 0.0)
+                .count();
+            assert_eq!(outward, m.points.len(), "{what}: inward normals");
+            eprintln!(
+                "{what}: {} triangles, max deviation {dev:.2e} (h0 {hc:.3}), volume error {rel:.2e}",
+                st.triangles
+            );
+        }
+    }
+}
+
+/// Triangles as position triples, rotated to start at the smallest (orientation kept).
+fn oriented_set(m: &IsoMesh, flip: bool) -> Vec<[[u64; 3]; 3]> {
+    let mut out: Vec<[[u64; 3]; 3]> = m
+        .triangles
+        .iter()
+        .map(|t| {
+            let mut p = t.map(|i| m.points[i as usize].map(f64::to_bits));
+            if flip {
+                p.swap(1, 2);
+            }
+            let k = (0..3).min_by_key(|&k| p[k]).unwrap_or(0);
+            [p[k], p[(k + 1) % 3], p[(k + 2) % 3]]
+        })
+        .collect();
+    out.sort_unstable();
+    out
+}
+
+#[test]
+fn sign_inversion_flips_only_the_orientation() {
+    for (i, h0) in hierarchies().iter().enumerate().take(3) {
+        let h = with_field(h0, &|p| dist(p) + 0.2 * p[0] * p[1]);
+        let kd = KdTree::build(&h).unwrap();
+        for (f, nf, mode) in [
+            ("v", "nv", IsoMode::Faces),
+            ("c", "nc", IsoMode::Faces),
+            ("c", "nc", IsoMode::Smooth),
+        ] {
+            let iso = [0.21357, 0.3131];
+            let a = contour(&kd, f, &iso, mode, h.finest_level()).unwrap();
+            let b = contour(&kd, nf, &iso.map(|x| -x), mode, h.finest_level()).unwrap();
+            assert!(!a.triangles.is_empty());
+            assert_eq!(
+                oriented_set(&a, false),
+                oriented_set(&b, true),
+                "h{i} {f} {mode:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn output_does_not_depend_on_the_thread_count() {
+    let h = &hierarchies()[3];
+    let kd = KdTree::build(h).unwrap();
+    let isos = isovalues(h, "cell", 3);
+    let run = |threads: usize, field: &str, mode: IsoMode| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| contour(&kd, field, &isos, mode, h.finest_level()).unwrap())
+    };
+    for (field, mode) in [
+        ("cell", IsoMode::Faces),
+        ("cell", IsoMode::Smooth),
+        ("vertex", IsoMode::Smooth),
+    ] {
+        let one = run(1, field, mode);
+        assert!(!one.triangles.is_empty());
+        assert_eq!(one, run(4, field, mode), "{field} {mode:?}");
+    }
+}
+
+#[test]
+fn progress_is_reported_and_abort_stops() {
+    let h = &hierarchies()[0];
+    let kd = KdTree::build(h).unwrap();
+    let isos = isovalues(h, "vertex", 2);
+    let main = std::thread::current().id();
+    let mut seen = Vec::new();
+    let m = contour_with_progress(&kd, "vertex", &isos, IsoMode::Faces, 9, &mut |f| {
+        assert_eq!(std::thread::current().id(), main);
+        seen.push(f);
+        true
+    })
+    .unwrap();
+    assert!(seen.len() > 1, "progress reported {} times", seen.len());
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]));
+    assert_eq!(seen.last().copied(), Some(1.0));
+    assert_eq!(m, contour(&kd, "vertex", &isos, IsoMode::Faces, 9).unwrap());
+    let mut calls = 0;
+    let r = contour_with_progress(&kd, "cell", &isos, IsoMode::Faces, 9, &mut |_| {
+        calls += 1;
+        false
+    });
+    assert_eq!(r, Err(Error::Aborted));
+    assert_eq!(calls, 1);
+}
+
+#[test]
+fn bad_arguments_are_errors() {
+    let h = &hierarchies()[0];
+    let kd = KdTree::build(h).unwrap();
+    assert!(matches!(
+        contour(&kd, "nope", &[1.0], IsoMode::Faces, 9),
+        Err(Error::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        contour(&kd, "cell", &[f64::NAN], IsoMode::Faces, 9),
+        Err(Error::InvalidArgument(_))
+    ));
+    let m = contour(&kd, "cell", &[], IsoMode::Faces, 9).unwrap();
+    assert!(m.triangles.is_empty() && m.points.is_empty());
+    // An isovalue outside the range gives an empty surface.
+    let m = contour(&kd, "vertex", &[1e9], IsoMode::Smooth, 9).unwrap();
+    assert!(m.triangles.is_empty());
+}

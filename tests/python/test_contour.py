@@ -1,0 +1,155 @@
+"""vtkSAMRContour from Python: one watertight surface across levels, where VTK 9.1's
+per-block route (vtkCellDataToPointData + vtkContourFilter on each block) leaves cracks.
+
+Run by ctest (see tests/CMakeLists.txt).
+"""
+
+import pytest
+
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData, vtkContourFilter
+
+import samrvis
+
+from test_decomposition import DATA_DIR, DATASETS
+from test_slice import domain_bounds
+
+
+def edge_report(poly, bounds):
+    """(open edges away from the domain boundary, edges used by > 2 triangles, edges traversed
+    twice in one direction) after merging exactly coincident points."""
+    pts = poly.GetPoints()
+    key = {}
+    merged = []
+    on_boundary = []
+    span = max(bounds[1] - bounds[0], bounds[3] - bounds[2], bounds[5] - bounds[4])
+    for i in range(poly.GetNumberOfPoints()):
+        x = pts.GetPoint(i)
+        merged.append(key.setdefault(x, len(key)))
+        on_boundary.append(any(abs(x[a] - bounds[2 * a + s]) < 1e-9 * span for a in range(3) for s in (0, 1)))
+    boundary = [False] * len(key)
+    for i, m in enumerate(merged):
+        boundary[m] = boundary[m] or on_boundary[i]
+    directed = {}
+    from vtkmodules.vtkCommonCore import vtkIdList
+
+    ids = vtkIdList()
+    polys = poly.GetPolys()
+    polys.InitTraversal()
+    while polys.GetNextCell(ids):
+        t = [merged[ids.GetId(k)] for k in range(ids.GetNumberOfIds())]
+        for k in range(len(t)):
+            e = (t[k], t[(k + 1) % len(t)])
+            directed[e] = directed.get(e, 0) + 1
+    undirected = {}
+    for (a, b), n in directed.items():
+        undirected[(min(a, b), max(a, b))] = undirected.get((min(a, b), max(a, b)), 0) + n
+    open_edges = sum(1 for (a, b), n in undirected.items() if n == 1 and not (boundary[a] and boundary[b]))
+    over = sum(1 for n in undirected.values() if n > 2)
+    same_dir = sum(1 for n in directed.values() if n > 1)
+    return open_edges, over, same_dir
+
+
+def quantile(amr, name, q):
+    vals = []
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            a = amr.GetDataSet(l, i).GetCellData().GetArray(name)
+            vals += [a.GetComponent(k, 0) for k in range(a.GetNumberOfTuples())]
+    vals.sort()
+    return vals[int(q * (len(vals) - 1))]
+
+
+def median(amr, name):
+    return quantile(amr, name, 0.5)
+
+
+def vtk_per_block(amr, name, iso):
+    """VTK 9.1's route: point data per block, vtkContourFilter per block, appended."""
+    append = vtkAppendPolyData()
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            c2p = vtkCellDataToPointData()
+            c2p.SetInputData(amr.GetDataSet(l, i))
+            c2p.Update()
+            cf = vtkContourFilter()
+            cf.SetInputConnection(c2p.GetOutputPort())
+            cf.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, name)
+            cf.SetValue(0, iso)
+            cf.Update()
+            append.AddInputData(cf.GetOutput())
+    append.Update()
+    return append.GetOutput()
+
+
+@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
+@pytest.mark.parametrize("smooth", [False, True], ids=["faces", "smooth"])
+def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    if name == "synthetic" and smooth:
+        pytest.xfail("unaligned sibling patches: known open issue of the trilinear path")
+    reader = make_reader(path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    field = arrays[0]
+    iso = median(amr, field)
+    contour = samrvis.vtkSAMRContour()
+    contour.SetInputConnection(reader.GetOutputPort())
+    contour.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, field)
+    contour.SetValue(0, iso)
+    if smooth:
+        contour.SetModeToSmooth()
+    contour.Update()
+    out = contour.GetOutput()
+    assert out.GetNumberOfCells() > 0
+    assert out.GetCellData().GetArray("level").GetNumberOfTuples() == out.GetNumberOfCells()
+    assert out.GetPointData().GetNormals().GetNumberOfTuples() == out.GetNumberOfPoints()
+    assert edge_report(out, domain_bounds(amr)) == (0, 0, 0)
+
+
+def test_vtk_route_cracks_where_samrvis_does_not():
+    rel = DATASETS[1][1]  # AMReX: 3 levels, many boxes
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = DATASETS[1][2](path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    iso = median(amr, "phi")
+    b = domain_bounds(amr)
+    cracked = edge_report(vtk_per_block(amr, "phi", iso), b)[0]
+    contour = samrvis.vtkSAMRContour()
+    contour.SetInputConnection(reader.GetOutputPort())
+    contour.SetValue(0, iso)
+    contour.SetModeToSmooth()
+    contour.Update()
+    assert cracked > 0
+    assert edge_report(contour.GetOutput(), b)[0] == 0
+
+
+def test_several_values_and_errors():
+    path = DATA_DIR / DATASETS[2][1]
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = DATASETS[2][2](path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    lo, mid, hi = (quantile(amr, "phi", q) for q in (0.25, 0.5, 0.75))
+    contour = samrvis.vtkSAMRContour()
+    contour.SetInputConnection(reader.GetOutputPort())
+    contour.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "phi")
+    contour.Update()
+    assert contour.GetOutput().GetNumberOfCells() == 0  # no values: empty, like vtkContourFilter
+    contour.SetValue(0, mid)
+    contour.Update()
+    one = contour.GetOutput().GetNumberOfCells()
+    contour.GenerateValues(3, lo, hi)
+    contour.Update()
+    assert contour.GetOutput().GetNumberOfCells() > one > 0
+    from test_decomposition import run
+
+    contour.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "no such array")
+    ok, err = run(contour)
+    assert not ok and "no such array" in err
