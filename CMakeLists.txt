@@ -31,8 +31,6 @@ set(samrvis_vtk_components
   IOXML
   IOImage
   RenderingCore
-  RenderingVolume
-  RenderingVolumeOpenGL2
   RenderingOpenGL2
   InteractionStyle
   RenderingFreeType)

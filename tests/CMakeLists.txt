@@ -7,7 +7,8 @@ set(samrvis_python_tests
   contour
   slice
   cell_to_point
-  height_field)
+  height_field
+  volume_mapper)
 
 foreach (name IN LISTS samrvis_python_tests)
   add_test(

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The demo: runs samrvis on the embedded Enzo dataset (tests/data/enzo_moving7, 8 levels) and
-# writes to out/: the kd block decomposition, a slice through the collapsing core, and a
-# height field over it, each as .vtp plus a .png picture.
+# writes to out/: the kd block decomposition, a slice through the collapsing core, a height
+# field over it and a crack-free isosurface, each as .vtp plus a .png picture, and a volume
+# rendering (.png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -14,4 +15,6 @@ run slice "$data" --array Temperature --origin 0.75 0.75 0.75 --normal 0 0 1 \
   -o out/slice.vtp --png out/slice.png
 run height "$data" --array Temperature --axis 2 --position 0.75 --scale 2e-5 \
   -o out/height.vtp --png out/height.png
+run contour "$data" --array Density --iso 1e-24 --smooth -o out/contour.vtp --png out/contour.png
+run render "$data" --array Temperature --range 100 10000 --zoom 1.5 -o out/render.png
 ls -l out

@@ -4,7 +4,8 @@ set(classes
   vtkSAMRDecomposition
   vtkSAMRCellToPoint
   vtkSAMRHeightField
-  vtkSAMRSlice)
+  vtkSAMRSlice
+  vtkSAMRVolumeMapper)
 
 # Not wrapped, not installed: these include the cxx-generated header.
 set(private_classes

@@ -59,6 +59,48 @@ mod ffi {
         level: Vec<i32>,
     }
 
+    /// Camera, transfer function and options of one volume-rendered frame.
+    struct RenderRequest {
+        /// eye, focal point and view-up, 3 each.
+        eye: [f64; 3],
+        target: [f64; 3],
+        up: [f64; 3],
+        /// Perspective: vertical view angle in degrees; orthographic: half the view height.
+        perspective: bool,
+        view_angle_or_scale: f64,
+        width: usize,
+        height: usize,
+        /// Transfer function: `table` holds N RGBA entries over [vmin, vmax]; alpha is the
+        /// opacity of a segment of length `unit_distance`.
+        vmin: f64,
+        vmax: f64,
+        table: Vec<f64>,
+        unit_distance: f64,
+        /// Level-0 sample distance (≤ 0: automatic), levels finer by their ratio.
+        sample_distance: f64,
+        max_level: i32,
+        lod_pixels: f64,
+        early_termination: f64,
+        adaptive: bool,
+        tolerance: f64,
+        pre_classification: bool,
+        /// Straight-alpha RGBA behind the volume.
+        background: [f64; 4],
+        /// Empty, or per pixel (rows top to bottom) the world point x, y, z where an opaque
+        /// surface stops the ray (NaN where none): intermixing with geometry.
+        stop_points: Vec<f64>,
+    }
+
+    /// A volume-rendered frame: premultiplied RGBA floats, rows top to bottom.
+    struct RenderResult {
+        rgba: Vec<f32>,
+        width: usize,
+        height: usize,
+        /// Field evaluations and rays that hit the domain (for benchmarks).
+        evaluations: u64,
+        rays: u64,
+    }
+
     /// A height-field triangle mesh as flat arrays.
     struct HeightResult {
         /// x, y, z per point.
@@ -146,6 +188,14 @@ mod ffi {
             max_level: i32,
             progress: Pin<&mut ProgressHandle>,
         ) -> Result<ContourResult>;
+        /// Raycasts `field` (5.5): kd-ordered blocks, per-level steps with opacity correction,
+        /// optional adaptive integration and LOD.
+        fn render(
+            self: &SamrHierarchy,
+            field: &str,
+            request: &RenderRequest,
+            progress: Pin<&mut ProgressHandle>,
+        ) -> Result<RenderResult>;
         /// Cell field `field` resampled to the vertices: same levels and patches, one vertex
         /// field of the same name.
         fn cell_to_vertex(self: &SamrHierarchy, field: &str) -> Result<Box<SamrHierarchy>>;
@@ -399,7 +449,11 @@ impl SamrHierarchy {
         mut progress: Pin<&mut ffi::ProgressHandle>,
     ) -> Result<ffi::ContourResult, String> {
         guarded("contour", || {
-            let mode = if smooth { IsoMode::Smooth } else { IsoMode::Faces };
+            let mode = if smooth {
+                IsoMode::Smooth
+            } else {
+                IsoMode::Faces
+            };
             let m = samr::iso::contour_with_progress(
                 &self.kd,
                 field,
@@ -415,6 +469,109 @@ impl SamrHierarchy {
                 normals: m.normals.iter().flatten().copied().collect(),
                 values: m.values,
                 level: m.level.iter().map(|&l| l as i32).collect(),
+            })
+        })
+    }
+
+    fn render(
+        &self,
+        field: &str,
+        r: &ffi::RenderRequest,
+        mut progress: Pin<&mut ffi::ProgressHandle>,
+    ) -> Result<ffi::RenderResult, String> {
+        use samr::render::{
+            AdaptiveParams, Camera, Classification, Integration, RenderParams, TransferFunction,
+        };
+        guarded("render", || {
+            let camera = if r.perspective {
+                Camera::perspective(
+                    r.eye,
+                    r.target,
+                    r.up,
+                    r.view_angle_or_scale,
+                    r.width,
+                    r.height,
+                )
+            } else {
+                Camera::orthographic(
+                    r.eye,
+                    r.target,
+                    r.up,
+                    r.view_angle_or_scale,
+                    r.width,
+                    r.height,
+                )
+            };
+            if !r.table.len().is_multiple_of(4) {
+                return Err(format!(
+                    "transfer table length {} is not a multiple of 4",
+                    r.table.len()
+                ));
+            }
+            let table = r
+                .table
+                .chunks_exact(4)
+                .map(|c| [c[0], c[1], c[2], c[3]])
+                .collect();
+            let err = |e: samr::Error| e.to_string();
+            let tf = TransferFunction::new(r.vmin, r.vmax, table)
+                .and_then(|t| t.with_unit_distance(r.unit_distance))
+                .map_err(err)?;
+            let params = RenderParams {
+                max_level: self.max_level(r.max_level),
+                lod_pixels: r.lod_pixels,
+                step: (r.sample_distance > 0.0).then_some(r.sample_distance),
+                classification: if r.pre_classification {
+                    Classification::Pre
+                } else {
+                    Classification::Post
+                },
+                integration: if r.adaptive {
+                    Integration::Adaptive(AdaptiveParams {
+                        c_tol: r.tolerance,
+                        ..Default::default()
+                    })
+                } else {
+                    Integration::Fixed
+                },
+                early_termination: r.early_termination,
+                background: r.background,
+                ..Default::default()
+            };
+            let stops = if r.stop_points.is_empty() {
+                None
+            } else {
+                if r.stop_points.len() != 3 * r.width * r.height {
+                    return Err(format!(
+                        "{} stop-point coordinates for a {}×{} image",
+                        r.stop_points.len(),
+                        r.width,
+                        r.height
+                    ));
+                }
+                Some(
+                    r.stop_points
+                        .chunks_exact(3)
+                        .map(|c| [c[0], c[1], c[2]])
+                        .collect::<Vec<_>>(),
+                )
+            };
+            let img = samr::render::render_with_stops(
+                &self.kd,
+                field,
+                &camera,
+                &tf,
+                &params,
+                stops.as_deref(),
+                &mut |f| progress.as_mut().report(f),
+            )
+            .map_err(err)?;
+            Ok(ffi::RenderResult {
+                width: img.width,
+                height: img.height,
+                evaluations: img.stats.evaluations,
+                rays: img.stats.rays,
+                rgba: img.rgba,
             })
         })
     }

@@ -4,7 +4,9 @@
 //! [`decompose`] (kd-tree of same-level blocks, point location, node classes) → [`interp`]
 //! (C0 sampling of cell and vertex data, cell → vertex resampling) → [`slice`](mod@slice) (planar
 //! slices of the leaf cells, 5.4.1) → [`heightfield`] (bars and transition-fan surfaces over
-//! axis slices, 5.4.2) and [`iso`] (crack-free isosurfaces of cell and vertex data, 5.4.3).
+//! axis slices, 5.4.2), [`iso`] (crack-free isosurfaces of cell and vertex data, 5.4.3) and
+//! [`render`] (front-to-back raycasting of the kd blocks with opacity
+//! correction, adaptive integration and level of detail, 5.5).
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod cluster;
@@ -13,6 +15,7 @@ pub mod heightfield;
 pub mod interp;
 pub mod iso;
 pub mod model;
+pub mod render;
 pub mod slice;
 pub mod synth;
 

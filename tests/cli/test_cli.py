@@ -147,3 +147,22 @@ def test_contour_writes_vtp_and_picture(name, tmp_path):
 def test_contour_errors(tmp_path):
     r = run("contour", EMBEDDED, "--array", "nope", "--iso", "1", "-o", str(tmp_path / "c.vtp"))
     assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("name", sorted(DATASETS))
+def test_render_writes_a_picture(name, tmp_path):
+    png = tmp_path / "r.png"
+    r = run("render", dataset(name), "--size", "64", "48", "-o", str(png))
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "64x48" in r.stdout
+
+
+def test_render_errors(tmp_path):
+    png = tmp_path / "r.png"
+    r = run("render", EMBEDDED, "--array", "nope", "-o", str(png))
+    assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr
+    r = run("render", EMBEDDED, "--tf", "1:bad", "-o", str(png))
+    assert r.returncode == 2 and "VALUE:R,G,B,A" in r.stderr
+    r = run("render", EMBEDDED, "--size", "0", "10", "-o", str(png))
+    assert r.returncode == 2 and "no pixels" in r.stderr

@@ -1,0 +1,268 @@
+//! Benchmark (not a test): 512² frames of the CPU raycaster (thesis 5.5) on generated
+//! hierarchies and on hierarchies with the box layouts of the shared datasets (levels and boxes
+//! read from their `vtk_inspect.txt`, field [`samr::synth::analytic`] over the domain, since
+//! the crate has no file readers). Fixed and adaptive integration, cell and vertex data, with
+//! and without a 1-pixel LOD cut.
+//!
+//! Run: `cargo run --release -p samr --example bench_render [-- DATA_DIR]` (default
+//! `../shared/data` next to the repository). `RAYON_NUM_THREADS=n` sets the thread count;
+//! `SAMR_BENCH_DUMP=DIR` writes every frame to DIR as a PPM image.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use samr::cluster::ClusterParams;
+use samr::decompose::KdTree;
+use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use samr::render::{render, AdaptiveParams, Camera, Integration, RenderParams, TransferFunction};
+use samr::synth::{analytic, generate, SynthParams};
+use samr::Error;
+
+const SIZE: usize = 512;
+
+fn main() -> Result<(), Error> {
+    println!("rayon threads: {}", rayon::current_num_threads());
+    let mut cases: Vec<(String, Arc<Hierarchy>)> = Vec::new();
+    for (name, root, levels) in [
+        ("generated 32³ ×4 levels", 32, 3),
+        ("generated 32³ ×6 levels", 32, 5),
+    ] {
+        let h = generate(&SynthParams {
+            seed: 7,
+            root_cells: [root; 3],
+            ratios: vec![[2; 3]; levels],
+            spheres: 4,
+            cluster: ClusterParams {
+                efficiency: 0.8,
+                min_extent: 4,
+            },
+            band: 0.03,
+        })?;
+        cases.push((name.to_string(), h));
+    }
+    let dir = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data").to_string());
+    for folder in [
+        "amrex_advection_amrcore_3d",
+        "enzo_moving7",
+        "chombo3d",
+        "vtk_hierarchicalbox_synthetic",
+    ] {
+        let path = format!("{dir}/{folder}/vtk_inspect.txt");
+        match std::fs::read_to_string(&path) {
+            Ok(text) => match largest_layout(&text) {
+                Some((name, h)) => cases.push((format!("{name} layout"), h)),
+                None => println!("{path}: no usable box layout"),
+            },
+            Err(e) => println!("{path}: {e} (skipped)"),
+        }
+    }
+    for (name, h) in &cases {
+        let kd = KdTree::build(h)?;
+        let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
+        println!(
+            "\n{name}: levels {} patches {} cells {cells} kd nodes {}",
+            h.num_levels(),
+            h.num_patches(),
+            kd.nodes().len()
+        );
+        let (lo, hi) = h.domain_bounds();
+        let c = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
+        let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
+        let dir = [1.0, 0.7, 0.6];
+        let n = (dir.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        let eye = [0, 1, 2].map(|a| c[a] + 2.2 * diag * dir[a] / n);
+        let cam = Camera::perspective(eye, c, [0.0, 0.0, 1.0], 30.0, SIZE, SIZE);
+        for field in ["cell", "vertex"] {
+            let (vmin, vmax) = h.field(field)?.range();
+            let tf = TransferFunction::new(
+                vmin,
+                vmax + 1e-9 * (1.0 + vmax.abs()),
+                vec![
+                    [0.0, 0.0, 0.0, 0.0],
+                    [0.1, 0.3, 0.9, 0.05],
+                    [0.3, 0.9, 0.3, 0.2],
+                    [1.0, 0.8, 0.1, 0.4],
+                    [1.0, 0.2, 0.1, 0.8],
+                ],
+            )?
+            .with_unit_distance(0.05 * diag)?;
+            if field == "vertex" {
+                // A 1×1 frame costs the per-frame set-up: kd cut and canonical vertex tables.
+                let tiny = Camera {
+                    width: 1,
+                    height: 1,
+                    ..cam
+                };
+                let t = Instant::now();
+                render(&kd, field, &tiny, &tf, &RenderParams::default())?;
+                println!(
+                    "  vertex set-up (1×1 frame: LOD cut + canonical vertex tables) {:.3} s",
+                    t.elapsed().as_secs_f64()
+                );
+            }
+            for (label, p) in [
+                ("fixed", RenderParams::default()),
+                (
+                    "fixed, LOD 1 px",
+                    RenderParams {
+                        lod_pixels: 1.0,
+                        ..Default::default()
+                    },
+                ),
+                (
+                    "adaptive c_tol 1e-3",
+                    RenderParams {
+                        integration: Integration::Adaptive(AdaptiveParams::default()),
+                        ..Default::default()
+                    },
+                ),
+            ] {
+                // The first frame warms caches; report the faster of two.
+                let mut best = f64::INFINITY;
+                let mut img = None;
+                for _ in 0..2 {
+                    let t = Instant::now();
+                    let i = render(&kd, field, &cam, &tf, &p)?;
+                    best = best.min(t.elapsed().as_secs_f64());
+                    img = Some(i);
+                }
+                let Some(img) = img else { continue };
+                if let Ok(dir) = std::env::var("SAMR_BENCH_DUMP") {
+                    dump_ppm(&dir, &format!("{name} {field} {label}"), &img);
+                }
+                let s = img.stats;
+                let cover = img.rgba.chunks(4).filter(|px| px[3] > 0.01).count();
+                println!(
+                    "  {field:6} {label:20} {:7.3} s  rays {:6} segments {:8} evaluations {:9} \
+                     ({:.1}/ray) terminated {:6} lod blocks {:4} covered px {cover}",
+                    best,
+                    s.rays,
+                    s.segments,
+                    s.evaluations,
+                    s.evaluations as f64 / s.rays.max(1) as f64,
+                    s.terminated,
+                    s.lod_blocks
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes the frame over black as a binary PPM named after `what` into `dir` (inspection only;
+/// errors are reported and ignored).
+fn dump_ppm(dir: &str, what: &str, img: &samr::render::Image) {
+    let name: String = what
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let mut bytes = format!("P6 {} {} 255\n", img.width, img.height).into_bytes();
+    for px in img.rgba.chunks_exact(4) {
+        bytes.extend(
+            px[..3]
+                .iter()
+                .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8),
+        );
+    }
+    if let Err(e) = std::fs::write(format!("{dir}/{name}.ppm"), bytes) {
+        println!("cannot write {dir}/{name}.ppm: {e}");
+    }
+}
+
+/// The section of a `vtk_inspect.txt` with the most cells, as a hierarchy over its box layout.
+fn largest_layout(text: &str) -> Option<(String, Arc<Hierarchy>)> {
+    let mut best: Option<(u64, String, Arc<Hierarchy>)> = None;
+    for section in text.split("##### ").skip(1) {
+        let name = section.lines().next().unwrap_or("").trim().to_string();
+        let Some((h, cells)) = layout(section) else {
+            continue;
+        };
+        if best.as_ref().is_none_or(|b| cells > b.0) {
+            best = Some((cells, name, h));
+        }
+    }
+    best.map(|(_, n, h)| (n, h))
+}
+
+/// Levels (`level l: … refratio(to next)=r spacing=['a', 'b', 'c']`), boxes
+/// (`box i lo=[…] hi=[…]`) and `bounds: [...]` of one section.
+fn layout(section: &str) -> Option<(Arc<Hierarchy>, u64)> {
+    let mut levels: Vec<([f64; 3], i64, Vec<IndexBox>)> = Vec::new();
+    let mut origin = [0.0; 3];
+    let mut hi_bound = [1.0; 3];
+    for line in section.lines().map(str::trim) {
+        if let Some(rest) = line.strip_prefix("level ") {
+            let ratio = field_after(rest, "refratio(to next)=")?
+                .split_whitespace()
+                .next()?
+                .parse()
+                .ok()?;
+            let sp = list_after(rest, "spacing=")?;
+            levels.push(([sp[0], sp[1], sp[2]], ratio, Vec::new()));
+        } else if let Some(rest) = line.strip_prefix("box ") {
+            let lo = list_after(rest, "lo=")?;
+            let hi = list_after(rest, "hi=")?;
+            let b = IndexBox::new(
+                [lo[0] as i64, lo[1] as i64, lo[2] as i64],
+                [hi[0] as i64, hi[1] as i64, hi[2] as i64],
+            );
+            levels.last_mut()?.2.push(b);
+        } else if let Some(rest) = line.strip_prefix("bounds:") {
+            let b = list_after(rest, "")?;
+            if b.len() == 6 {
+                origin = [b[0], b[2], b[4]];
+                hi_bound = [b[1], b[3], b[5]];
+            }
+        }
+    }
+    if levels.is_empty() || levels.iter().any(|l| l.2.is_empty()) {
+        return None;
+    }
+    let mut b = HierarchyBuilder::new(origin);
+    let cf = b.add_field("cell", Centering::Cell);
+    let vf = b.add_field("vertex", Centering::Vertex);
+    let ext = [0, 1, 2].map(|a| (hi_bound[a] - origin[a]).max(1e-300));
+    let f = |p: [f64; 3]| analytic([0, 1, 2].map(|a| (p[a] - origin[a]) / ext[a]));
+    let mut cells = 0;
+    let mut prev_ratio = 1;
+    for (l, (h, ratio, boxes)) in levels.iter().enumerate() {
+        b.add_level(*h, [prev_ratio; 3]);
+        prev_ratio = *ratio;
+        for bx in boxes {
+            cells += bx.num_cells();
+            let m = b.add_patch(l, *bx).ok()?;
+            let at = |c: [i64; 3], off: f64| {
+                f([0, 1, 2].map(|a| origin[a] + (c[a] as f64 + off) * h[a]))
+            };
+            let cv: Vec<f64> = bx.cells().map(|c| at(c, 0.5)).collect();
+            let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
+            let vv: Vec<f64> = vb.cells().map(|c| at(c, 0.0)).collect();
+            b.set_samples(cf, l, m, *bx, Samples::F64(cv)).ok()?;
+            b.set_samples(vf, l, m, *bx, Samples::F64(vv)).ok()?;
+        }
+    }
+    match b.build() {
+        Ok(h) => Some((h, cells)),
+        Err(e) => {
+            println!("layout rejected: {e}");
+            None
+        }
+    }
+}
+
+fn field_after<'a>(s: &'a str, key: &str) -> Option<&'a str> {
+    s.find(key).map(|i| &s[i + key.len()..])
+}
+
+/// The numbers in the first `[...]` after `key` (quotes allowed).
+fn list_after(s: &str, key: &str) -> Option<Vec<f64>> {
+    let rest = field_after(s, key)?;
+    let open = rest.find('[')?;
+    let close = rest[open..].find(']')? + open;
+    rest[open + 1..close]
+        .split(',')
+        .map(|x| x.trim().trim_matches('\'').parse().ok())
+        .collect()
+}

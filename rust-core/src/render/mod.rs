@@ -1,0 +1,531 @@
+//! CPU raycasting of SAMR hierarchies (thesis 5.5.3–5.5.4) with the emission–absorption model
+//! of 3.4.2 and the fixed or adaptive (4.3) ray integration.
+//!
+//! Why it is built this way:
+//! * **Optical model.** Emission–absorption without scattering (eq. 3.7): η and κ come from
+//!   the [`TransferFunction`] (3.4.1); the table's opacity refers to a unit distance u, so κ is
+//!   a property of the material, not of the sampling.
+//! * **Front to back.** Every ray composites I ← I + T·b_k, T ← T·T_k (eq. 3.12, 3.13) so it
+//!   can stop once its opacity reaches [`RenderParams::early_termination`] (3.4.3).
+//! * **Hierarchy traversal.** The kd decomposition of 5.2 gives disjoint same-level blocks;
+//!   each ray walks them front to back and integrates the segment inside each (slab
+//!   intersection) at that block's resolution (5.5.3), so no region is integrated twice and
+//!   point location is one kd descent per block, not per sample.
+//! * **Step per level.** Blocks of level l are sampled with Δ_l = Δ_0 · h_l/h_0 (5.5.2, Δ_0 the
+//!   level-0 step, h the smallest spacing: Δ_0/r^l for ratio products r^l), and the opacity of
+//!   a step of length Δ is 1 − (1 − α_0)^{Δ/u} (eq. 5.2 with the table's unit distance u in
+//!   place of Δ_0; u = Δ_0 gives the thesis' form), so a constant field renders the same over
+//!   any number of levels ([`RenderParams::opacity_correction`] switches it off to show the
+//!   difference).
+//! * **Adaptive integration.** [`Integration::Adaptive`] replaces fixed steps by the
+//!   trapezoid/Simpson scheme with transparency-weighted local errors (4.3, eq. 4.1–4.13),
+//!   with the stopping criterion (eq. 4.10) on the whole ray so that it bounds the error
+//!   relative to the pixel.
+//! * **Vertex data.** Trilinear with the canonical (dependent dangling node) values of 5.3 —
+//!   the interpolant of [`crate::interp::Sampler`] — computed once per frame for the
+//!   vertices where levels or patches meet, so a ray sample costs a lookup in its block.
+//! * **Level of detail.** [`RenderParams::max_level`] and [`RenderParams::lod_pixels`] cut the
+//!   kd tree once per frame (5.5.4): a refined block is rendered with its own cells when its
+//!   subgrid cells would project below the pixel threshold.
+//! * **Parallel and deterministic.** Tiles of pixels are rendered in parallel with rayon; a
+//!   pixel's value depends only on its ray, never on the tile schedule, so the image is bit
+//!   for bit the same for any number of threads.
+//!
+//! Output: [`Image::rgba`] holds premultiplied RGBA as f32, row 0 at the top, composited over
+//! [`RenderParams::background`]; [`Image::to_rgba8`] gives straight-alpha 8-bit pixels. Parallel
+//! rays start in the plane through the eye, perspective rays at the eye: nothing behind it is
+//! drawn. There is no depth output and no GPU path.
+
+mod camera;
+mod integrate;
+mod sample;
+mod transfer;
+mod traverse;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+pub use camera::{Camera, Projection};
+pub use transfer::{Classification, TransferFunction};
+
+use crate::decompose::KdTree;
+use crate::model::Centering;
+use crate::Error;
+use integrate::{AdaptiveRay, Counts, RayState};
+use sample::{CellCache, Classifier, VertexTable};
+
+/// How each ray segment is integrated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integration {
+    /// Midpoint steps of at most Δ_l per block, each treated as homogeneous.
+    Fixed,
+    /// Error-controlled trapezoid/Simpson bisection (4.3) over the whole ray, each interval
+    /// inside one block segment. Suited to vertex data (C0, as 4.3 assumes); on nearest-
+    /// neighbour cell data the jumps at every cell face keep the error estimate high, and
+    /// fixed steps are cheaper for the same accuracy.
+    Adaptive(AdaptiveParams),
+}
+
+/// Parameters of the adaptive integration of 4.3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdaptiveParams {
+    /// Relative precision c_tol of the stopping criterion e_glob ≤ c_tol·|S(G)| (eq. 4.10).
+    pub c_tol: f64,
+    /// Length of the initial intervals in units of the block's step Δ_l (> 0). Each interval
+    /// costs two evaluations, so 4 starts with half the evaluations of fixed stepping.
+    pub initial_step: f64,
+    /// Most bisections of an initial interval (≤ 30): bounds the work on jumps, where the
+    /// trapezoid–Simpson difference does not vanish under refinement.
+    pub max_refinements: u32,
+}
+
+impl Default for AdaptiveParams {
+    fn default() -> Self {
+        AdaptiveParams {
+            c_tol: 1e-3,
+            initial_step: 4.0,
+            max_refinements: 6,
+        }
+    }
+}
+
+/// Precision of the per-ray accumulators I and T.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Accumulation {
+    /// Round I and T to f32 after every compositing step (what an f32 frame buffer gives).
+    F32,
+    #[default]
+    F64,
+}
+
+/// Everything of a frame besides camera, field and transfer function.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderParams {
+    /// Deepest level rendered (5.5.4 "a maximal level at which the hierarchy traversal is
+    /// stopped"); clamped to the finest level.
+    pub max_level: usize,
+    /// Refined blocks whose subgrid cells project to fewer pixels than this are rendered with
+    /// their own cells (5.5.4); 0 disables the test.
+    pub lod_pixels: f64,
+    /// Level-0 sample distance Δ_0 in world units; `None` takes half the smallest level-0
+    /// spacing. Level l uses Δ_0 · h_l/h_0.
+    pub step: Option<f64>,
+    /// Opacity correction of eq. 5.2 for fixed steps (always on for adaptive integration,
+    /// which integrates κ per unit length).
+    pub opacity_correction: bool,
+    pub classification: Classification,
+    pub integration: Integration,
+    /// Early ray termination once the ray's opacity reaches this value, in (0, 1]; 1 keeps
+    /// going until T is exactly 0 or the ray leaves the domain.
+    pub early_termination: f64,
+    pub accumulation: Accumulation,
+    /// Straight-alpha RGBA behind the volume, each in [0, 1].
+    pub background: [f64; 4],
+    /// Tile edge in pixels for the parallel schedule (≥ 1); does not change the image.
+    pub tile: usize,
+}
+
+impl Default for RenderParams {
+    fn default() -> Self {
+        RenderParams {
+            max_level: usize::MAX,
+            lod_pixels: 0.0,
+            step: None,
+            opacity_correction: true,
+            classification: Classification::Post,
+            integration: Integration::Fixed,
+            early_termination: 0.99,
+            accumulation: Accumulation::F64,
+            background: [0.0; 4],
+            tile: 16,
+        }
+    }
+}
+
+/// Work counters of a frame (sums over pixels, so independent of the schedule).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    /// Rays that hit the domain.
+    pub rays: u64,
+    /// Ray–block segments integrated.
+    pub segments: u64,
+    /// Field evaluations (classified samples) — what adaptive integration saves.
+    pub evaluations: u64,
+    /// Integration intervals composited.
+    pub intervals: u64,
+    /// Rays stopped by early ray termination.
+    pub terminated: u64,
+    /// Refined blocks the LOD cut renders with their own cells because of `lod_pixels`.
+    pub lod_blocks: u64,
+}
+
+impl RenderStats {
+    fn add(&mut self, o: &RenderStats) {
+        self.rays += o.rays;
+        self.segments += o.segments;
+        self.evaluations += o.evaluations;
+        self.intervals += o.intervals;
+        self.terminated += o.terminated;
+    }
+}
+
+/// A rendered frame: `rgba` is premultiplied RGBA, 4 floats per pixel, rows top to bottom.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    pub rgba: Vec<f32>,
+    pub stats: RenderStats,
+}
+
+impl Image {
+    /// Premultiplied RGBA of pixel (x, y); `None` outside the image.
+    pub fn pixel(&self, x: usize, y: usize) -> Option<[f32; 4]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
+        let i = 4 * (y * self.width + x);
+        let p = self.rgba.get(i..i + 4)?;
+        Some([p[0], p[1], p[2], p[3]])
+    }
+
+    /// Straight-alpha 8-bit RGBA (what PNG and VTK image data expect), rows top to bottom.
+    pub fn to_rgba8(&self) -> Vec<u8> {
+        let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+        self.rgba
+            .chunks_exact(4)
+            .flat_map(|p| {
+                let a = p[3];
+                let s = if a > 0.0 { 1.0 / a } else { 0.0 };
+                [q(p[0] * s), q(p[1] * s), q(p[2] * s), q(a)]
+            })
+            .collect()
+    }
+}
+
+/// Renders `field` of `kd`'s hierarchy as seen by `camera`.
+pub fn render(
+    kd: &KdTree,
+    field: &str,
+    camera: &Camera,
+    tf: &TransferFunction,
+    params: &RenderParams,
+) -> Result<Image, Error> {
+    render_with_progress(kd, field, camera, tf, params, &mut |_| true)
+}
+
+/// [`render`] reporting the finished fraction in [0, 1] to `progress` on the calling thread
+/// between batches of tiles; `progress` returning false aborts with [`Error::Aborted`]. Only
+/// the calling thread calls it (VTK's progress and abort are not thread-safe).
+pub fn render_with_progress(
+    kd: &KdTree,
+    field: &str,
+    camera: &Camera,
+    tf: &TransferFunction,
+    params: &RenderParams,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Image, Error> {
+    render_with_stops(kd, field, camera, tf, params, None, progress)
+}
+
+/// [`render_with_progress`] with rays stopped at opaque geometry: `stops[y · width + x]` (rows
+/// top to bottom) is the world point where an opaque surface hides everything behind it on
+/// pixel (x, y)'s ray, or non-finite where there is none. This is how a volume intermixes with
+/// the depth buffer of a scene: the volume in front of the surface is integrated, nothing
+/// behind it.
+pub fn render_with_stops(
+    kd: &KdTree,
+    field: &str,
+    camera: &Camera,
+    tf: &TransferFunction,
+    params: &RenderParams,
+    stops: Option<&[[f64; 3]]>,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Image, Error> {
+    let frame = camera.frame()?;
+    if let Some(s) = stops {
+        if s.len() != frame.width * frame.height {
+            return Err(Error::InvalidArgument(format!(
+                "{} stop points for a {}×{} image",
+                s.len(),
+                frame.width,
+                frame.height
+            )));
+        }
+    }
+    let h = kd.hierarchy();
+    let fld = h.field(field)?;
+    let p = validate(params)?;
+    let max_level = params.max_level.min(h.finest_level());
+    let min_h = |l: usize| {
+        h.level(l)
+            .spacing
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let step0 = params.step.unwrap_or(0.5 * min_h(0));
+    let steps: Vec<f64> = (0..h.num_levels())
+        .map(|l| step0 * min_h(l) / min_h(0))
+        .collect();
+    let (dlo, dhi) = h.domain_bounds();
+    let (dlo, dhi) = (DVec3::from(dlo), DVec3::from(dhi));
+    // A step from input must not make a ray take an unbounded number of samples.
+    let per_ray = (dhi - dlo).length() / steps[max_level];
+    if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
+        return Err(Error::InvalidArgument(format!(
+            "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
+             (at most {MAX_STEPS_PER_RAY:e})"
+        )));
+    }
+    if !progress(0.0) {
+        return Err(Error::Aborted);
+    }
+    let cut = traverse::lod_cut(kd, &frame, max_level, params.lod_pixels);
+    let vertices = match fld.centering {
+        Centering::Cell => None,
+        Centering::Vertex => {
+            let needed = traverse::rendered_patches(kd, &cut, max_level);
+            Some(VertexTable::new(kd, field, max_level, &needed)?)
+        }
+    };
+    let cls = Classifier::new(h, fld, tf, params.classification, vertices);
+    let bg = params.background;
+    let ctx = Ctx {
+        kd,
+        frame,
+        cls,
+        cut: &cut,
+        steps,
+        step0,
+        max_level,
+        domain: (dlo, dhi),
+        params: p,
+        bg_premult: [bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]],
+        stops,
+    };
+
+    let (w, hgt, ts) = (frame.width, frame.height, p.tile);
+    let (tx, ty) = (w.div_ceil(ts), hgt.div_ceil(ts));
+    let tiles: Vec<(usize, usize)> = (0..ty)
+        .flat_map(|j| (0..tx).map(move |i| (i * ts, j * ts)))
+        .collect();
+    let mut img = Image {
+        width: w,
+        height: hgt,
+        rgba: vec![0.0; 4 * w * hgt],
+        stats: RenderStats {
+            lod_blocks: cut.lod_blocks,
+            ..Default::default()
+        },
+    };
+    // Batches let the calling thread report progress and honour abort; their size only
+    // changes how often it is asked, never a pixel.
+    let batch = 8 * rayon::current_num_threads().max(1);
+    for (bi, chunk) in tiles.chunks(batch).enumerate() {
+        let done: Vec<(Vec<[f32; 4]>, RenderStats)> = chunk
+            .par_iter()
+            .map_init(Scratch::default, |sc, &(x0, y0)| ctx.tile(sc, x0, y0))
+            .collect();
+        for (&(x0, y0), (px, st)) in chunk.iter().zip(&done) {
+            img.stats.add(st);
+            let (x1, y1) = ((x0 + ts).min(w), (y0 + ts).min(hgt));
+            let mut k = 0;
+            for y in y0..y1 {
+                for x in x0..x1 {
+                    let i = 4 * (y * w + x);
+                    img.rgba[i..i + 4].copy_from_slice(&px[k]);
+                    k += 1;
+                }
+            }
+        }
+        let frac = ((bi + 1) * batch).min(tiles.len()) as f64 / tiles.len() as f64;
+        if !progress(frac) {
+            return Err(Error::Aborted);
+        }
+    }
+    Ok(img)
+}
+
+/// Most steps one ray may take at the rendered finest level.
+const MAX_STEPS_PER_RAY: f64 = 1e7;
+
+/// Checks the parameters that come from outside; returns them unchanged.
+fn validate(p: &RenderParams) -> Result<RenderParams, Error> {
+    let bad = |m: String| Err(Error::InvalidArgument(m));
+    if let Some(s) = p.step {
+        if !(s.is_finite() && s > 0.0) {
+            return bad(format!("sample distance {s} must be finite and positive"));
+        }
+    }
+    if !(p.lod_pixels.is_finite() && p.lod_pixels >= 0.0) {
+        return bad(format!(
+            "LOD pixel threshold {} must be finite and ≥ 0",
+            p.lod_pixels
+        ));
+    }
+    if !(p.early_termination > 0.0 && p.early_termination <= 1.0) {
+        return bad(format!(
+            "early ray termination opacity {} is not in (0, 1]",
+            p.early_termination
+        ));
+    }
+    if p.background.iter().any(|x| !(0.0..=1.0).contains(x)) {
+        return bad(format!("background {:?} is not in [0, 1]", p.background));
+    }
+    if p.tile == 0 {
+        return bad("tile size 0".into());
+    }
+    if let Integration::Adaptive(a) = p.integration {
+        if !(a.c_tol.is_finite() && a.c_tol > 0.0) {
+            return bad(format!("c_tol {} must be finite and positive", a.c_tol));
+        }
+        if !(a.initial_step.is_finite() && a.initial_step > 0.0 && a.initial_step <= 1e6) {
+            return bad(format!(
+                "adaptive initial step {} must be in (0, 1e6]",
+                a.initial_step
+            ));
+        }
+        if a.max_refinements > 30 {
+            return bad(format!(
+                "adaptive max_refinements {} exceeds 30",
+                a.max_refinements
+            ));
+        }
+        if !p.opacity_correction {
+            return bad(
+                "opacity_correction = false applies to fixed steps only; adaptive \
+                 integration always integrates κ per unit length"
+                    .into(),
+            );
+        }
+    }
+    Ok(*p)
+}
+
+/// Per-thread scratch: reused buffers, never part of a result.
+#[derive(Default)]
+struct Scratch {
+    stack: Vec<(u32, f64, f64)>,
+    cache: CellCache,
+    adaptive: AdaptiveRay,
+}
+
+/// What every ray of a frame shares.
+struct Ctx<'a> {
+    kd: &'a KdTree,
+    frame: camera::Frame,
+    cls: Classifier<'a>,
+    cut: &'a traverse::Cut,
+    /// Δ_l per level.
+    steps: Vec<f64>,
+    step0: f64,
+    max_level: usize,
+    domain: (DVec3, DVec3),
+    params: RenderParams,
+    bg_premult: [f64; 4],
+    /// Per pixel, where opaque geometry ends the ray (see [`render_with_stops`]).
+    stops: Option<&'a [[f64; 3]]>,
+}
+
+impl Ctx<'_> {
+    fn tile(&self, sc: &mut Scratch, x0: usize, y0: usize) -> (Vec<[f32; 4]>, RenderStats) {
+        let ts = self.params.tile;
+        let (x1, y1) = (
+            (x0 + ts).min(self.frame.width),
+            (y0 + ts).min(self.frame.height),
+        );
+        let mut st = RenderStats::default();
+        let mut out = Vec::with_capacity((x1 - x0) * (y1 - y0));
+        for y in y0..y1 {
+            for x in x0..x1 {
+                out.push(self.pixel(sc, x, y, &mut st));
+            }
+        }
+        (out, st)
+    }
+
+    fn pixel(&self, sc: &mut Scratch, x: usize, y: usize, st: &mut RenderStats) -> [f32; 4] {
+        let (o, d) = self.frame.ray(x, y);
+        let (a, mut b) = traverse::slab(o, d, self.domain.0, self.domain.1);
+        let a = a.max(0.0);
+        if let Some(stop) = self.stops.map(|s| DVec3::from(s[y * self.frame.width + x])) {
+            if stop.is_finite() {
+                b = b.min((stop - o).dot(d) / d.length_squared());
+            }
+        }
+        let p = &self.params;
+        let mut ray = RayState {
+            c: [0.0; 3],
+            t: 1.0,
+            f32: p.accumulation == Accumulation::F32,
+            stop_alpha: p.early_termination,
+        };
+        if a < b {
+            st.rays += 1;
+            let mut n = Counts::default();
+            let Scratch {
+                stack,
+                cache,
+                adaptive,
+            } = sc;
+            *cache = CellCache::default();
+            adaptive.clear();
+            traverse::walk_ray(self.kd, self.cut, o, d, (a, b), stack, |seg| {
+                st.segments += 1;
+                let depth = if seg.coarse {
+                    seg.block.level
+                } else {
+                    self.max_level
+                };
+                let bc = self.cls.block(seg.block, depth);
+                let step = self.steps[seg.block.level];
+                match p.integration {
+                    Integration::Fixed => {
+                        integrate::fixed(
+                            &self.cls,
+                            cache,
+                            &bc,
+                            (o, d),
+                            (seg.t0, seg.t1),
+                            step,
+                            (!p.opacity_correction).then_some(self.step0),
+                            &mut ray,
+                            &mut n,
+                        );
+                        !ray.done()
+                    }
+                    Integration::Adaptive(ap) => {
+                        adaptive.push_segment(
+                            &self.cls,
+                            cache,
+                            bc,
+                            (o, d),
+                            (seg.t0, seg.t1),
+                            step,
+                            &ap,
+                            &mut n,
+                        );
+                        1.0 - adaptive.transparency() < p.early_termination
+                    }
+                }
+            });
+            if let Integration::Adaptive(ap) = p.integration {
+                adaptive.finish(&self.cls, cache, (o, d), &ap, &mut ray, &mut n);
+            }
+            st.evaluations += n.evaluations;
+            st.intervals += n.intervals;
+            if ray.done() {
+                st.terminated += 1;
+            }
+        }
+        let bg = self.bg_premult;
+        let t = ray.t;
+        [
+            (ray.c[0] + t * bg[0]) as f32,
+            (ray.c[1] + t * bg[1]) as f32,
+            (ray.c[2] + t * bg[2]) as f32,
+            (1.0 - t + t * bg[3]) as f32,
+        ]
+    }
+}

@@ -1,0 +1,269 @@
+//! Hierarchy traversal for raycasting (thesis 5.5.3, 5.5.4): the view-dependent cut of the kd
+//! tree (adaptive block selection) and the front-to-back walk of one ray through the blocks.
+
+use glam::DVec3;
+
+use super::camera::Frame;
+use crate::decompose::{Block, KdNode, KdTree};
+
+/// Per kd node: whether a refined node is descended (its finer cells are rendered) or
+/// rendered with its own level's cells. One decision per node and frame, never per ray,
+/// so all rays see the same cut and there are no per-pixel level seams.
+pub(crate) struct Cut {
+    descend: Vec<bool>,
+    /// Refined blocks rendered at their own level because of `lod_pixels` (not `max_level`).
+    pub lod_blocks: u64,
+}
+
+/// Adaptive block selection (5.5.4): descend a refined block only if its level is below
+/// `max_level` and its subgrid cells still project to at least `lod_pixels` pixels. The
+/// projected size is that of a ball of the subgrid cell's diagonal centred at the block's
+/// corner closest to the eye — the nearest cells project largest, so no visible cell of the
+/// block is coarser on screen than the threshold allows. `lod_pixels = 0` always descends.
+pub(crate) fn lod_cut(kd: &KdTree, frame: &Frame, max_level: usize, lod_pixels: f64) -> Cut {
+    let h = kd.hierarchy();
+    let descend: Vec<bool> = kd
+        .nodes()
+        .iter()
+        .map(|n| match n {
+            KdNode::Refined { block, .. } => {
+                if block.level >= max_level {
+                    return false;
+                }
+                if lod_pixels <= 0.0 {
+                    return true;
+                }
+                let (lo, hi) = h.box_bounds(block.level, &block.cells);
+                let (lo, hi) = (DVec3::from(lo), DVec3::from(hi));
+                let corner = DVec3::select((frame.eye - lo).cmplt((hi - lo) * 0.5), lo, hi);
+                let diag = DVec3::from(h.level(block.level + 1).spacing).length();
+                diag * frame.pixels_per_unit(corner) >= lod_pixels
+            }
+            _ => false,
+        })
+        .collect();
+    // Count the blocks the pixel test stops at among those the traversal reaches.
+    let mut lod_blocks = 0;
+    let mut stack: Vec<u32> = kd.root().into_iter().collect();
+    while let Some(id) = stack.pop() {
+        match kd.nodes()[id as usize] {
+            KdNode::Leaf(_) => {}
+            KdNode::Refined { block, child } => {
+                if descend[id as usize] {
+                    stack.push(child);
+                } else if block.level < max_level {
+                    lod_blocks += 1;
+                }
+            }
+            KdNode::Split { lower, upper, .. } => stack.extend(lower.into_iter().chain(upper)),
+        }
+    }
+    Cut {
+        descend,
+        lod_blocks,
+    }
+}
+
+/// The (patch, search depth) pairs the cut renders: leaf blocks at the frame's depth
+/// `max_level`, refined blocks the cut stops at with their own level.
+pub(crate) fn rendered_patches(kd: &KdTree, cut: &Cut, max_level: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut stack: Vec<u32> = kd.root().into_iter().collect();
+    while let Some(id) = stack.pop() {
+        match kd.nodes()[id as usize] {
+            KdNode::Leaf(b) => out.push((b.patch, max_level)),
+            KdNode::Refined { block, child } => {
+                if cut.descend[id as usize] {
+                    stack.push(child);
+                } else {
+                    out.push((block.patch, block.level));
+                }
+            }
+            KdNode::Split { lower, upper, .. } => stack.extend(lower.into_iter().chain(upper)),
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The ray parameters [t0, t1] inside the box [lo, hi] (slab intersection); empty when
+/// t0 ≥ t1. Axes the ray runs parallel to only test the origin.
+#[inline]
+pub(crate) fn slab(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
+    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+    for a in 0..3 {
+        if d[a] == 0.0 {
+            if o[a] < lo[a] || o[a] > hi[a] {
+                return (1.0, 0.0);
+            }
+            continue;
+        }
+        let inv = 1.0 / d[a];
+        let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
+        let (ta, tb) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+        t0 = t0.max(ta);
+        t1 = t1.min(tb);
+    }
+    (t0, t1)
+}
+
+/// What a ray visits: a block, the part [t0, t1] of the ray inside it, and whether the
+/// block is a refined block rendered with its own (coarser) cells.
+pub(crate) struct Segment {
+    pub block: Block,
+    pub t0: f64,
+    pub t1: f64,
+    pub coarse: bool,
+}
+
+/// Walks the blocks hit by the ray o + t·d, t ∈ [t0, t1], front to back (5.5.3: the tree "is
+/// traversed in a front-to-back order, to allow for early-ray-termination"), calling
+/// `visit` per block until it returns false. At a split the half holding the ray's start
+/// comes first; halves the ray does not reach in [t0, t1] are skipped, so a ray costs the
+/// blocks it hits, not the blocks of the frame. The segment of a block is the slab
+/// intersection with its box, clipped to the interval of its kd region, so consecutive
+/// segments neither overlap nor leave gaps beyond rounding.
+pub(crate) fn walk_ray<F>(
+    kd: &KdTree,
+    cut: &Cut,
+    o: DVec3,
+    d: DVec3,
+    (t0, t1): (f64, f64),
+    stack: &mut Vec<(u32, f64, f64)>,
+    mut visit: F,
+) where
+    F: FnMut(Segment) -> bool,
+{
+    let h = kd.hierarchy();
+    let origin = DVec3::from(h.origin());
+    let hf = DVec3::from(h.level(h.finest_level()).spacing);
+    let nodes = kd.nodes();
+    stack.clear();
+    stack.extend(kd.root().map(|r| (r, t0, t1)));
+    while let Some((id, tmin, tmax)) = stack.pop() {
+        let (block, coarse) = match nodes[id as usize] {
+            KdNode::Leaf(b) => (b, false),
+            KdNode::Refined { block, child } => {
+                if cut.descend[id as usize] {
+                    stack.push((child, tmin, tmax));
+                    continue;
+                }
+                (block, true)
+            }
+            KdNode::Split {
+                axis,
+                plane,
+                lower,
+                upper,
+            } => {
+                let a = axis as usize;
+                let x = origin[a] + plane as f64 * hf[a];
+                let below_first = o[a] < x || (o[a] == x && d[a] <= 0.0);
+                let (near, far) = if below_first {
+                    (lower, upper)
+                } else {
+                    (upper, lower)
+                };
+                if d[a] == 0.0 {
+                    stack.extend(near.map(|n| (n, tmin, tmax)));
+                    continue;
+                }
+                let ts = (x - o[a]) / d[a];
+                if ts > tmax || ts <= 0.0 {
+                    stack.extend(near.map(|n| (n, tmin, tmax)));
+                } else if ts < tmin {
+                    stack.extend(far.map(|n| (n, tmin, tmax)));
+                } else {
+                    stack.extend(far.map(|n| (n, ts, tmax)));
+                    stack.extend(near.map(|n| (n, tmin, ts)));
+                }
+                continue;
+            }
+        };
+        let (lo, hi) = h.box_bounds(block.level, &block.cells);
+        let (s0, s1) = slab(o, d, DVec3::from(lo), DVec3::from(hi));
+        let (a, b) = (s0.max(tmin), s1.min(tmax));
+        if a < b
+            && !visit(Segment {
+                block,
+                t0: a,
+                t1: b,
+                coarse,
+            })
+        {
+            return;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::Camera;
+    use crate::synth::{generate, Rng, SynthParams};
+
+    #[test]
+    fn rays_visit_every_block_once_front_to_back() {
+        let h = generate(&SynthParams {
+            seed: 9,
+            root_cells: [12, 10, 8],
+            ratios: vec![[2; 3], [4; 3]],
+            spheres: 3,
+            band: 0.1,
+            ..Default::default()
+        })
+        .unwrap();
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let (lo, hi) = (DVec3::from(lo), DVec3::from(hi));
+        let mut rng = Rng::new(3);
+        let mut stack = Vec::new();
+        let mut segments = 0;
+        for max_level in [h.finest_level(), 1, 0] {
+            let cam = Camera::perspective([2.0, 1.5, 1.2], [0.5; 3], [0.0, 0.0, 1.0], 40.0, 8, 8);
+            let frame = cam.frame().unwrap();
+            let cut = lod_cut(&kd, &frame, max_level, 0.0);
+            for _ in 0..300 {
+                // Rays from outside and from inside the domain towards a point inside.
+                let o = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3.0 - DVec3::splat(1.0);
+                let q = DVec3::new(rng.unit(), rng.unit(), rng.unit());
+                let d = (q - o).normalize();
+                let (a, b) = slab(o, d, lo, hi);
+                let a = a.max(0.0);
+                if a >= b {
+                    continue;
+                }
+                let mut t = a;
+                walk_ray(&kd, &cut, o, d, (a, b), &mut stack, |s| {
+                    assert!(
+                        (s.t0 - t).abs() < 1e-9,
+                        "gap or overlap at t = {t}: {}",
+                        s.t0
+                    );
+                    assert!(s.t1 > s.t0);
+                    let m = o + d * (0.5 * (s.t0 + s.t1));
+                    let want = kd.locate(m.to_array(), max_level).unwrap();
+                    assert_eq!(want, s.block, "segment midpoint lies in another block");
+                    // Coarse: a refined block, i.e. not what the full depth finds there.
+                    let full = kd.locate(m.to_array(), h.finest_level());
+                    assert_eq!(s.coarse, full != Some(s.block));
+                    t = s.t1;
+                    segments += 1;
+                    true
+                });
+                assert!((t - b).abs() < 1e-9, "ray ends at {t}, domain exit {b}");
+            }
+        }
+        assert!(segments > 1000, "{segments} segments");
+    }
+
+    #[test]
+    fn slab_handles_parallel_axes() {
+        let (lo, hi) = (DVec3::ZERO, DVec3::ONE);
+        let (a, b) = slab(DVec3::new(0.5, 0.5, -1.0), DVec3::Z, lo, hi);
+        assert_eq!((a, b), (1.0, 2.0));
+        let (a, b) = slab(DVec3::new(1.5, 0.5, -1.0), DVec3::Z, lo, hi);
+        assert!(a >= b);
+    }
+}

@@ -1,0 +1,174 @@
+"""vtkSAMRVolumeMapper in a VTK scene (offscreen, Mesa under xvfb) and its windowless path.
+
+Run by ctest (see tests/CMakeLists.txt) under xvfb-run.
+"""
+
+import pytest
+
+from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
+from vtkmodules.vtkFiltersSources import vtkPlaneSource
+from vtkmodules.vtkRenderingCore import (
+    vtkActor,
+    vtkColorTransferFunction,
+    vtkPolyDataMapper,
+    vtkRenderer,
+    vtkRenderWindow,
+    vtkVolume,
+    vtkVolumeProperty,
+    vtkWindowToImageFilter,
+)
+import vtkmodules.vtkRenderingOpenGL2  # noqa: F401  (the OpenGL factories)
+import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
+
+import samrvis
+
+from test_contour import quantile
+from test_decomposition import DATA_DIR, DATASETS
+
+SIZE = 96
+
+
+def volume_for(reader, field):
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    lo, hi = quantile(amr, field, 0.02), quantile(amr, field, 0.98)
+    if not hi > lo:
+        lo, hi = lo - 1.0, lo + 1.0
+    colour = vtkColorTransferFunction()
+    colour.AddRGBPoint(lo, 0.1, 0.2, 1.0)
+    colour.AddRGBPoint(hi, 1.0, 0.9, 0.1)
+    opacity = vtkPiecewiseFunction()
+    opacity.AddPoint(lo, 0.05)
+    opacity.AddPoint(hi, 0.6)
+    prop = vtkVolumeProperty()
+    prop.SetColor(colour)
+    prop.SetScalarOpacity(opacity)
+    b = [0.0] * 6
+    amr.GetBounds(b)
+    prop.SetScalarOpacityUnitDistance(0.1 * max(b[1] - b[0], b[3] - b[2], b[5] - b[4]))
+    mapper = samrvis.vtkSAMRVolumeMapper()
+    mapper.SetInputConnection(reader.GetOutputPort())
+    mapper.SelectScalarArray(field)
+    vol = vtkVolume()
+    vol.SetMapper(mapper)
+    vol.SetProperty(prop)
+    return vol, mapper, b
+
+
+def scene(vol, actors=()):
+    ren = vtkRenderer()
+    ren.SetBackground(0, 0, 0)
+    ren.AddVolume(vol)
+    for a in actors:
+        ren.AddActor(a)
+    ren.ResetCamera()
+    win = vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(SIZE, SIZE)
+    win.AddRenderer(ren)
+    return ren, win
+
+
+def grab(win):
+    win.Render()
+    g = vtkWindowToImageFilter()
+    g.SetInput(win)
+    g.ReadFrontBufferOff()
+    g.Update()
+    img = g.GetOutput()
+    arr = img.GetPointData().GetScalars()
+    return [arr.GetTuple(i)[:3] for i in range(arr.GetNumberOfTuples())]
+
+
+def dataset_params():
+    return [pytest.param(d, id=d[0]) for d in DATASETS]
+
+
+@pytest.mark.parametrize("d", dataset_params())
+def test_every_dataset_renders_in_a_scene(d):
+    name, rel, make_reader, arrays = d
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+    ren, win = scene(vol)
+    pixels = grab(win)
+    lit = sum(1 for p in pixels if max(p) > 8)
+    assert lit > 0.05 * len(pixels), f"{name}: only {lit} of {len(pixels)} pixels show the volume"
+    # The windowless path sees the same image: up to 8-bit rounding, and at silhouettes up to
+    # the half-texel filtering of VTK's image display helper.
+    img = vtkImageData()
+    assert mapper.RenderImage(ren.GetActiveCamera(), vol, SIZE, SIZE, img) == 1
+    arr = img.GetPointData().GetScalars()
+    off = 0
+    for i in range(arr.GetNumberOfTuples()):
+        r, g, b, a = arr.GetTuple(i)
+        over_black = [c * a / 255.0 for c in (r, g, b)]
+        off += max(abs(over_black[k] - pixels[i][k]) for k in range(3)) > 6
+    assert off < 0.03 * len(pixels), f"{name}: {off} pixels differ between windowless and scene"
+
+
+def test_opaque_geometry_occludes_and_intermixes():
+    name, rel, make_reader, arrays = DATASETS[2]  # Chombo: a cube [0, 8]^3
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    vol, mapper, b = volume_for(make_reader(path), arrays[0])
+    ren, win = scene(vol)
+    ren.ResetCamera()
+    cam = ren.GetActiveCamera()
+    plain = grab(win)
+
+    def plane_at(offset):
+        # A red square facing the camera, covering the left half of the view, `offset` of the
+        # way from the focal point to the camera.
+        fp, pos = cam.GetFocalPoint(), cam.GetPosition()
+        c = [fp[a] + offset * (pos[a] - fp[a]) for a in range(3)]
+        src = vtkPlaneSource()
+        s = b[1] - b[0]
+        src.SetOrigin(c[0] - 2 * s, c[1] - 2 * s, c[2])
+        src.SetPoint1(c[0], c[1] - 2 * s, c[2])
+        src.SetPoint2(c[0] - 2 * s, c[1] + 2 * s, c[2])
+        m = vtkPolyDataMapper()
+        m.SetInputConnection(src.GetOutputPort())
+        a = vtkActor()
+        a.SetMapper(m)
+        a.GetProperty().SetColor(1, 0, 0)
+        a.GetProperty().LightingOff()
+        return a
+
+    # ResetCamera looks down -z at the cube's centre; a plane near the camera hides the volume.
+    front = plane_at(0.5)
+    ren.AddActor(front)
+    ren.ResetCameraClippingRange()
+    covered = grab(win)
+    row = SIZE // 2
+    left = [covered[row * SIZE + x] for x in range(2, SIZE // 2 - 2)]
+    assert all(p[0] >= 250 and p[1] <= 3 and p[2] <= 3 for p in left), "volume leaks through"
+    right = [covered[row * SIZE + x] for x in range(SIZE // 2 + 4, SIZE - 2)]
+    assert right == [plain[row * SIZE + x] for x in range(SIZE // 2 + 4, SIZE - 2)]
+    # A plane through the middle of the volume: the front half of the volume is drawn over it,
+    # the back half is hidden, so the pixels are neither pure red nor the plain rendering.
+    ren.RemoveActor(front)
+    ren.AddActor(plane_at(0.0))
+    ren.ResetCameraClippingRange()
+    mixed = grab(win)
+    mid = [mixed[row * SIZE + x] for x in range(SIZE // 4 - 4, SIZE // 4 + 4)]
+    plain_mid = [plain[row * SIZE + x] for x in range(SIZE // 4 - 4, SIZE // 4 + 4)]
+    assert all(p != (255.0, 0.0, 0.0) for p in mid)
+    assert mid != plain_mid
+    assert all(p[0] > q[0] for p, q in zip(mid, plain_mid)), "the plane behind shows through"
+
+
+def test_errors_are_reported_not_fatal():
+    name, rel, make_reader, arrays = DATASETS[2]
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+    img = vtkImageData()
+    from vtkmodules.vtkRenderingCore import vtkCamera
+
+    assert mapper.RenderImage(vtkCamera(), vol, 0, 10, img) == 0
+    mapper.SelectScalarArray("no such array")
+    assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 0

@@ -1,0 +1,128 @@
+/**
+ * @class   vtkSAMRVolumeMapper
+ * @brief   volume mapper that raycasts a block-structured AMR hierarchy directly
+ *
+ * vtkSAMRVolumeMapper renders a vtkOverlappingAMR at the resolution of each of its blocks
+ * (thesis 5.5): rays walk the kd blocks front to back, sample each block with a step scaled
+ * to its level and the opacity corrected for it (eq. 5.2, no seams between levels), stop
+ * early once opaque, and optionally integrate adaptively (4.3) and cut the hierarchy where
+ * cells project below LODPixelThreshold pixels (5.5.4). No resampling to a uniform grid.
+ *
+ * Use it like vtkSmartVolumeMapper: a vtkVolume with a vtkVolumeProperty (colour transfer
+ * function, scalar opacity, scalar opacity unit distance, interpolation type) in a renderer.
+ * Opaque geometry occludes the volume through the depth buffer. The scalar array is chosen
+ * with SelectScalarArray (cell or point data; default: the first scalar array).
+ * RenderImage() is a windowless path to an image, for batch use and the samrvis command.
+ *
+ * All algorithms are implemented in Rust (crate samr); this class only translates camera,
+ * property and pipeline information.
+ */
+#ifndef vtkSAMRVolumeMapper_h
+#define vtkSAMRVolumeMapper_h
+
+#include "vtkAbstractVolumeMapper.h"
+#include "vtkSAMRModule.h" // for export macro
+
+#include <memory> // for std::unique_ptr
+
+class vtkCamera;
+class vtkImageData;
+
+class VTKSAMR_EXPORT vtkSAMRVolumeMapper : public vtkAbstractVolumeMapper
+{
+public:
+  static vtkSAMRVolumeMapper* New();
+  vtkTypeMacro(vtkSAMRVolumeMapper, vtkAbstractVolumeMapper);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /**
+   * Level-0 sample distance in world units; finer levels use it divided by their ratio.
+   * Non-positive (the default, -1) takes half the smallest level-0 cell size.
+   */
+  vtkSetMacro(SampleDistance, double);
+  vtkGetMacro(SampleDistance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Adaptive trapezoid/Simpson integration (thesis 4.3) with relative Tolerance, instead of
+   * fixed steps. Default off, tolerance 1e-3.
+   */
+  vtkSetMacro(Adaptive, bool);
+  vtkGetMacro(Adaptive, bool);
+  vtkBooleanMacro(Adaptive, bool);
+  vtkSetMacro(Tolerance, double);
+  vtkGetMacro(Tolerance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Level of detail: a refined block is drawn with its own cells when the finer cells would
+   * project to fewer than this many pixels (0, the default, disables it); and the finest
+   * level drawn (-1, the default: all).
+   */
+  vtkSetMacro(LODPixelThreshold, double);
+  vtkGetMacro(LODPixelThreshold, double);
+  vtkSetMacro(MaxLevel, int);
+  vtkGetMacro(MaxLevel, int);
+  ///@}
+
+  ///@{
+  /**
+   * Rays stop once their opacity reaches this value, in (0, 1] (default 0.99).
+   */
+  vtkSetClampMacro(EarlyTerminationThreshold, double, 1e-6, 1.0);
+  vtkGetMacro(EarlyTerminationThreshold, double);
+  ///@}
+
+  ///@{
+  /**
+   * Classify vertex samples before interpolating them (pre-classification) instead of the
+   * default post-classification (thesis 3.4.1).
+   */
+  vtkSetMacro(PreClassification, bool);
+  vtkGetMacro(PreClassification, bool);
+  vtkBooleanMacro(PreClassification, bool);
+  ///@}
+
+  /**
+   * Renders the volume as `camera` sees it into `output` (width × height, 4-component
+   * unsigned char RGBA, straight alpha over a transparent background) without a window.
+   * Returns 1 on success, 0 on failure (with an error reported).
+   */
+  int RenderImage(vtkCamera* camera, vtkVolume* volume, int width, int height, vtkImageData* output);
+
+  /**
+   * Field evaluations of the last frame (benchmarks compare fixed and adaptive integration).
+   */
+  vtkGetMacro(LastEvaluations, vtkTypeUInt64);
+
+  void Render(vtkRenderer* ren, vtkVolume* vol) override;
+  double* GetBounds() override;
+  using vtkAbstractVolumeMapper::GetBounds;
+
+protected:
+  vtkSAMRVolumeMapper();
+  ~vtkSAMRVolumeMapper() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+
+  double SampleDistance = -1.0;
+  bool Adaptive = false;
+  double Tolerance = 1e-3;
+  double LODPixelThreshold = 0.0;
+  int MaxLevel = -1;
+  double EarlyTerminationThreshold = 0.99;
+  bool PreClassification = false;
+  vtkTypeUInt64 LastEvaluations = 0;
+
+private:
+  vtkSAMRVolumeMapper(const vtkSAMRVolumeMapper&) = delete;
+  void operator=(const vtkSAMRVolumeMapper&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};
+
+#endif
