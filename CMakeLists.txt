@@ -27,6 +27,7 @@ set(samrvis_vtk_components
   CommonExecutionModel
   CommonMisc
   FiltersCore
+  FiltersSources
   IOAMR
   IOXML
   IOImage

@@ -440,3 +440,252 @@ fn bad_arguments_are_errors() {
     let m = contour(&kd, "vertex", &[1e9], IsoMode::Smooth, 9).unwrap();
     assert!(m.triangles.is_empty());
 }
+
+/// Siblings that are not aligned to the refinement ratio one by one (VTK's
+/// HierarchicalBoxDataset has such patches): level 1 is split at an odd index, so coarse
+/// cells along the cut are refined half by one patch and half by the other, and a level-2
+/// patch straddles the cut, starting in the middle of a level-0 cell. With `split2`, level 2
+/// is itself two unaligned siblings.
+fn unaligned_siblings(split2: bool) -> Arc<Hierarchy> {
+    let h0 = [0.125; 3];
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level(h0, [1; 3]);
+    b.add_level(h0.map(|x| x / 2.0), [2; 3]);
+    b.add_level(h0.map(|x| x / 4.0), [2; 3]);
+    let bx = |lo: [i64; 3], hi: [i64; 3]| IndexBox::new(lo, hi);
+    b.add_patch(0, bx([0; 3], [7, 5, 5])).unwrap();
+    b.add_patch(1, bx([2, 2, 2], [6, 9, 9])).unwrap();
+    b.add_patch(1, bx([7, 2, 2], [11, 9, 9])).unwrap();
+    if split2 {
+        b.add_patch(2, bx([10, 6, 6], [14, 15, 13])).unwrap();
+        b.add_patch(2, bx([15, 6, 6], [17, 15, 13])).unwrap();
+    } else {
+        b.add_patch(2, bx([10, 6, 6], [17, 15, 13])).unwrap();
+    }
+    let skeleton = b.build().expect("unaligned siblings are a valid hierarchy");
+    with_field(&skeleton, &|p| {
+        ((p[0] - 0.43).powi(2) + (p[1] - 0.37).powi(2) + (p[2] - 0.33).powi(2)).sqrt()
+    })
+}
+
+#[test]
+fn unaligned_siblings_give_watertight_surfaces() {
+    for split2 in [false, true] {
+        let h = unaligned_siblings(split2);
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = [0.0731, 0.1213, 0.1687, 0.2219, 0.3011];
+        for max_level in [2, 1] {
+            for (field, mode) in [
+                ("v", IsoMode::Faces),
+                ("c", IsoMode::Smooth),
+                ("c", IsoMode::Faces),
+            ] {
+                let m = contour(&kd, field, &isos, mode, max_level).unwrap();
+                let what = format!("unaligned split2 {split2} {field} {mode:?} depth {max_level}");
+                let st = check_mesh(&m, lo, hi, mode == IsoMode::Faces && field == "c", &what);
+                assert!(st.triangles > 0, "{what}");
+                eprintln!("{what}: {st:?}");
+            }
+        }
+    }
+}
+
+/// The patch layout of VTK's HierarchicalBoxDataset.v1.1 (cell boxes lo, hi; ratio 2): every
+/// level's siblings are cut at odd indices on all three axes, so up to 8 patches refine one
+/// coarse cell, and level 3 is unaligned to level 2 as well.
+const VTK_BOXES: [&[[i64; 6]]; 4] = [
+    &[[0, 0, 0, 3, 2, 2]],
+    &[
+        [0, 0, 0, 2, 2, 2],
+        [3, 0, 0, 7, 2, 2],
+        [0, 3, 0, 2, 5, 2],
+        [3, 3, 0, 7, 5, 2],
+        [0, 0, 3, 2, 2, 5],
+        [3, 0, 3, 7, 2, 5],
+        [0, 3, 3, 2, 5, 5],
+        [3, 3, 3, 7, 5, 5],
+    ],
+    &[
+        [0, 6, 0, 2, 8, 2],
+        [3, 6, 0, 5, 8, 2],
+        [0, 9, 0, 2, 11, 2],
+        [3, 9, 0, 5, 11, 2],
+        [0, 6, 3, 2, 8, 5],
+        [3, 6, 3, 5, 8, 5],
+        [0, 9, 3, 2, 11, 5],
+        [3, 9, 3, 5, 11, 5],
+        [6, 6, 0, 10, 8, 2],
+        [11, 6, 0, 15, 8, 2],
+        [6, 9, 0, 10, 11, 2],
+        [11, 9, 0, 15, 11, 2],
+        [6, 6, 3, 10, 8, 5],
+        [11, 6, 3, 15, 8, 5],
+        [6, 9, 3, 10, 11, 5],
+        [11, 9, 3, 15, 11, 5],
+        [0, 0, 6, 2, 2, 8],
+        [3, 0, 6, 5, 2, 8],
+        [0, 3, 6, 2, 5, 8],
+        [3, 3, 6, 5, 5, 8],
+        [0, 0, 9, 2, 2, 11],
+        [3, 0, 9, 5, 2, 11],
+        [0, 3, 9, 2, 5, 11],
+        [3, 3, 9, 5, 5, 11],
+        [0, 6, 6, 2, 8, 8],
+        [3, 6, 6, 5, 8, 8],
+        [0, 9, 6, 2, 11, 8],
+        [3, 9, 6, 5, 11, 8],
+        [0, 6, 9, 2, 8, 11],
+        [3, 6, 9, 5, 8, 11],
+        [0, 9, 9, 2, 11, 11],
+        [3, 9, 9, 5, 11, 11],
+        [6, 6, 6, 10, 8, 8],
+        [11, 6, 6, 15, 8, 8],
+        [6, 9, 6, 10, 11, 8],
+        [11, 9, 6, 15, 11, 8],
+        [6, 6, 9, 10, 8, 11],
+        [11, 6, 9, 15, 8, 11],
+        [6, 9, 9, 10, 11, 11],
+        [11, 9, 9, 15, 11, 11],
+    ],
+    &[
+        [0, 18, 6, 2, 20, 8],
+        [3, 18, 6, 5, 20, 8],
+        [0, 21, 6, 2, 23, 8],
+        [3, 21, 6, 5, 23, 8],
+        [0, 18, 9, 2, 20, 11],
+        [3, 18, 9, 5, 20, 11],
+        [0, 21, 9, 2, 23, 11],
+        [3, 21, 9, 5, 23, 11],
+        [6, 18, 6, 8, 20, 8],
+        [9, 18, 6, 11, 20, 8],
+        [6, 21, 6, 8, 23, 8],
+        [9, 21, 6, 11, 23, 8],
+        [6, 18, 9, 8, 20, 11],
+        [9, 18, 9, 11, 20, 11],
+        [6, 21, 9, 8, 23, 11],
+        [9, 21, 9, 11, 23, 11],
+        [0, 12, 12, 2, 14, 14],
+        [3, 12, 12, 5, 14, 14],
+        [0, 15, 12, 2, 17, 14],
+        [3, 15, 12, 5, 17, 14],
+        [0, 12, 15, 2, 14, 17],
+        [3, 12, 15, 5, 14, 17],
+        [0, 15, 15, 2, 17, 17],
+        [3, 15, 15, 5, 17, 17],
+        [0, 18, 12, 2, 20, 14],
+        [3, 18, 12, 5, 20, 14],
+        [0, 21, 12, 2, 23, 14],
+        [3, 21, 12, 5, 23, 14],
+        [0, 18, 15, 2, 20, 17],
+        [3, 18, 15, 5, 20, 17],
+        [0, 21, 15, 2, 23, 17],
+        [3, 21, 15, 5, 23, 17],
+    ],
+];
+
+fn vtk_box_layout(f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
+    let mut b = HierarchyBuilder::new([-1.75, -1.25, 0.0]);
+    let mut h = [5.0 / 6.0, 5.0 / 6.0, 2.0 / 3.0];
+    for (l, boxes) in VTK_BOXES.iter().enumerate() {
+        b.add_level(h, [2; 3]);
+        h = h.map(|x| x / 2.0);
+        for x in boxes.iter() {
+            b.add_patch(l, IndexBox::new([x[0], x[1], x[2]], [x[3], x[4], x[5]]))
+                .unwrap();
+        }
+    }
+    let skeleton = b.build().expect("VTK's layout is a valid hierarchy");
+    with_field(&skeleton, f)
+}
+
+#[test]
+fn vtk_box_layout_gives_watertight_surfaces() {
+    let fields: [&dyn Fn([f64; 3]) -> f64; 2] = [
+        &|p| ((p[0] + 0.31).powi(2) + (p[1] - 0.27).powi(2) + (p[2] - 1.13).powi(2)).sqrt(),
+        &|p| p[0] - 0.7 * p[1] + 0.45 * p[2] + 0.3 * p[0] * p[2],
+    ];
+    for (fi, f) in fields.iter().enumerate() {
+        let h = vtk_box_layout(f);
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = isovalues(&h, "v", 7);
+        for max_level in [3, 2, 1] {
+            for (field, mode) in [
+                ("v", IsoMode::Faces),
+                ("c", IsoMode::Smooth),
+                ("c", IsoMode::Faces),
+            ] {
+                let m = contour(&kd, field, &isos, mode, max_level).unwrap();
+                let what = format!("vtk layout f{fi} {field} {mode:?} depth {max_level}");
+                let st = check_mesh(&m, lo, hi, mode == IsoMode::Faces && field == "c", &what);
+                assert!(st.triangles > 0, "{what}");
+                eprintln!("{what}: {st:?}");
+            }
+        }
+    }
+}
+
+/// VTK's layout with its `TestX` array: x + y in each patch's own coordinates (origin at the
+/// patch's low corner, plus the domain's), so siblings disagree and the field jumps at every
+/// patch boundary; as vertex field `v` and cell field `c`.
+fn vtk_test_x() -> Arc<Hierarchy> {
+    let o = [-1.75, -1.25, 0.0];
+    let mut b = HierarchyBuilder::new(o);
+    let fv = b.add_field("v", Centering::Vertex);
+    let fc = b.add_field("c", Centering::Cell);
+    let mut h = [5.0 / 6.0, 5.0 / 6.0, 2.0 / 3.0];
+    for (l, boxes) in VTK_BOXES.iter().enumerate() {
+        b.add_level(h, [2; 3]);
+        for x in boxes.iter() {
+            let bx = IndexBox::new([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+            let m = b.add_patch(l, bx).unwrap();
+            let local = |c: [i64; 3], d: f64| {
+                let p = [0, 1].map(|a| o[a] + (c[a] - bx.lo[a]) as f64 * h[a] + d * h[a]);
+                p[0] + p[1]
+            };
+            let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
+            let vv = vb.cells().map(|c| local(c, 0.0)).collect();
+            let cv = bx.cells().map(|c| local(c, 0.5)).collect();
+            b.set_samples(fv, l, m, bx, Samples::F64(vv)).unwrap();
+            b.set_samples(fc, l, m, bx, Samples::F64(cv)).unwrap();
+        }
+        h = h.map(|x| x / 2.0);
+    }
+    b.build().unwrap()
+}
+
+/// The median of the cell samples (all levels), as the VTK tests take it: a sample value, so
+/// many vertices lie exactly on the surface, some of them at saddles of the field (the jumps
+/// between siblings make them), where sheets of `f = iso` cross along lattice edges.
+#[test]
+fn samples_equal_to_the_isovalue_keep_the_surface_a_manifold() {
+    let h = vtk_test_x();
+    let kd = KdTree::build(&h).unwrap();
+    let (lo, hi) = h.domain_bounds();
+    let mut all: Vec<f64> = h
+        .field("c")
+        .unwrap()
+        .data
+        .iter()
+        .flat_map(|d| (0..d.len()).map(|i| d.get(i)))
+        .collect();
+    all.sort_by(f64::total_cmp);
+    let mut isos = vec![all[all.len() / 2], all[all.len() / 3], all[all.len() / 5]];
+    isos.dedup();
+    for &iso in &isos {
+        for max_level in [3, 2, 1] {
+            for (field, mode) in [
+                ("v", IsoMode::Faces),
+                ("c", IsoMode::Smooth),
+                ("c", IsoMode::Faces),
+            ] {
+                let m = contour(&kd, field, &[iso], mode, max_level).unwrap();
+                let what = format!("TestX {iso} {field} {mode:?} depth {max_level}");
+                let st = check_mesh(&m, lo, hi, false, &what);
+                assert!(st.triangles > 0 || max_level < 3, "{what}");
+                eprintln!("{what}: {st:?}");
+            }
+        }
+    }
+}

@@ -88,8 +88,6 @@ def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
     path = DATA_DIR / rel
     if not path.exists():
         pytest.skip(f"data set {path} is missing")
-    if name == "synthetic" and smooth:
-        pytest.xfail("unaligned sibling patches: known open issue of the trilinear path")
     reader = make_reader(path)
     reader.Update()
     amr = reader.GetOutputDataObject(0)

@@ -27,8 +27,9 @@
 //! Orientation, all paths: a triangle is counter-clockwise seen from the side where the field
 //! is larger, i.e. its right-hand normal points from values `< iso` towards values `≥ iso`
 //! (along the gradient). A sample equal to the isovalue counts as above; for vertex data the
-//! surface then passes through that sample (crossings there weld to it and triangles that
-//! collapse are dropped), and where several sheets meet at such a point it may pinch there.
+//! surface then passes next to that sample, a millionth of an edge on the side of its
+//! neighbours below (the surface of the value lowered by an infinitesimal), so that it stays
+//! a manifold even where the sample is a saddle and the level set itself pinches (`tets`).
 //!
 //! Topological consistency (3.3.2) holds, for the trilinear path, with the piecewise linear
 //! interpolant on the tetrahedra, which classifies every lattice vertex as the trilinear one

@@ -38,11 +38,18 @@
 //! tetrahedra form a conforming mesh on which the field is piecewise linear, so the marching
 //! tetrahedra surface is watertight: every surface edge lies on a tetrahedron face shared by
 //! exactly two tetrahedra (one on the domain boundary). Edge crossings are interpolated
-//! linearly from the end with the smaller key, so both sides compute the same bits, and a
-//! triangle is oriented so that its normal points along the tetrahedron's gradient (towards
-//! larger values). Under `f → −f, iso → −iso` the classification of every vertex not equal to
-//! the isovalue flips, the crossings are the same numbers and the gradients flip exactly: the
-//! same surface with the opposite orientation (the sign-inversion invariance of 3.3.2).
+//! linearly from the end with the smaller key, so both sides compute the same bits, kept a
+//! millionth of the edge away from its ends ([`crossing`]), and a triangle is oriented so that
+//! its normal points towards the tetrahedron's vertices above the value (along its gradient).
+//! A sample equal to the isovalue counts as above, and its crossings lie next to it rather
+//! than on it: the surface of the value lowered by an infinitesimal. That keeps the surface a
+//! manifold where such a sample is a saddle of the interpolant (there `f = iso` itself is two
+//! sheets crossing, which happens with data that jump between sibling patches, e.g. VTK's
+//! HierarchicalBoxDataset at a sample value); on the sample, the sheets would share edges.
+//! Under `f → −f, iso → −iso` the classification of every vertex not equal to the isovalue
+//! flips, the crossings are the same numbers and the gradients flip exactly: the same surface
+//! with the opposite orientation (the sign-inversion invariance of 3.3.2), up to the side on
+//! which the surface passes samples equal to the isovalue.
 
 use super::lattice::{segments, triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
 use super::mesh::{cross, dot, sub, LocalMesh};
@@ -379,7 +386,7 @@ impl Tets<'_> {
                     .unwrap_or(0);
                 let others: Vec<usize> = (0..4).filter(|&i| i != k).collect();
                 let p = [0, 1, 2].map(|j| crossing(&t[k], &t[others[j]], iso));
-                self.oriented(ii, p, g, out);
+                self.oriented(ii, p, g, &t, mask, out);
             } else {
                 // Two inside (a, b), two outside (c, d): the quad ac, ad, bd, bc, split by
                 // its shorter diagonal (a geometric choice, the same under sign inversion).
@@ -396,29 +403,45 @@ impl Tets<'_> {
                 let d13 = len2(sub(q[1].1, q[3].1));
                 let use02 = d02 < d13 || (d02 == d13 && q[0].0.min(q[2].0) < q[1].0.min(q[3].0));
                 if use02 {
-                    self.oriented(ii, [q[0], q[1], q[2]], g, out);
-                    self.oriented(ii, [q[0], q[2], q[3]], g, out);
+                    self.oriented(ii, [q[0], q[1], q[2]], g, &t, mask, out);
+                    self.oriented(ii, [q[0], q[2], q[3]], g, &t, mask, out);
                 } else {
-                    self.oriented(ii, [q[1], q[2], q[3]], g, out);
-                    self.oriented(ii, [q[1], q[3], q[0]], g, out);
+                    self.oriented(ii, [q[1], q[2], q[3]], g, &t, mask, out);
+                    self.oriented(ii, [q[1], q[3], q[0]], g, &t, mask, out);
                 }
             }
         }
     }
 
-    fn oriented(&self, ii: usize, p: [(Key, [f64; 3]); 3], g: [f64; 3], out: &mut Vec<Tri>) {
+    /// Pushes triangle `p` of tetrahedron `t` (inside vertices: the bits of `mask`) oriented
+    /// towards the inside. Its points lie strictly inside edges between the two classes (the
+    /// crossing parameters are clamped away from the ends), so its plane strictly separates
+    /// the inside vertices from the outside ones, and `Σ ±(vertex − p₀)` (+ inside, − outside)
+    /// lies on the inside of it: a test that holds for the clamped crossings too, and for
+    /// triangles far smaller than the tetrahedron. (The tetrahedron's gradient `g`, which
+    /// agrees with it for unclamped crossings, is kept for the point normals.)
+    fn oriented(
+        &self,
+        ii: usize,
+        p: [(Key, [f64; 3]); 3],
+        g: [f64; 3],
+        t: &[TV; 4],
+        mask: u8,
+        out: &mut Vec<Tri>,
+    ) {
         let n = cross(sub(p[1].1, p[0].1), sub(p[2].1, p[0].1));
         let gl = len2(g).sqrt();
         let gu = if gl > 0.0 { g.map(|x| x / gl) } else { g };
-        let p = if dot(n, g) < 0.0 {
+        let towards_inside = (0..4).fold([0.0; 3], |acc, i| {
+            let d = sub(t[i].pos, p[0].1);
+            let s = if (mask >> i) & 1 == 1 { 1.0 } else { -1.0 };
+            [0, 1, 2].map(|k| acc[k] + s * d[k])
+        });
+        let p = if dot(n, towards_inside) < 0.0 {
             [p[0], p[2], p[1]]
         } else {
             p
         };
-        // Two welded points (a crossing exactly at a sample): no area, dropped.
-        if p[0].0 == p[1].0 || p[1].0 == p[2].0 || p[0].0 == p[2].0 {
-            return;
-        }
         out.push(Tri { ii, p, g: gu });
     }
 }
@@ -539,18 +562,25 @@ fn reduce_star(tris: &mut Vec<Tri>, ii: usize, centre: Key, lo: [i64; 3], hi: [i
     }
 }
 
+/// How close to an end of its edge a crossing may lie, as a fraction of the edge: far enough
+/// that crossings on different edges are different points in floating point (up to ~10⁹
+/// finest cells from the origin), close enough not to matter (a millionth of a cell).
+const T_MIN: f64 = 1.0 / (1u64 << 20) as f64;
+
 /// The isovalue crossing on the edge between two vertices of different class, computed from
-/// the end with the smaller key so that every tetrahedron sharing the edge gets the same bits;
-/// exactly at an end whose value equals the isovalue (then keyed by that lattice point).
+/// the end with the smaller key so that every tetrahedron sharing the edge gets the same bits,
+/// and keyed by the edge. Its parameter is kept within `[T_MIN, 1 − T_MIN]`: an end equal to
+/// the isovalue (which counts as above) gets a crossing next to it, not on it, so that the
+/// crossings of its different edges stay different points. Placed on the sample itself they
+/// would weld, and where the sample is a saddle of the interpolant — `f = iso` is then two
+/// sheets crossing there, the data is degenerate — the sheets of the sectors below would
+/// share the lattice edges between such samples (edges of four triangles). Kept apart, the
+/// surface is that of the isovalue lowered by an infinitesimal (simulation of simplicity),
+/// a manifold. The same clamp keeps a crossing that rounds onto an end (a value within an
+/// ulp of the isovalue) off the crossings of the end's other edges (no collapsed triangle).
 fn crossing(p: &TV, q: &TV, iso: f64) -> (Key, [f64; 3]) {
     let (a, b) = if p.key <= q.key { (p, q) } else { (q, p) };
-    if a.val == iso {
-        return (Key::point(a.key), a.pos);
-    }
-    if b.val == iso {
-        return (Key::point(b.key), b.pos);
-    }
-    let t = (iso - a.val) / (b.val - a.val);
+    let t = ((iso - a.val) / (b.val - a.val)).clamp(T_MIN, 1.0 - T_MIN);
     let x = [0, 1, 2].map(|d| a.pos[d] + t * (b.pos[d] - a.pos[d]));
     (Key { a: a.key, b: b.key }, x)
 }
@@ -675,8 +705,14 @@ mod tests {
         let na = tv(a.key, -a.val);
         let nb = tv(b.key, -b.val);
         assert_eq!(crossing(&na, &nb, -1.0), (k1, p1));
-        // Exactly on a sample: the lattice point itself.
-        assert_eq!(crossing(&a, &b, 1.5).0, Key::point(b.key));
+        // Exactly on a sample: keyed by the edge, next to the sample, not on it.
+        let (k, p) = crossing(&a, &b, 1.5);
+        assert_eq!(k, Key { a: a.key, b: b.key });
+        assert!(p[0] < b.pos[0] && p[0] > b.pos[0] - 2.0 * T_MIN * (b.pos[0] - a.pos[0]));
+        assert_eq!(
+            crossing(&a, &b, 0.25).1[0],
+            a.pos[0] + T_MIN * (b.pos[0] - a.pos[0])
+        );
         let t = [
             tv([0, 0, 0], 0.1),
             tv([2, 0, 0], 0.7),

@@ -20,6 +20,10 @@ set(ContourEnzo_ARGS enzo)
 set(ContourAMReX_ARGS amrex)
 set(ContourChombo_ARGS chombo)
 set(ContourSyntheticBox_ARGS synthetic)
+set(VolumeMapperEnzo_ARGS enzo)
+set(VolumeMapperAMReX_ARGS amrex)
+set(VolumeMapperChombo_ARGS chombo)
+set(VolumeMapperSyntheticBox_ARGS synthetic)
 
 vtk_add_test_cxx(vtkSAMRCxxTests tests
   NO_DATA NO_VALID NO_OUTPUT
@@ -43,7 +47,11 @@ vtk_add_test_cxx(vtkSAMRCxxTests tests
   ContourEnzo,TestSAMRContourData.cxx
   ContourAMReX,TestSAMRContourData.cxx
   ContourChombo,TestSAMRContourData.cxx
-  ContourSyntheticBox,TestSAMRContourData.cxx)
+  ContourSyntheticBox,TestSAMRContourData.cxx
+  VolumeMapperEnzo,TestSAMRVolumeMapperData.cxx
+  VolumeMapperAMReX,TestSAMRVolumeMapperData.cxx
+  VolumeMapperChombo,TestSAMRVolumeMapperData.cxx
+  VolumeMapperSyntheticBox,TestSAMRVolumeMapperData.cxx)
 list(REMOVE_DUPLICATES tests)
 vtk_test_cxx_executable(vtkSAMRCxxTests tests
   SAMRTestUtilities.cxx)

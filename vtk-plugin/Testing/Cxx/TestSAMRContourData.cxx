@@ -171,19 +171,8 @@ int TestSAMRContourData(int argc, char* argv[])
   contour->SetValue(0, iso);
   contour->SetInputConnection(reader->GetOutputPort());
   contour->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, array.c_str());
-  // Known open bug: on the VTK synthetic data set (sibling patches not aligned to the ratio)
-  // the trilinear path leaves non-manifold edges; only its cell-face surface is checked.
-  const bool trilinear = std::string(argv[1]) != "synthetic";
-  if (!trilinear)
-  {
-    std::cout << "synthetic: smooth and point-data surfaces not checked (known bug)" << std::endl;
-  }
   for (int mode : { vtkSAMRContour::FACES, vtkSAMRContour::SMOOTH })
   {
-    if (mode == vtkSAMRContour::SMOOTH && !trilinear)
-    {
-      continue;
-    }
     contour->SetMode(mode);
     const char* what = mode == vtkSAMRContour::FACES ? "faces" : "smooth";
     if (!Execute(contour, error))
@@ -218,7 +207,7 @@ int TestSAMRContourData(int argc, char* argv[])
     std::cerr << "FAILED: point data: " << error << std::endl;
     ++failures;
   }
-  else if (trilinear)
+  else
   {
     const std::string why = CheckWatertight(contour->GetOutput(), b);
     std::cout << path << ": point data: " << contour->GetOutput()->GetNumberOfCells()
