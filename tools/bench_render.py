@@ -1,0 +1,599 @@
+#!/usr/bin/env python3
+"""Volume-rendering benchmark: samrvis's vtkSAMRVolumeMapper against VTK 9.1's resample route.
+
+For every shared data set (../shared/data) one view (vtkRenderer.ResetCamera on the domain
+bounds, Azimuth 30, Elevation 20), one transfer function (a vtkColorTransferFunction ramp
+from blue to yellow and a vtkPiecewiseFunction opacity ramp 0 -> 1 over the range; scalar
+opacity unit distance = domain diagonal / 20; trilinear interpolation) and a 512 x 512 image,
+the routes
+
+  samrvis fixed       vtkSAMRVolumeMapper.RenderImage, fixed steps (default sample distance)
+  samrvis adaptive    the same with Adaptive on (default tolerance 1e-3)
+  samrvis LOD 1 px    the same as fixed with LODPixelThreshold 1
+  reference           samrvis fixed with SampleDistance = 1/4 of the default
+                      (the full-resolution reference image)
+  VTK N^3             vtkAMRResampleFilter to N^3 samples (point data, TransferToNodes on),
+                      then vtkFixedPointVolumeRayCastMapper in an offscreen 512^2
+                      vtkRenderWindow (N = 128, 256)
+  flat N=128          samrvis on a one-level, one-block vtkOverlappingAMR made of the
+                      vtkAMRResampleFilter output with TransferToNodes off (cell data)
+
+are measured:
+
+* time to first image: for samrvis the first RenderImage call on a fresh mapper (hierarchy
+  conversion, kd-tree build and the frame); for VTK the resample plus the first
+  vtkRenderWindow.Render; reading the file is not timed for either;
+* time per frame: the best of 3 further frames of the same view;
+* field evaluations of the frame (samrvis: GetLastEvaluations) and time per evaluation;
+* image error against the reference: RMSE over R, G, B (0..255, composited over black) and
+  PSNR = 20 log10(255 / RMSE); samrvis images are composited from their straight alpha,
+  VTK's grabbed with vtkWindowToImageFilter from a black background;
+* peak memory: resource.getrusage(RUSAGE_SELF).ru_maxrss of the route's process, in MiB
+  (including the Python interpreter, VTK and the hierarchy as read), and the same just after
+  reading, so that the route's own share shows. Linux carries the forking parent's peak
+  into the child's ru_maxrss across exec, so the parent keeps small (the children's console
+  output goes to a file) and the child cross-checks with VmHWM of /proc/self/status.
+
+vtkFixedPointVolumeRayCastMapper gets AutoAdjustSampleDistances off and a sample distance of
+half the resampled grid spacing, the same rule samrvis uses by default for level 0 (its own
+default, 1 world unit with automatic adjustment, would sample the unit-sized domains a few
+times per ray).
+
+Every (data set, route) runs in a child process (this script with --child), so that peaks
+of memory do not mix, a crash of a filter is reported as such, and no route profits from
+another's caches. The child writes its numbers as JSON and its image as raw RGB bytes into a
+scratch folder; the parent compares the images and prints the Markdown section for
+docs/benchmarks.md on stdout (progress on stderr); --append also appends it to that file.
+
+Run from the repository root:
+
+    PYTHONPATH=build/lib/python3/dist-packages xvfb-run -a /usr/bin/python3 tools/bench_render.py
+"""
+
+import argparse
+import datetime
+import json
+import math
+import os
+import pathlib
+import re
+import resource
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+DEFAULT_DATA = ROOT / ".." / "shared" / "data"
+DOC = ROOT / "docs" / "benchmarks.md"
+
+SIZE = 512
+REPEAT = 3
+CHILD_TIMEOUT_S = 900
+AZIMUTH, ELEVATION = 30.0, 20.0
+
+# key: (label, path below the data folder, array, transfer-function range or None: the
+# array's range over all blocks)
+DATASETS = {
+    "enzo": ("Enzo moving7 DD0010", "enzo_moving7/DD0010/moving7_0010.hierarchy", "Temperature",
+             (100.0, 10000.0)),
+    "amrex": ("AMReX advection plt00030", "amrex_advection_amrcore_3d/plt00030", "phi", None),
+    "chombo": ("Chombo 3-D", "chombo3d/chombo3d_v1.1.vthb", "phi", None),
+    "synthetic": ("VTK HierarchicalBox (synthetic)",
+                  "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb", "TestX", None),
+}
+
+# key: label. The reference comes first: the others are compared with it.
+ROUTES = {
+    "reference": "samrvis reference (¼ sample distance)",
+    "samrvis_fixed": "samrvis fixed",
+    "samrvis_adaptive": "samrvis adaptive",
+    "samrvis_lod": "samrvis fixed, LOD 1 px",
+    "vtk_128": "VTK resample 128³ + FixedPoint",
+    "vtk_256": "VTK resample 256³ + FixedPoint",
+    "flat_128": "samrvis flat (resample 128³, one level)",
+}
+
+
+def _vtk():
+    import vtkmodules.all as vtk
+
+    return vtk
+
+
+# --------------------------------------------------------------------------- scene
+
+
+def load(data, key):
+    """The reader (all levels, all arrays), its hierarchy, the array and its TF range."""
+    from samrvis import cli
+    _, rel, array, tf_range = DATASETS[key]
+    reader = cli.open_reader(str(pathlib.Path(data) / rel))
+    amr = reader.GetOutputDataObject(0)
+    if tf_range is None:
+        tf_range = cli._array_range(amr, array)
+    return reader, amr, array, tf_range
+
+
+def domain_bounds(amr):
+    b = [0.0] * 6
+    amr.GetBounds(b)
+    return b
+
+
+def volume_property(bounds, tf_range):
+    vtk = _vtk()
+    lo, hi = tf_range
+    colour = vtk.vtkColorTransferFunction()
+    colour.AddRGBPoint(lo, 0.1, 0.2, 1.0)
+    colour.AddRGBPoint(hi, 1.0, 0.9, 0.1)
+    opacity = vtk.vtkPiecewiseFunction()
+    opacity.AddPoint(lo, 0.0)
+    opacity.AddPoint(hi, 1.0)
+    prop = vtk.vtkVolumeProperty()
+    prop.SetColor(colour)
+    prop.SetScalarOpacity(opacity)
+    prop.SetInterpolationTypeToLinear()
+    diag = math.sqrt(sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)))
+    prop.SetScalarOpacityUnitDistance(diag / 20.0)
+    return prop
+
+
+def setup_renderer(volume, bounds):
+    """A black renderer holding `volume`, looking at `bounds` the benchmark's way."""
+    vtk = _vtk()
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(0.0, 0.0, 0.0)
+    ren.AddVolume(volume)
+    ren.ResetCamera(bounds)
+    cam = ren.GetActiveCamera()
+    cam.Azimuth(AZIMUTH)
+    cam.Elevation(ELEVATION)
+    cam.OrthogonalizeViewUp()
+    ren.ResetCameraClippingRange(bounds)
+    return ren
+
+
+def rgba_over_black(image):
+    """RGB bytes of a straight-alpha RGBA vtkImageData composited over black."""
+    rgba = bytes(memoryview(image.GetPointData().GetScalars()))
+    out = bytearray(len(rgba) // 4 * 3)
+    r, g, b, a = rgba[0::4], rgba[1::4], rgba[2::4], rgba[3::4]
+    out[0::3] = bytes((c * w + 127) // 255 for c, w in zip(r, a))
+    out[1::3] = bytes((c * w + 127) // 255 for c, w in zip(g, a))
+    out[2::3] = bytes((c * w + 127) // 255 for c, w in zip(b, a))
+    return bytes(out)
+
+
+def maxrss_mib():
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
+
+
+def vmhwm_mib():
+    """Peak resident set of this address space (/proc/self/status VmHWM), or None."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
+def resample(amr, n, to_nodes):
+    """vtkAMRResampleFilter of `amr` to n^3 samples over the domain: (grid, seconds)."""
+    vtk = _vtk()
+    b = domain_bounds(amr)
+    flt = vtk.vtkAMRResampleFilter()
+    flt.SetInputData(amr)
+    flt.SetNumberOfSamples(n, n, n)
+    flt.SetMin(b[0], b[2], b[4])
+    flt.SetMax(b[1], b[3], b[5])
+    flt.SetDemandDrivenMode(0)
+    flt.SetTransferToNodes(1 if to_nodes else 0)
+    t0 = time.perf_counter()
+    flt.Update()
+    seconds = time.perf_counter() - t0
+    out = flt.GetOutput()
+    grid = out.GetBlock(0) if out is not None and out.GetNumberOfBlocks() > 0 else None
+    if grid is None:
+        raise RuntimeError("vtkAMRResampleFilter produced no block 0")
+    return grid, seconds
+
+
+# --------------------------------------------------------------------------- routes
+
+
+def run_samrvis(ctx, amr_input, configure):
+    """Fresh vtkSAMRVolumeMapper on `amr_input` (a reader port or a data object)."""
+    import samrvis
+
+    vtk = _vtk()
+    mapper = samrvis.vtkSAMRVolumeMapper()
+    if not isinstance(amr_input, vtk.vtkAlgorithm):
+        producer = vtk.vtkTrivialProducer()
+        producer.SetOutput(amr_input)
+        amr_input = producer
+    mapper.SetInputConnection(amr_input.GetOutputPort())
+    mapper.SelectScalarArray(ctx["array"])
+    configure(mapper)
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
+    ren = setup_renderer(volume, ctx["bounds"])
+    cam = ren.GetActiveCamera()
+    image = vtk.vtkImageData()
+    t0 = time.perf_counter()
+    ok = mapper.RenderImage(cam, volume, SIZE, SIZE, image)
+    first = time.perf_counter() - t0
+    if not ok:
+        raise RuntimeError("RenderImage failed")
+    frames = []
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        mapper.RenderImage(cam, volume, SIZE, SIZE, image)
+        frames.append(time.perf_counter() - t0)
+    return {
+        "first": first,
+        "frame": min(frames),
+        "evaluations": int(mapper.GetLastEvaluations()),
+        "sample_distance": mapper.GetSampleDistance(),
+    }, rgba_over_black(image)
+
+
+def route_samrvis(ctx, kind):
+    h = [0.0] * 3
+    ctx["amr"].GetSpacing(0, h)
+    default_step = 0.5 * min(h)
+
+    def configure(m):
+        if kind == "reference":
+            m.SetSampleDistance(0.25 * default_step)
+        elif kind == "samrvis_adaptive":
+            m.SetAdaptive(True)
+        elif kind == "samrvis_lod":
+            m.SetLODPixelThreshold(1.0)
+
+    return run_samrvis(ctx, ctx["reader"], configure)
+
+
+def route_vtk(ctx, n):
+    vtk = _vtk()
+    grid, t_resample = resample(ctx["amr"], n, to_nodes=True)
+    array = ctx["array"]
+    mapper = vtk.vtkFixedPointVolumeRayCastMapper()
+    mapper.SetInputData(grid)
+    if grid.GetPointData().GetArray(array) is not None:
+        mapper.SetScalarModeToUsePointFieldData()
+        data = "point"
+    else:
+        mapper.SetScalarModeToUseCellFieldData()
+        data = "cell"
+    mapper.SelectScalarArray(array)
+    mapper.AutoAdjustSampleDistancesOff()
+    mapper.SetSampleDistance(0.5 * min(grid.GetSpacing()))
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
+    ren = setup_renderer(volume, ctx["bounds"])
+    win = vtk.vtkRenderWindow()
+    win.SetOffScreenRendering(1)
+    win.SetSize(SIZE, SIZE)
+    win.AddRenderer(ren)
+    t0 = time.perf_counter()
+    win.Render()
+    first_render = time.perf_counter() - t0
+    frames = []
+    for _ in range(REPEAT):
+        win.Modified()
+        t0 = time.perf_counter()
+        win.Render()
+        frames.append(time.perf_counter() - t0)
+    grab = vtk.vtkWindowToImageFilter()
+    grab.SetInput(win)
+    grab.SetInputBufferTypeToRGB()
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    rgb = bytes(memoryview(grab.GetOutput().GetPointData().GetScalars()))
+    return {
+        "first": t_resample + first_render,
+        "resample": t_resample,
+        "frame": min(frames),
+        "dims": list(grid.GetDimensions()),
+        "data": data,
+    }, rgb
+
+
+def route_flat(ctx, n):
+    """samrvis on a one-level vtkOverlappingAMR made of the resampled grid (cell data)."""
+    vtk = _vtk()
+    grid, t_resample = resample(ctx["amr"], n, to_nodes=False)
+    array = ctx["array"]
+    src = grid.GetCellData().GetArray(array)
+    where = "cell"
+    if src is None:
+        src = grid.GetPointData().GetArray(array)
+        where = "point"
+    if src is None:
+        raise RuntimeError(f"resampled grid has no array {array}")
+    # Only the benchmarked array: no vtkGhostType blanking from the resampler.
+    clean = vtk.vtkUniformGrid()
+    clean.SetOrigin(grid.GetOrigin())
+    clean.SetSpacing(grid.GetSpacing())
+    clean.SetDimensions(grid.GetDimensions())
+    (clean.GetCellData() if where == "cell" else clean.GetPointData()).AddArray(src)
+    dims = grid.GetDimensions()
+    hi = [d - 2 for d in dims]  # last cell index
+    flat = vtk.vtkOverlappingAMR()
+    flat.Initialize(1, [1])
+    flat.SetOrigin(grid.GetOrigin())
+    flat.SetSpacing(0, grid.GetSpacing())
+    flat.SetGridDescription(vtk.VTK_XYZ_GRID)
+    flat.SetAMRBox(0, 0, vtk.vtkAMRBox([0, 0, 0], hi))
+    flat.SetDataSet(0, 0, clean)
+    result, rgb = run_samrvis(ctx, flat, lambda m: None)
+    result.update({"resample": t_resample, "dims": list(dims), "data": where})
+    return result, rgb
+
+
+def child(args):
+    """One (data set, route): writes <scratch>/<dataset>_<route>.json and .rgb."""
+    reader, amr, array, tf_range = load(args.data, args.dataset)
+    ctx = {"reader": reader, "amr": amr, "array": array, "tf_range": tf_range,
+           "bounds": domain_bounds(amr)}
+    rss_read = maxrss_mib()
+    route = args.route
+    if route.startswith("vtk_"):
+        result, rgb = route_vtk(ctx, int(route.split("_")[1]))
+    elif route.startswith("flat_"):
+        result, rgb = route_flat(ctx, int(route.split("_")[1]))
+    else:
+        result, rgb = route_samrvis(ctx, route)
+    result.update({"rss_read": rss_read, "rss_peak": maxrss_mib(), "hwm_peak": vmhwm_mib(), "tf_range": list(tf_range),
+                   "levels": amr.GetNumberOfLevels(),
+                   "blocks": sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))})
+    stem = pathlib.Path(args.scratch) / f"{args.dataset}_{route}"
+    stem.with_suffix(".rgb").write_bytes(rgb)
+    stem.with_suffix(".json").write_text(json.dumps(result))
+
+
+# --------------------------------------------------------------------------- report
+
+
+def run_child(args, dataset, route):
+    cmd = [sys.executable, os.path.abspath(__file__), "--child", dataset, route,
+           "--data", str(args.data), "--scratch", args.scratch]
+    stem = pathlib.Path(args.scratch) / f"{dataset}_{route}"
+    # The console output goes to a file, not into this process: vtkAMRResampleFilter with
+    # TransferToNodes off prints a warning per cell (tens of MB), and this process's peak
+    # memory must stay small (Linux carries it into the child's ru_maxrss across exec).
+    log_path = stem.with_suffix(".log")
+    try:
+        with open(log_path, "w") as log:
+            p = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, timeout=CHILD_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        return {"failed": f"timed out after {CHILD_TIMEOUT_S} s"}, None
+    stats, warnings, last = {}, {}, ""
+    with open(log_path, errors="replace") as log:
+        for line in log:
+            line = line.strip()
+            if not line:
+                continue
+            last = line
+            if line.startswith("WARNING"):
+                warnings[line] = warnings.get(line, 0) + 1
+            m = re.search(r"Number Of Failed Points:\s*(\d+)", line)
+            if m:
+                stats["failed_points"] = int(m.group(1))
+            m = re.search(r"Requested Max Level = (\d+)", line)
+            if m:
+                stats["resample_max_level"] = int(m.group(1))
+    log_path.unlink()
+    if p.returncode != 0 or not stem.with_suffix(".json").exists():
+        why = (f"crashed ({signal.Signals(-p.returncode).name})" if p.returncode < 0
+               else f"failed (exit {p.returncode})")
+        return {"failed": why, "stderr": last[:200]}, None
+    result = json.loads(stem.with_suffix(".json").read_text())
+    result.update(stats)
+    result["warnings"] = warnings
+    return result, stem.with_suffix(".rgb").read_bytes()
+
+
+def image_error(rgb, ref):
+    """(RMSE over R, G, B in 0..255, PSNR in dB) of `rgb` against `ref`."""
+    if ref is None or rgb is None or len(rgb) != len(ref):
+        return None
+    sq = sum((a - b) * (a - b) for a, b in zip(rgb, ref))
+    rmse = math.sqrt(sq / len(ref))
+    psnr = math.inf if rmse == 0 else 20.0 * math.log10(255.0 / rmse)
+    return rmse, psnr
+
+
+def fmt_s(x):
+    return f"{x:.3g}"
+
+
+def fmt_int(x):
+    return f"{x:,}".replace(",", " ")
+
+
+def report(args, results):
+    """The Markdown section and the list of targets."""
+    shown = {k: v for k, v in DATASETS.items() if k in args.datasets}
+    out = []
+    cmd = ("PYTHONPATH=/work/main/build/lib/python3/dist-packages xvfb-run -a "
+           "/usr/bin/python3 tools/bench_render.py")
+    out.append("## Volume rendering\n")
+    out.append(f"Command (from the repository root; {datetime.date.today().isoformat()}):\n")
+    out.append(f"    {cmd}\n")
+    out.append(
+        "2-core machine shared with other work: times ±30%. Software OpenGL (Mesa under xvfb), "
+        "no GPU. One view per data set (ResetCamera on the domain bounds, azimuth 30, "
+        "elevation 20), 512 × 512, the same transfer function for every route (colour ramp "
+        "blue → yellow, opacity ramp 0 → 1 over the range, trilinear interpolation, scalar "
+        "opacity unit distance = domain diagonal / 20). Every route runs in its own process; "
+        "reading is not timed. First image: samrvis = first RenderImage on a fresh mapper "
+        "(conversion + kd build + frame); VTK = vtkAMRResampleFilter + first Render of a "
+        "vtkFixedPointVolumeRayCastMapper (sample distance half the grid spacing, automatic "
+        "adjustment off). Frame: best of 3 further frames. Error: RMSE over R, G, B "
+        "(0..255, over black) against the samrvis reference (fixed steps at ¼ of the default "
+        "sample distance), and PSNR. Peak: ru_maxrss of the route's process (interpreter, "
+        "VTK and the hierarchy as read included; checked against /proc VmHWM, noted where they "
+        "differ by > 5 %); after read: the same before the route ran. "
+        "samrvis runs on both cores, VTK's ray caster multithreaded too, the resample "
+        "serially.\n")
+    out.append("| data set | route | first image (s) | frame (s) | evaluations | ns / evaluation "
+               "| RMSE | PSNR (dB) | peak MiB | after read MiB | notes |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    for ds, (ds_label, _, array, _) in shown.items():
+        ref = results.get((ds, "reference"), ({}, None))[1]
+        for route, label in ROUTES.items():
+            r, rgb = results.get((ds, route), ({"failed": "not run"}, None))
+            name = f"{ds_label} `{array}`"
+            if "failed" in r:
+                why = r["failed"] + (f": `{r['stderr']}`" if r.get("stderr") else "")
+                out.append(f"| {name} | {label} | {why} |" + " |" * 8)
+                continue
+            err = image_error(rgb, ref) if route != "reference" else None
+            evals = r.get("evaluations")
+            notes = []
+            if "resample" in r:
+                notes.append(f"resample {fmt_s(r['resample'])} s, grid {'×'.join(map(str, r['dims']))} "
+                             f"{r['data']} data")
+            if "failed_points" in r:
+                notes.append(f"{fmt_int(r['failed_points'])} failed points")
+            hwm = r.get("hwm_peak")
+            if hwm is not None and abs(hwm - r["rss_peak"]) > 0.05 * hwm:
+                notes.append(f"VmHWM {hwm:.0f} MiB")
+            for text, count in r.get("warnings", {}).items():
+                notes.append(f"{fmt_int(count)} × “{text}”")
+            if "resample_max_level" in r:
+                notes.append(f"resampler's max level {r['resample_max_level']} "
+                             f"(hierarchy: {r['levels']} levels)")
+            out.append(
+                f"| {name} | {label} | {fmt_s(r['first'])} | {fmt_s(r['frame'])} "
+                f"| {fmt_int(evals) if evals else '—'} "
+                f"| {fmt_s(1e9 * r['frame'] / evals) if evals else '—'} "
+                f"| {'—' if err is None else f'{err[0]:.2f}'} "
+                f"| {'—' if err is None else ('∞' if math.isinf(err[1]) else f'{err[1]:.1f}')} "
+                f"| {r['rss_peak']:.0f} | {r['rss_read']:.0f} | {'; '.join(notes)} |")
+    out.append("")
+
+    # Adaptive against fixed.
+    out.append("Adaptive integration against fixed steps (evaluations of the frame; a negative "
+               "reduction means more evaluations than fixed steps):\n")
+    out.append("| data set | fixed | adaptive | reduction | fixed frame (s) | adaptive frame (s) |")
+    out.append("|---|---|---|---|---|---|")
+    for ds, (ds_label, _, array, _) in shown.items():
+        f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
+        a = results.get((ds, "samrvis_adaptive"), ({}, None))[0]
+        if "evaluations" not in f or "evaluations" not in a:
+            out.append(f"| {ds_label} `{array}` | n/a | | | | |")
+            continue
+        red = 100.0 * (1.0 - a["evaluations"] / f["evaluations"])
+        out.append(f"| {ds_label} `{array}` | {fmt_int(f['evaluations'])} | {fmt_int(a['evaluations'])} "
+                   f"| {red:+.1f} % | {fmt_s(f['frame'])} | {fmt_s(a['frame'])} |")
+    out.append("")
+
+    # Cost per sample: hierarchy against flat.
+    out.append("Cost per sample, hierarchy against one flat level (samrvis fixed steps on the "
+               "hierarchy; samrvis fixed steps on a one-level vtkOverlappingAMR built from "
+               "vtkAMRResampleFilter at N = 128 with TransferToNodes off):\n")
+    out.append("| data set | hierarchy ns / sample | flat ns / sample | ratio |")
+    out.append("|---|---|---|---|")
+    ratios = []
+    for ds, (ds_label, _, array, _) in shown.items():
+        f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
+        u = results.get((ds, "flat_128"), ({}, None))[0]
+        if not f.get("evaluations") or not u.get("evaluations"):
+            out.append(f"| {ds_label} `{array}` | n/a | | |")
+            continue
+        cf = f["frame"] / f["evaluations"]
+        cu = u["frame"] / u["evaluations"]
+        ratios.append((ds_label, cf / cu))
+        out.append(f"| {ds_label} `{array}` | {fmt_s(1e9 * cf)} | {fmt_s(1e9 * cu)} | {cf / cu:.2f} |")
+    out.append("")
+
+    # Targets.
+    out.append("Targets:\n")
+    frames = [(DATASETS[ds][0], r[0]["frame"]) for (ds, route), r in results.items()
+              if route == "samrvis_fixed" and "frame" in r[0]]
+    worst = max(frames, key=lambda x: x[1]) if frames else None
+    met = worst is not None and worst[1] <= 0.25
+    out.append(f"* 512² full-fidelity frame (samrvis fixed, default steps) ≤ 0.25 s: "
+               f"{'met' if met else 'not met'}"
+               + (f" (slowest {fmt_s(worst[1])} s, {worst[0]})" if worst else "") + ".")
+    speedups = []
+    for ds, (ds_label, _, _, _) in shown.items():
+        s = results.get((ds, "samrvis_fixed"), ({}, None))
+        ref = results.get((ds, "reference"), ({}, None))[1]
+        es = image_error(s[1], ref)
+        for n in (128, 256):
+            v = results.get((ds, f"vtk_{n}"), ({}, None))
+            ev = image_error(v[1], ref)
+            if "first" not in s[0] or "first" not in v[0] or es is None or ev is None:
+                continue
+            speedups.append((ds_label, n, v[0]["first"] / s[0]["first"], es[0] <= ev[0]))
+    if speedups:
+        # Per data set: the VTK resolution with the best speed-up among those whose error is
+        # no smaller than samrvis's (equal or better error for samrvis).
+        parts, all_ok = [], True
+        for ds_label in dict.fromkeys(x[0] for x in speedups):
+            cand = [x for x in speedups if x[0] == ds_label and x[3]]
+            if not cand:
+                parts.append(f"{ds_label}: no VTK N with error ≥ samrvis's")
+                all_ok = False
+                continue
+            best = min(cand, key=lambda x: x[2])
+            all_ok &= best[2] >= 50.0
+            parts.append(f"{ds_label}: {best[2]:.1f}× vs VTK {best[1]}³")
+        out.append(f"* Time to first image ≥ 50× better than VTK at equal or better error: "
+                   f"{'met' if all_ok else 'not met'} ({'; '.join(parts)}; the least favourable "
+                   f"VTK N whose RMSE is at least samrvis fixed's).")
+    else:
+        out.append("* Time to first image ≥ 50× better than VTK at equal or better error: n/a.")
+    if ratios:
+        ok = all(x[1] <= 1.5 for x in ratios)
+        out.append(f"* Cost per sample ≤ 1.5× flat: {'met' if ok else 'not met'} ("
+                   + "; ".join(f"{l}: {x:.2f}" for l, x in ratios) + ").")
+    else:
+        out.append("* Cost per sample ≤ 1.5× flat: n/a.")
+    out.append("")
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=pathlib.Path, default=DEFAULT_DATA.resolve())
+    ap.add_argument("--datasets", nargs="*", choices=list(DATASETS), default=list(DATASETS))
+    ap.add_argument("--routes", nargs="*", choices=list(ROUTES), default=list(ROUTES))
+    ap.add_argument("--append", action="store_true", help=f"append the section to {DOC}")
+    ap.add_argument("--child", nargs=2, metavar=("DATASET", "ROUTE"), help=argparse.SUPPRESS)
+    ap.add_argument("--scratch", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        args.dataset, args.route = args.child
+        child(args)
+        return 0
+    with tempfile.TemporaryDirectory(prefix="bench_render_") as scratch:
+        args.scratch = scratch
+        results = {}
+        for ds in args.datasets:
+            for route in args.routes:
+                t0 = time.perf_counter()
+                results[(ds, route)] = run_child(args, ds, route)
+                r = results[(ds, route)][0]
+                print(f"{ds} {route}: {r.get('failed') or 'ok'} "
+                      f"({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+        text = report(args, results)
+    print(text)
+    if args.append:
+        with open(DOC, "a") as f:
+            f.write("\n" + text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
