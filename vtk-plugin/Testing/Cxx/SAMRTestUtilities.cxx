@@ -1,5 +1,13 @@
 #include "SAMRTestUtilities.h"
 
+#include <iostream>
+
+#include <cstdlib>
+
+#include "vtkTestErrorObserver.h"
+
+#include "vtkExecutive.h"
+
 #include "vtkAMRBox.h"
 #include "vtkAMREnzoReader.h"
 #include "vtkAMReXGridReader.h"
@@ -318,5 +326,50 @@ double PolygonArea(vtkPolyData* pd)
     total += 0.5 * std::sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
   }
   return total;
+}
+
+//------------------------------------------------------------------------------
+int OpenFromArguments(int argc, char* argv[], const char* test,
+  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array)
+{
+  if (argc < 2)
+  {
+    std::cerr << "usage: " << test << " enzo|amrex|chombo|synthetic" << std::endl;
+    return EXIT_FAILURE;
+  }
+  const std::string dir = SAMRVIS_DATA_DIR;
+  if (!vtksys::SystemTools::FileIsDirectory(dir))
+  {
+    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
+    return 125;
+  }
+  bool known = false;
+  reader = OpenDataSet(argv[1], dir, path, array, known);
+  if (!known)
+  {
+    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
+    return EXIT_FAILURE;
+  }
+  if (!reader)
+  {
+    std::cout << "data set " << path << " is missing: skipping" << std::endl;
+    return 125;
+  }
+  reader->Update();
+  return -1;
+}
+
+//------------------------------------------------------------------------------
+bool Execute(vtkAlgorithm* filter, std::string& error)
+{
+  vtkNew<vtkTest::ErrorObserver> filterErrors;
+  vtkNew<vtkTest::ErrorObserver> executiveErrors;
+  filter->AddObserver(vtkCommand::ErrorEvent, filterErrors);
+  filter->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, executiveErrors);
+  const bool ok = filter->GetExecutive()->Update() != 0 && !filterErrors->GetError();
+  error = filterErrors->GetErrorMessage() + executiveErrors->GetErrorMessage();
+  filter->RemoveObservers(vtkCommand::ErrorEvent);
+  filter->GetExecutive()->RemoveObservers(vtkCommand::ErrorEvent);
+  return ok;
 }
 }

@@ -34,6 +34,16 @@ std::string CheckDecomposition(
 vtkSmartPointer<vtkAlgorithm> OpenDataSet(const std::string& which, const std::string& dir,
   std::string& path, std::string& array, bool& known);
 
+/// The data-set tests' common start: argv[1] names the data set, opened from
+/// SAMRVIS_DATA_DIR. Returns -1 to go on (with `reader` updated), else the exit code:
+/// EXIT_FAILURE for a bad argument, 125 (skip) when the data are missing.
+int OpenFromArguments(int argc, char* argv[], const char* test,
+  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array);
+
+/// Updates `filter`; false if it failed or reported an error. `error` receives the messages
+/// of the filter and of its executive.
+bool Execute(vtkAlgorithm* filter, std::string& error);
+
 /// Sum of the areas of the polygons of `pd`.
 double PolygonArea(vtkPolyData* pd);
 }

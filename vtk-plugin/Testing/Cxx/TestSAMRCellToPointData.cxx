@@ -13,68 +13,32 @@
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkExecutive.h"
 #include "vtkNew.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
-#include "vtkTestErrorObserver.h"
 #include "vtkUniformGrid.h"
-#include <vtksys/SystemTools.hxx>
 
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 
-namespace
-{
-bool Execute(vtkAlgorithm* filter, std::string& error)
-{
-  vtkNew<vtkTest::ErrorObserver> filterErrors;
-  vtkNew<vtkTest::ErrorObserver> executiveErrors;
-  filter->AddObserver(vtkCommand::ErrorEvent, filterErrors);
-  filter->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, executiveErrors);
-  const bool ok = filter->GetExecutive()->Update() != 0 && !filterErrors->GetError();
-  error = filterErrors->GetErrorMessage() + executiveErrors->GetErrorMessage();
-  filter->RemoveObservers(vtkCommand::ErrorEvent);
-  filter->GetExecutive()->RemoveObservers(vtkCommand::ErrorEvent);
-  return ok;
-}
-}
-
 int TestSAMRCellToPointData(int argc, char* argv[])
 {
-  if (argc < 2)
-  {
-    std::cerr << "usage: TestSAMRCellToPointData enzo|amrex|chombo|synthetic" << std::endl;
-    return EXIT_FAILURE;
-  }
-  const std::string dir = SAMRVIS_DATA_DIR;
-  if (!vtksys::SystemTools::FileIsDirectory(dir))
-  {
-    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
-    return 125;
-  }
+  vtkSmartPointer<vtkAlgorithm> reader;
   std::string path, array;
-  bool known = false;
-  vtkSmartPointer<vtkAlgorithm> reader = samrtest::OpenDataSet(argv[1], dir, path, array, known);
-  if (!known)
+  const int status = samrtest::OpenFromArguments(argc, argv, "TestSAMRCellToPointData", reader, path, array);
+  if (status >= 0)
   {
-    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
-    return EXIT_FAILURE;
-  }
-  if (!reader)
-  {
-    std::cout << "data set " << path << " is missing: skipping" << std::endl;
-    return 125;
+    return status;
   }
 
   vtkNew<vtkSAMRCellToPoint> c2p;
   c2p->SetInputConnection(reader->GetOutputPort());
   c2p->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, array.c_str());
   std::string error;
-  if (!Execute(c2p, error))
+  if (!samrtest::Execute(c2p, error))
   {
     std::cerr << "FAILED: " << path << ": " << error << std::endl;
     return EXIT_FAILURE;
@@ -133,7 +97,7 @@ int TestSAMRCellToPointData(int argc, char* argv[])
   vtkNew<vtkSAMRSlice> slice;
   slice->SetInputConnection(c2p->GetOutputPort());
   slice->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, array.c_str());
-  if (!Execute(slice, error))
+  if (!samrtest::Execute(slice, error))
   {
     std::cerr << "FAILED: slice of the point data: " << error << std::endl;
     ++failures;

@@ -15,13 +15,10 @@
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkExecutive.h"
 #include "vtkNew.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPolyData.h"
-#include "vtkTestErrorObserver.h"
 #include "vtkUniformGrid.h"
-#include <vtksys/SystemTools.hxx>
 
 #include <algorithm>
 #include <array>
@@ -35,19 +32,6 @@
 
 namespace
 {
-bool Execute(vtkAlgorithm* filter, std::string& error)
-{
-  vtkNew<vtkTest::ErrorObserver> filterErrors;
-  vtkNew<vtkTest::ErrorObserver> executiveErrors;
-  filter->AddObserver(vtkCommand::ErrorEvent, filterErrors);
-  filter->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, executiveErrors);
-  const bool ok = filter->GetExecutive()->Update() != 0 && !filterErrors->GetError();
-  error = filterErrors->GetErrorMessage() + executiveErrors->GetErrorMessage();
-  filter->RemoveObservers(vtkCommand::ErrorEvent);
-  filter->GetExecutive()->RemoveObservers(vtkCommand::ErrorEvent);
-  return ok;
-}
-
 double Median(vtkOverlappingAMR* amr, const std::string& name)
 {
   std::vector<double> v;
@@ -135,31 +119,13 @@ std::string CheckWatertight(vtkPolyData* pd, const double b[6])
 
 int TestSAMRContourData(int argc, char* argv[])
 {
-  if (argc < 2)
-  {
-    std::cerr << "usage: TestSAMRContourData enzo|amrex|chombo|synthetic" << std::endl;
-    return EXIT_FAILURE;
-  }
-  const std::string dir = SAMRVIS_DATA_DIR;
-  if (!vtksys::SystemTools::FileIsDirectory(dir))
-  {
-    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
-    return 125;
-  }
+  vtkSmartPointer<vtkAlgorithm> reader;
   std::string path, array;
-  bool known = false;
-  vtkSmartPointer<vtkAlgorithm> reader = samrtest::OpenDataSet(argv[1], dir, path, array, known);
-  if (!known)
+  const int status = samrtest::OpenFromArguments(argc, argv, "TestSAMRContourData", reader, path, array);
+  if (status >= 0)
   {
-    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
-    return EXIT_FAILURE;
+    return status;
   }
-  if (!reader)
-  {
-    std::cout << "data set " << path << " is missing: skipping" << std::endl;
-    return 125;
-  }
-  reader->Update();
   vtkOverlappingAMR* amr = vtkOverlappingAMR::SafeDownCast(reader->GetOutputDataObject(0));
   double b[6];
   samrtest::DomainBounds(amr, b);
@@ -175,7 +141,7 @@ int TestSAMRContourData(int argc, char* argv[])
   {
     contour->SetMode(mode);
     const char* what = mode == vtkSAMRContour::FACES ? "faces" : "smooth";
-    if (!Execute(contour, error))
+    if (!samrtest::Execute(contour, error))
     {
       std::cerr << "FAILED: " << what << ": " << error << std::endl;
       ++failures;
@@ -202,7 +168,7 @@ int TestSAMRContourData(int argc, char* argv[])
   c2p->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, array.c_str());
   contour->SetInputConnection(c2p->GetOutputPort());
   contour->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, array.c_str());
-  if (!Execute(contour, error))
+  if (!samrtest::Execute(contour, error))
   {
     std::cerr << "FAILED: point data: " << error << std::endl;
     ++failures;
@@ -220,7 +186,7 @@ int TestSAMRContourData(int argc, char* argv[])
   }
 
   contour->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "no such");
-  if (Execute(contour, error) || error.empty())
+  if (samrtest::Execute(contour, error) || error.empty())
   {
     std::cerr << "FAILED: an unknown array was accepted" << std::endl;
     ++failures;

@@ -13,13 +13,10 @@
 #include "vtkCellArray.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkExecutive.h"
 #include "vtkNew.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
-#include "vtkTestErrorObserver.h"
-#include <vtksys/SystemTools.hxx>
 
 #include <cmath>
 #include <cstdlib>
@@ -30,19 +27,6 @@
 
 namespace
 {
-bool Execute(vtkAlgorithm* filter, std::string& error)
-{
-  vtkNew<vtkTest::ErrorObserver> filterErrors;
-  vtkNew<vtkTest::ErrorObserver> executiveErrors;
-  filter->AddObserver(vtkCommand::ErrorEvent, filterErrors);
-  filter->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, executiveErrors);
-  const bool ok = filter->GetExecutive()->Update() != 0 && !filterErrors->GetError();
-  error = filterErrors->GetErrorMessage() + executiveErrors->GetErrorMessage();
-  filter->RemoveObservers(vtkCommand::ErrorEvent);
-  filter->GetExecutive()->RemoveObservers(vtkCommand::ErrorEvent);
-  return ok;
-}
-
 // "" or why `pd` is not a triangle mesh lifted by `scale` * the point array `name`.
 std::string CheckMesh(vtkPolyData* pd, const std::string& name, double position, double scale,
   double tol, bool manifold)
@@ -94,31 +78,13 @@ std::string CheckMesh(vtkPolyData* pd, const std::string& name, double position,
 
 int TestSAMRHeightFieldData(int argc, char* argv[])
 {
-  if (argc < 2)
-  {
-    std::cerr << "usage: TestSAMRHeightFieldData enzo|amrex|chombo|synthetic" << std::endl;
-    return EXIT_FAILURE;
-  }
-  const std::string dir = SAMRVIS_DATA_DIR;
-  if (!vtksys::SystemTools::FileIsDirectory(dir))
-  {
-    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
-    return 125;
-  }
+  vtkSmartPointer<vtkAlgorithm> reader;
   std::string path, array;
-  bool known = false;
-  vtkSmartPointer<vtkAlgorithm> reader = samrtest::OpenDataSet(argv[1], dir, path, array, known);
-  if (!known)
+  const int status = samrtest::OpenFromArguments(argc, argv, "TestSAMRHeightFieldData", reader, path, array);
+  if (status >= 0)
   {
-    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
-    return EXIT_FAILURE;
+    return status;
   }
-  if (!reader)
-  {
-    std::cout << "data set " << path << " is missing: skipping" << std::endl;
-    return 125;
-  }
-  reader->Update();
   vtkOverlappingAMR* amr = vtkOverlappingAMR::SafeDownCast(reader->GetOutputDataObject(0));
   double b[6];
   amr->GetBounds(b);
@@ -133,7 +99,7 @@ int TestSAMRHeightFieldData(int argc, char* argv[])
   height->SetInputConnection(reader->GetOutputPort());
   height->SetScaleFactor(scale);
   height->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, array.c_str());
-  if (!Execute(height, error))
+  if (!samrtest::Execute(height, error))
   {
     std::cerr << "FAILED: cell data: " << error << std::endl;
     ++failures;
@@ -155,7 +121,7 @@ int TestSAMRHeightFieldData(int argc, char* argv[])
   c2p->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_CELLS, array.c_str());
   height->SetInputConnection(c2p->GetOutputPort());
   height->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, array.c_str());
-  if (!Execute(height, error))
+  if (!samrtest::Execute(height, error))
   {
     std::cerr << "FAILED: point data: " << error << std::endl;
     ++failures;
@@ -173,7 +139,7 @@ int TestSAMRHeightFieldData(int argc, char* argv[])
   }
 
   height->SetAxis(5);
-  if (Execute(height, error) || error.empty() || height->GetOutput()->GetNumberOfCells() != 0)
+  if (samrtest::Execute(height, error) || error.empty() || height->GetOutput()->GetNumberOfCells() != 0)
   {
     std::cerr << "FAILED: Axis 5 was accepted" << std::endl;
     ++failures;

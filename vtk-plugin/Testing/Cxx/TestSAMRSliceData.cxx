@@ -11,61 +11,24 @@
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkExecutive.h"
 #include "vtkNew.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPolyData.h"
-#include "vtkTestErrorObserver.h"
-#include <vtksys/SystemTools.hxx>
 
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <string>
 
-namespace
-{
-bool Execute(vtkAlgorithm* filter, std::string& error)
-{
-  vtkNew<vtkTest::ErrorObserver> filterErrors;
-  vtkNew<vtkTest::ErrorObserver> executiveErrors;
-  filter->AddObserver(vtkCommand::ErrorEvent, filterErrors);
-  filter->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, executiveErrors);
-  const bool ok = filter->GetExecutive()->Update() != 0 && !filterErrors->GetError();
-  error = filterErrors->GetErrorMessage() + executiveErrors->GetErrorMessage();
-  filter->RemoveObservers(vtkCommand::ErrorEvent);
-  filter->GetExecutive()->RemoveObservers(vtkCommand::ErrorEvent);
-  return ok;
-}
-}
-
 int TestSAMRSliceData(int argc, char* argv[])
 {
-  if (argc < 2)
-  {
-    std::cerr << "usage: TestSAMRSliceData enzo|amrex|chombo|synthetic" << std::endl;
-    return EXIT_FAILURE;
-  }
-  const std::string dir = SAMRVIS_DATA_DIR;
-  if (!vtksys::SystemTools::FileIsDirectory(dir))
-  {
-    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
-    return 125;
-  }
+  vtkSmartPointer<vtkAlgorithm> reader;
   std::string path, array;
-  bool known = false;
-  vtkSmartPointer<vtkAlgorithm> reader = samrtest::OpenDataSet(argv[1], dir, path, array, known);
-  if (!known)
+  const int status = samrtest::OpenFromArguments(argc, argv, "TestSAMRSliceData", reader, path, array);
+  if (status >= 0)
   {
-    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
-    return EXIT_FAILURE;
+    return status;
   }
-  if (!reader)
-  {
-    std::cout << "data set " << path << " is missing: skipping" << std::endl;
-    return 125;
-  }
-  reader->Update();
   vtkOverlappingAMR* amr = vtkOverlappingAMR::SafeDownCast(reader->GetOutputDataObject(0));
   if (!amr || amr->GetNumberOfLevels() < 2)
   {
@@ -91,7 +54,7 @@ int TestSAMRSliceData(int argc, char* argv[])
     double n[3] = { 0, 0, 0 };
     n[axis] = 1;
     slice->SetNormal(n);
-    if (!Execute(slice, error))
+    if (!samrtest::Execute(slice, error))
     {
       std::cerr << "FAILED: axis " << axis << ": " << error << std::endl;
       ++failures;
@@ -119,7 +82,7 @@ int TestSAMRSliceData(int argc, char* argv[])
   }
 
   slice->SetNormal(0, 0, 0);
-  if (Execute(slice, error) || error.empty() || slice->GetOutput()->GetNumberOfCells() != 0)
+  if (samrtest::Execute(slice, error) || error.empty() || slice->GetOutput()->GetNumberOfCells() != 0)
   {
     std::cerr << "FAILED: a zero normal was accepted" << std::endl;
     ++failures;

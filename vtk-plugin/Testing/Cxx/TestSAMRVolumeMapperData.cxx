@@ -29,7 +29,6 @@
 #include "vtkVolume.h"
 #include "vtkVolumeProperty.h"
 #include "vtkWindowToImageFilter.h"
-#include <vtksys/SystemTools.hxx>
 
 #include <algorithm>
 #include <cmath>
@@ -75,31 +74,13 @@ vtkSmartPointer<vtkUnsignedCharArray> Grab(vtkRenderWindow* win)
 
 int TestSAMRVolumeMapperData(int argc, char* argv[])
 {
-  if (argc < 2)
-  {
-    std::cerr << "usage: TestSAMRVolumeMapperData enzo|amrex|chombo|synthetic" << std::endl;
-    return EXIT_FAILURE;
-  }
-  const std::string dir = SAMRVIS_DATA_DIR;
-  if (!vtksys::SystemTools::FileIsDirectory(dir))
-  {
-    std::cout << "data folder " << dir << " is missing: skipping" << std::endl;
-    return 125;
-  }
+  vtkSmartPointer<vtkAlgorithm> reader;
   std::string path, array;
-  bool known = false;
-  vtkSmartPointer<vtkAlgorithm> reader = samrtest::OpenDataSet(argv[1], dir, path, array, known);
-  if (!known)
+  const int status = samrtest::OpenFromArguments(argc, argv, "TestSAMRVolumeMapperData", reader, path, array);
+  if (status >= 0)
   {
-    std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
-    return EXIT_FAILURE;
+    return status;
   }
-  if (!reader)
-  {
-    std::cout << "data set " << path << " is missing: skipping" << std::endl;
-    return 125;
-  }
-  reader->Update();
   vtkOverlappingAMR* amr = vtkOverlappingAMR::SafeDownCast(reader->GetOutputDataObject(0));
   double range[2], b[6];
   ArrayRange(amr, array, range);
