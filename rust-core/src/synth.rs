@@ -151,3 +151,35 @@ pub fn generate_builder(p: &SynthParams) -> Result<HierarchyBuilder, Error> {
     }
     Ok(b)
 }
+
+/// The generator settings of the standard test hierarchies: a 12×10×8 root over [0,1]³,
+/// tags near 3 sphere surfaces, Berger–Rigoutsos with efficiency 0.7 and minimal extent 2 —
+/// small boxes, so that neighbouring cells differ by up to 3 levels.
+pub fn test_params(seed: u64, ratios: Vec<[i64; 3]>) -> SynthParams {
+    SynthParams {
+        seed,
+        root_cells: [12, 10, 8],
+        ratios,
+        spheres: 3,
+        cluster: ClusterParams {
+            efficiency: 0.7,
+            min_extent: 2,
+        },
+        band: 0.1,
+    }
+}
+
+/// The hierarchies every algorithm's tests run on: unrestricted (level jumps ≥ 2), ratios 2,
+/// 4 and mixed per axis, 2–4 refinements.
+pub fn test_set() -> Result<Vec<Arc<Hierarchy>>, Error> {
+    [
+        (1, vec![[2; 3], [2; 3], [2; 3]]),
+        (2, vec![[4; 3], [2; 3]]),
+        (3, vec![[4; 3], [4; 3]]),
+        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
+        (5, vec![[2; 3]; 4]),
+    ]
+    .into_iter()
+    .map(|(seed, ratios)| generate(&test_params(seed, ratios)))
+    .collect()
+}

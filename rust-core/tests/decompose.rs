@@ -2,34 +2,12 @@
 
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::{classify_vertex, KdTree, NodeKind, VertexKind};
 use samr::model::{Hierarchy, IndexBox};
-use samr::synth::{generate, Rng, SynthParams};
+use samr::synth::Rng;
 
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
-    let mut out = Vec::new();
-    for (seed, ratios) in [
-        (1, vec![[2; 3], [2; 3], [2; 3]]),
-        (2, vec![[4; 3], [2; 3]]),
-        (3, vec![[4; 3], [4; 3]]),
-        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
-        (5, vec![[2; 3]; 4]),
-    ] {
-        let p = SynthParams {
-            seed,
-            root_cells: [12, 10, 8],
-            ratios,
-            spheres: 3,
-            cluster: ClusterParams {
-                efficiency: 0.7,
-                min_extent: 2,
-            },
-            band: 0.1,
-        };
-        out.push(generate(&p).expect("generated hierarchy is valid"));
-    }
-    out
+    samr::synth::test_set().expect("generated hierarchies are valid")
 }
 
 /// Finest level ≤ max_level whose patches contain finest-lattice cell `c` (brute force).

@@ -5,40 +5,22 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::heightfield::{height_field, height_field_with, HeightData, HeightMesh};
 use samr::interp::Sampler;
 use samr::model::Hierarchy;
 use samr::slice::slice;
-use samr::synth::{analytic, generate, Rng, SynthParams};
+use samr::synth::{analytic, Rng};
 
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
-    [
-        (1, vec![[2; 3], [2; 3], [2; 3]]),
-        (2, vec![[4; 3], [2; 3]]),
-        (3, vec![[4; 3], [4; 3]]),
-        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
-        (5, vec![[2; 3]; 4]),
-    ]
-    .into_iter()
-    .map(|(seed, ratios)| {
-        let h = generate(&SynthParams {
-            seed,
-            root_cells: [12, 10, 8],
-            ratios,
-            spheres: 3,
-            cluster: ClusterParams {
-                efficiency: 0.7,
-                min_extent: 2,
-            },
-            band: 0.1,
+    samr::synth::test_set()
+        .expect("generated hierarchies are valid")
+        .into_iter()
+        .map(|h| {
+            let kd = KdTree::build(&h).unwrap();
+            (h, kd)
         })
-        .unwrap();
-        let kd = KdTree::build(&h).unwrap();
-        (h, kd)
-    })
-    .collect()
+        .collect()
 }
 
 /// Slice positions: random, exactly on faces of every level, and on the domain boundary;

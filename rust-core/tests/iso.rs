@@ -6,37 +6,14 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::{KdTree, NodeKind};
 use samr::iso::{contour, contour_with_progress, IsoMesh, IsoMode};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::synth::{generate, SynthParams};
 use samr::Error;
 
 /// The generator setup of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
-    let mut out = Vec::new();
-    for (seed, ratios) in [
-        (1, vec![[2; 3], [2; 3], [2; 3]]),
-        (2, vec![[4; 3], [2; 3]]),
-        (3, vec![[4; 3], [4; 3]]),
-        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
-        (5, vec![[2; 3]; 4]),
-    ] {
-        let p = SynthParams {
-            seed,
-            root_cells: [12, 10, 8],
-            ratios,
-            spheres: 3,
-            cluster: ClusterParams {
-                efficiency: 0.7,
-                min_extent: 2,
-            },
-            band: 0.1,
-        };
-        out.push(generate(&p).expect("generated hierarchy is valid"));
-    }
-    out
+    samr::synth::test_set().expect("generated hierarchies are valid")
 }
 
 const CENTRE: [f64; 3] = [0.4713, 0.5221, 0.4897];

@@ -3,43 +3,22 @@
 
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::{KdTree, NodeKind};
 use samr::interp::Sampler;
 use samr::model::{Centering, Hierarchy};
 use samr::slice::{slice, slice_image, slice_with, SliceMesh};
-use samr::synth::{analytic, generate, Rng, SynthParams};
-
-fn params(seed: u64, ratios: Vec<[i64; 3]>) -> SynthParams {
-    SynthParams {
-        seed,
-        root_cells: [12, 10, 8],
-        ratios,
-        spheres: 3,
-        cluster: ClusterParams {
-            efficiency: 0.7,
-            min_extent: 2,
-        },
-        band: 0.1,
-    }
-}
+use samr::synth::{analytic, generate, Rng};
 
 /// The hierarchies of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
-    [
-        (1, vec![[2; 3], [2; 3], [2; 3]]),
-        (2, vec![[4; 3], [2; 3]]),
-        (3, vec![[4; 3], [4; 3]]),
-        (4, vec![[2, 4, 2], [2; 3], [4; 3]]),
-        (5, vec![[2; 3]; 4]),
-    ]
-    .into_iter()
-    .map(|(seed, r)| {
-        let h = generate(&params(seed, r)).unwrap();
-        let kd = KdTree::build(&h).unwrap();
-        (h, kd)
-    })
-    .collect()
+    samr::synth::test_set()
+        .expect("generated hierarchies are valid")
+        .into_iter()
+        .map(|h| {
+            let kd = KdTree::build(&h).unwrap();
+            (h, kd)
+        })
+        .collect()
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -437,7 +416,7 @@ fn cell_and_point_values_are_the_cells_and_the_function() {
 #[test]
 fn points_are_welded_within_a_block() {
     // One level, one patch: a single block, so no point may appear twice.
-    let h = generate(&params(3, vec![])).unwrap();
+    let h = generate(&samr::synth::test_params(3, vec![])).unwrap();
     let kd = KdTree::build(&h).unwrap();
     assert_eq!(h.num_patches(), 1);
     let mut rng = Rng::new(5);
