@@ -14,7 +14,7 @@
 //! all levels share one integer space and the classification is exact.
 
 use crate::decompose::{Block, KdTree};
-use crate::model::IndexBox;
+use crate::model::{Field, IndexBox};
 
 /// Point location at one maximal search depth with a small cache of the blocks found so far.
 ///
@@ -183,6 +183,32 @@ where
 {
     let around = Around::gather(loc, vf);
     canonical_with(loc, vf, &around, leaf)
+}
+
+/// The value of a non-dangling vertex of vertex field `field`: the sample of the finest level
+/// among the leaf cells around it, from that level's lowest-id patch there, so that every cell
+/// sharing the vertex uses the same number (5.3.0.1: the white circles must coincide).
+pub(crate) fn finest_sample(kd: &KdTree, field: &Field, vf: [i64; 3], around: &Around) -> f64 {
+    let Some((l, patch)) = around
+        .finest()
+        .and_then(|l| around.lowest_patch(l).map(|p| (l, p)))
+    else {
+        return f64::NAN;
+    };
+    let s = kd.scale(l);
+    let cells = kd.hierarchy().patch(patch).cells;
+    let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+    // Not dangling, so `vf` lies on level l's lattice and the division is exact.
+    field.data[patch].get(vb.linear_index([0, 1, 2].map(|a| vf[a] / s[a])))
+}
+
+/// The canonical value of vertex field `field` at finest-lattice vertex `vf` (what
+/// [`crate::interp::Sampler`] interpolates between); `None` outside the domain.
+pub(crate) fn vertex_field_value(loc: &mut Locator, field: &Field, vf: [i64; 3]) -> Option<f64> {
+    let kd = loc.kd();
+    canonical(loc, vf, &|v: [i64; 3], around: &Around| {
+        finest_sample(kd, field, v, around)
+    })
 }
 
 /// [`canonical`] with the vertex's surroundings already located (with the same depth).

@@ -6,7 +6,7 @@
 //! * `sampler`: [`Sampler`], evaluation at points, single or in parallel batches.
 //! * `resample`: [`cell_to_vertex`], eq. 5.1 with the level-boundary rules of 5.3.0.2.
 
-mod canonical;
+pub(crate) mod canonical;
 mod resample;
 mod sampler;
 

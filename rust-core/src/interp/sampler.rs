@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::canonical::{canonical, trilinear_weights, Around, Locator};
+use super::canonical::{canonical, finest_sample, trilinear_weights, Around, Locator};
 use crate::decompose::{Block, KdTree};
 use crate::model::{Centering, Field, IndexBox};
 use crate::Error;
@@ -113,19 +113,9 @@ impl<'a> Sampler<'a> {
         self.field.data[patch].get(vb.linear_index(v))
     }
 
-    /// The value of a non-dangling vertex: the sample of the finest level among the leaf cells
-    /// around it, from that level's lowest-id patch holding the vertex, so that every cell
-    /// sharing the vertex uses the same number (5.3.0.1: the white circles must coincide).
+    /// The value of a non-dangling vertex (see [`finest_sample`]).
     fn leaf_value(&self, vf: [i64; 3], around: &Around) -> f64 {
-        let (Some(l), Some(l_patch)) = (
-            around.finest(),
-            around.finest().and_then(|l| around.lowest_patch(l)),
-        ) else {
-            return f64::NAN;
-        };
-        let s = self.scale[l];
-        // Not dangling, so `vf` lies on level l's lattice and the division is exact.
-        self.vertex_sample(l_patch, [0, 1, 2].map(|a| vf[a] / s[a]))
+        finest_sample(self.kd, self.field, vf, around)
     }
 
     /// C0 trilinear interpolation in leaf cell `ci` of block `b` at `p`.

@@ -9,9 +9,9 @@
 //! vertices on patch boundaries and next to covered cells need the rule itself. Those are
 //! evaluated once per frame and patch (for the patches the frame's kd cut renders) into a
 //! copy of the patch's vertex array, not once per ray: a boundary cell is visited by many
-//! rays, and a canonical value costs several point locations. The rule is the one
-//! [`crate::interp::Sampler`] applies (its unit test checks every vertex against it), here
-//! with a location cache shared along a patch's vertex rows.
+//! rays, and a canonical value costs several point locations. The rule is
+//! [`crate::interp::Sampler`]'s own (`interp::canonical`), with a location cache shared along
+//! a patch's vertex rows.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use super::transfer::{Coef, TransferFunction};
 use crate::decompose::Block;
 use crate::decompose::KdTree;
+use crate::interp::canonical::{vertex_field_value, Locator};
 use crate::model::{Centering, Field, Hierarchy, IndexBox};
 
 use super::Classification;
@@ -100,7 +101,7 @@ impl<'a> VertexTable<'a> {
             vec![false; cells.num_cells() as usize]
         };
         let sl = self.kd.scale(p.level);
-        let mut ring = BlockRing::default();
+        let mut loc = Locator::new(self.kd, depth);
         for (i, v) in vb.cells().enumerate() {
             let (mut inside, mut any_cov, mut all_cov) = (0, false, true);
             for oct in 0..8 {
@@ -116,118 +117,9 @@ impl<'a> VertexTable<'a> {
                 continue;
             }
             let vf = [0, 1, 2].map(|a| v[a] * sl[a]);
-            out[i] = self
-                .canonical(h, field, &mut ring, vf, depth)
-                .unwrap_or(f64::NAN);
+            out[i] = vertex_field_value(&mut loc, field, vf).unwrap_or(f64::NAN);
         }
         out
-    }
-
-    /// The canonical value at finest-lattice vertex `vf` among the leaf cells of search depth
-    /// `depth` (5.3.0.1, Fig. 5.4); `None` outside the domain. If the vertex lies on the
-    /// lattice of the coarsest cell around it (lattices nest, so on all), it is no dangling
-    /// node and every cell around has it as a corner: the value is the sample of the finest
-    /// level among those cells, from that level's lowest-id patch, so that every cell uses the
-    /// same number. Otherwise it is dependent: the trilinear interpolant of that coarsest
-    /// cell (the first octant holding one) at the vertex, whose corner values are canonical
-    /// again. The coarse interpolant restricted to the face or edge is what the finer cells
-    /// interpolate too, so no crack opens; the recursion goes to strictly coarser levels.
-    fn canonical(
-        &self,
-        h: &Hierarchy,
-        field: &Field,
-        ring: &mut BlockRing,
-        vf: [i64; 3],
-        depth: usize,
-    ) -> Option<f64> {
-        let mut around = [None; 8];
-        for (oct, b) in around.iter_mut().enumerate() {
-            *b = ring.locate(self.kd, octant_cell(vf, oct), depth);
-        }
-        let finest = around.iter().flatten().map(|b| b.level).max()?;
-        let coarsest = around.iter().flatten().map(|b| b.level).min()?;
-        let sc = self.kd.scale(coarsest);
-        if (0..3).all(|a| vf[a].rem_euclid(sc[a]) == 0) {
-            let pid = around
-                .iter()
-                .flatten()
-                .filter(|b| b.level == finest)
-                .map(|b| b.patch)
-                .min()?;
-            let sf = self.kd.scale(finest);
-            // On level `finest`'s lattice, so the division is exact.
-            let v = [0, 1, 2].map(|a| vf[a] / sf[a]);
-            let cells = h.patch(pid).cells;
-            let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
-            return Some(field.data[pid].get(vb.linear_index(v)));
-        }
-        let oct = around
-            .iter()
-            .position(|b| b.is_some_and(|b| b.level == coarsest))?;
-        let c = octant_cell(vf, oct);
-        let cell = [0, 1, 2].map(|a| c[a].div_euclid(sc[a]));
-        // Exact local coordinates num/s ∈ [0, 1]; only the corners of the face or edge
-        // holding the vertex have a weight.
-        let num = [0, 1, 2].map(|a| vf[a] - cell[a] * sc[a]);
-        let mut acc = 0.0;
-        for corner in 0..8 {
-            let mut w = 1.0;
-            for a in 0..3 {
-                let n = if (corner >> a) & 1 == 1 {
-                    num[a]
-                } else {
-                    sc[a] - num[a]
-                };
-                w *= n as f64 / sc[a] as f64;
-            }
-            if w == 0.0 {
-                continue;
-            }
-            let cv = [0, 1, 2].map(|a| (cell[a] + ((corner >> a) & 1) as i64) * sc[a]);
-            acc += w * self
-                .canonical(h, field, ring, cv, depth)
-                .unwrap_or(f64::NAN);
-        }
-        Some(acc)
-    }
-}
-
-/// The finest-lattice cell of octant `oct` around finest-lattice vertex `vf`.
-#[inline]
-fn octant_cell(vf: [i64; 3], oct: usize) -> [i64; 3] {
-    [0, 1, 2].map(|a| vf[a] - 1 + ((oct >> a) & 1) as i64)
-}
-
-const RING: usize = 16;
-
-/// The last few blocks located, with their half-open finest-lattice boxes: neighbouring
-/// vertices mostly fall into the same blocks. Only saves kd descents.
-#[derive(Default)]
-struct BlockRing {
-    entries: Vec<(Block, [i64; 3], [i64; 3])>,
-    next: usize,
-}
-
-impl BlockRing {
-    fn locate(&mut self, kd: &KdTree, c: [i64; 3], depth: usize) -> Option<Block> {
-        let inside = |lo: &[i64; 3], hi: &[i64; 3]| (0..3).all(|a| lo[a] <= c[a] && c[a] < hi[a]);
-        if let Some(e) = self.entries.iter().find(|e| inside(&e.1, &e.2)) {
-            return Some(e.0);
-        }
-        let b = kd.locate_cell(c, depth)?;
-        let s = kd.scale(b.level);
-        let e = (
-            b,
-            [0, 1, 2].map(|a| b.cells.lo[a] * s[a]),
-            [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * s[a]),
-        );
-        if self.entries.len() < RING {
-            self.entries.push(e);
-        } else {
-            self.entries[self.next] = e;
-            self.next = (self.next + 1) % RING;
-        }
-        Some(b)
     }
 }
 
