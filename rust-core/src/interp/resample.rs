@@ -33,8 +33,9 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::canonical::{canonical, canonical_with, octant_cell, Around, Locator};
+use super::canonical::{canonical, canonical_with, octant_cell, Around};
 use crate::decompose::KdTree;
+use crate::decompose::Locator;
 use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use crate::Error;
 

@@ -3,7 +3,8 @@
 
 use rayon::prelude::*;
 
-use super::canonical::{canonical, finest_sample, trilinear_weights, Around, Locator};
+use super::canonical::{canonical, finest_sample, trilinear_weights, Around};
+use crate::decompose::Locator;
 use crate::decompose::{Block, KdTree};
 use crate::model::{Centering, Field, IndexBox};
 use crate::Error;

@@ -9,7 +9,6 @@
 use std::hash::{Hash, Hasher};
 
 use crate::decompose::{Block, KdTree, NodeKind};
-use crate::model::IndexBox;
 
 /// The leaf cells of the tree cut at `max_level` as blocks: the leaves, plus the refined
 /// blocks of level `max_level` where the cut makes them leaves (5.2's maximal search depth).
@@ -69,101 +68,44 @@ impl Positions {
     }
 }
 
-#[derive(Clone, Copy)]
-struct Cached {
-    block: Block,
-    lo: [i64; 3],
-    hi: [i64; 3],
-}
+/// Point location with a block cache (the queries of one cell's faces and edges fall into a
+/// few neighbouring blocks).
+pub(super) use crate::decompose::Locator as Loc;
 
-const CACHE: usize = 16;
-
-/// [`KdTree::locate_cell`] with a small ring cache of the blocks found last: the queries of one
-/// cell's faces and edges fall into a few neighbouring blocks. The cache only saves descents,
-/// it never changes an answer, so results do not depend on how work is split among threads.
-pub(super) struct Loc<'a> {
-    kd: &'a KdTree,
-    max_level: usize,
-    cache: [Cached; CACHE],
-    next: usize,
-    last: usize,
-}
-
-impl<'a> Loc<'a> {
-    pub fn new(kd: &'a KdTree, max_level: usize) -> Loc<'a> {
-        let empty = Cached {
-            block: Block {
-                level: 0,
-                cells: IndexBox::new([0; 3], [-1; 3]),
-                patch: 0,
-            },
-            lo: [0; 3],
-            hi: [0; 3],
-        };
-        Loc {
-            kd,
-            max_level,
-            cache: [empty; CACHE],
-            next: 0,
-            last: 0,
-        }
-    }
-
-    pub fn kd(&self) -> &'a KdTree {
-        self.kd
-    }
-
-    #[inline]
-    pub fn locate(&mut self, c: [i64; 3]) -> Option<Block> {
-        let holds = |e: &Cached| (0..3).all(|a| e.lo[a] <= c[a] && c[a] < e.hi[a]);
-        if holds(&self.cache[self.last]) {
-            return Some(self.cache[self.last].block);
-        }
-        if let Some(i) = self.cache.iter().position(holds) {
-            self.last = i;
-            return Some(self.cache[i].block);
-        }
-        let b = self.kd.locate_cell(c, self.max_level)?;
-        let s = self.kd.scale(b.level);
-        self.cache[self.next] = Cached {
-            block: b,
-            lo: [0, 1, 2].map(|a| b.cells.lo[a] * s[a]),
-            hi: [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * s[a]),
-        };
-        self.last = self.next;
-        self.next = (self.next + 1) % CACHE;
-        Some(b)
-    }
-
-    /// The finest-lattice vertices strictly inside the lattice edge from vertex `start` along
-    /// axis `e` over `len` finest units, in increasing order, appended to `out`: the corners of
-    /// every leaf cell whose closure meets the edge's line there. Cells meet a line in
-    /// segments, and the (up to) four cells around the line over `[t, t+1)` are the ones the
-    /// next corner can come from, so one step per corner suffices. The set restricted to a
-    /// sub-segment is the sub-segment's own set, which is why two faces sharing a piece of an
-    /// edge see the same vertices on it (no T-vertices).
-    pub fn edge_interior(&mut self, e: usize, start: [i64; 3], len: i64, out: &mut Vec<i64>) {
-        let (u, v) = ((e + 1) % 3, (e + 2) % 3);
-        let end = start[e] + len;
-        let mut t = start[e];
-        loop {
-            let mut next = end;
-            for q in 0..4 {
-                let mut c = start;
-                c[e] = t;
-                c[u] -= 1 - (q & 1) as i64;
-                c[v] -= 1 - ((q >> 1) & 1) as i64;
-                if let Some(b) = self.locate(c) {
-                    let s = self.kd.scale(b.level)[e];
-                    next = next.min((t.div_euclid(s) + 1) * s);
-                }
+/// The finest-lattice vertices strictly inside the lattice edge from vertex `start` along
+/// axis `e` over `len` finest units, in increasing order, appended to `out`: the corners of
+/// every leaf cell whose closure meets the edge's line there. Cells meet a line in
+/// segments, and the (up to) four cells around the line over `[t, t+1)` are the ones the
+/// next corner can come from, so one step per corner suffices. The set restricted to a
+/// sub-segment is the sub-segment's own set, which is why two faces sharing a piece of an
+/// edge see the same vertices on it (no T-vertices).
+pub(super) fn edge_interior(
+    loc: &mut Loc,
+    e: usize,
+    start: [i64; 3],
+    len: i64,
+    out: &mut Vec<i64>,
+) {
+    let (u, v) = ((e + 1) % 3, (e + 2) % 3);
+    let end = start[e] + len;
+    let mut t = start[e];
+    loop {
+        let mut next = end;
+        for q in 0..4 {
+            let mut c = start;
+            c[e] = t;
+            c[u] -= 1 - (q & 1) as i64;
+            c[v] -= 1 - ((q >> 1) & 1) as i64;
+            if let Some(b) = loc.locate(c) {
+                let s = loc.kd().scale(b.level)[e];
+                next = next.min((t.div_euclid(s) + 1) * s);
             }
-            if next >= end {
-                return;
-            }
-            out.push(next);
-            t = next;
         }
+        if next >= end {
+            return;
+        }
+        out.push(next);
+        t = next;
     }
 }
 
@@ -213,26 +155,26 @@ impl FaceLoop {
         self.corners[0] = 0;
         self.pts.push(r.vertex(r.lo[0], r.lo[1]));
         buf.clear();
-        loc.edge_interior(u, r.vertex(r.lo[0], r.lo[1]), du, buf);
+        edge_interior(loc, u, r.vertex(r.lo[0], r.lo[1]), du, buf);
         self.pts.extend(buf.iter().map(|&t| r.vertex(t, r.lo[1])));
         // Edge 1: u = hi, v increasing.
         self.corners[1] = self.pts.len();
         self.pts.push(r.vertex(r.hi[0], r.lo[1]));
         buf.clear();
-        loc.edge_interior(v, r.vertex(r.hi[0], r.lo[1]), dv, buf);
+        edge_interior(loc, v, r.vertex(r.hi[0], r.lo[1]), dv, buf);
         self.pts.extend(buf.iter().map(|&t| r.vertex(r.hi[0], t)));
         // Edge 2: v = hi, u decreasing.
         self.corners[2] = self.pts.len();
         self.pts.push(r.vertex(r.hi[0], r.hi[1]));
         buf.clear();
-        loc.edge_interior(u, r.vertex(r.lo[0], r.hi[1]), du, buf);
+        edge_interior(loc, u, r.vertex(r.lo[0], r.hi[1]), du, buf);
         self.pts
             .extend(buf.iter().rev().map(|&t| r.vertex(t, r.hi[1])));
         // Edge 3: u = lo, v decreasing.
         self.corners[3] = self.pts.len();
         self.pts.push(r.vertex(r.lo[0], r.hi[1]));
         buf.clear();
-        loc.edge_interior(v, r.vertex(r.lo[0], r.lo[1]), dv, buf);
+        edge_interior(loc, v, r.vertex(r.lo[0], r.lo[1]), dv, buf);
         self.pts
             .extend(buf.iter().rev().map(|&t| r.vertex(r.lo[0], t)));
     }

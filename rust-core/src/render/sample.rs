@@ -19,7 +19,8 @@ use rayon::prelude::*;
 use super::transfer::{Coef, TransferFunction};
 use crate::decompose::Block;
 use crate::decompose::KdTree;
-use crate::interp::canonical::{vertex_field_value, Locator};
+use crate::decompose::Locator;
+use crate::interp::canonical::vertex_field_value;
 use crate::model::{Centering, Field, Hierarchy, IndexBox};
 
 use super::Classification;
