@@ -42,13 +42,8 @@ int vtkSAMRCellToPoint::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    std::vector<std::string> warnings;
     rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(input, &warnings);
-    for (const std::string& w : warnings)
-    {
-      vtkWarningMacro(<< w);
-    }
+      vtkSAMRHierarchyConverter::Convert(this, input);
     const vtkAMRBox& first = input->GetAMRBox(0, 0);
     for (int a = 0; a < 3; ++a)
     {

@@ -66,13 +66,8 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    std::vector<std::string> warnings;
     rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(input, &warnings);
-    for (const std::string& w : warnings)
-    {
-      vtkWarningMacro(<< w);
-    }
+      vtkSAMRHierarchyConverter::Convert(this, input);
     this->UpdateProgress(0.1);
     const std::string field =
       vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), *hierarchy);

@@ -53,13 +53,8 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     {
       throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
     }
-    std::vector<std::string> warnings;
     rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(input, &warnings);
-    for (const std::string& w : warnings)
-    {
-      vtkWarningMacro(<< w);
-    }
+      vtkSAMRHierarchyConverter::Convert(this, input);
     if (this->GetAbortExecute())
     {
       return 1;

@@ -1,5 +1,7 @@
 #include "vtkSAMRHierarchyConverter.h"
 
+#include "vtkObject.h"
+
 #include "vtkAMRBox.h"
 #include "vtkAMRInformation.h"
 #include "vtkAOSDataArrayTemplate.h"
@@ -351,6 +353,19 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
   }
 
   return builder->build();
+}
+
+//------------------------------------------------------------------------------
+rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
+  vtkObject* reporter, vtkOverlappingAMR* amr)
+{
+  std::vector<std::string> warnings;
+  rust::Box<samrcxx::SamrHierarchy> hierarchy = Convert(amr, &warnings);
+  for (const std::string& w : warnings)
+  {
+    vtkWarningWithObjectMacro(reporter, << w);
+  }
+  return hierarchy;
 }
 
 //------------------------------------------------------------------------------

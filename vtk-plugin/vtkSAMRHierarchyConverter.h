@@ -32,6 +32,7 @@
 #include <vector>
 
 class vtkInformation;
+class vtkObject;
 class vtkOverlappingAMR;
 
 class vtkSAMRHierarchyConverter
@@ -44,6 +45,11 @@ public:
    */
   static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
     std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr);
+
+  /**
+   * Convert(), with the warnings reported as VTK warnings of `reporter`.
+   */
+  static rust::Box<samrcxx::SamrHierarchy> Convert(vtkObject* reporter, vtkOverlappingAMR* amr);
 
   /**
    * The field to use for an algorithm's input array 0: `arrayInfo` is what

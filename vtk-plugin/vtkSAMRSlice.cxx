@@ -50,13 +50,8 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    std::vector<std::string> warnings;
     rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(input, &warnings);
-    for (const std::string& w : warnings)
-    {
-      vtkWarningMacro(<< w);
-    }
+      vtkSAMRHierarchyConverter::Convert(this, input);
     if (this->GetAbortExecute())
     {
       return 1;

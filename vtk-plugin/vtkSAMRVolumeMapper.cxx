@@ -297,14 +297,9 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
   {
     if (!in.Hierarchy || in.BuiltFrom != amr || in.BuiltTime < amr->GetMTime())
     {
-      std::vector<std::string> warnings;
-      in.Hierarchy = vtkSAMRHierarchyConverter::Convert(amr, &warnings);
+      in.Hierarchy = vtkSAMRHierarchyConverter::Convert(self, amr);
       in.BuiltFrom = amr;
       in.BuiltTime = amr->GetMTime();
-      for (const std::string& w : warnings)
-      {
-        vtkWarningWithObjectMacro(self, << w);
-      }
     }
     vtkNew<vtkInformation> arrayInfo;
     if (self->GetArrayName() && self->GetArrayName()[0] != '\0')
