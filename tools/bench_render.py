@@ -423,7 +423,7 @@ def report(args, results):
     """The Markdown section and the list of targets."""
     shown = {k: v for k, v in DATASETS.items() if k in args.datasets}
     out = []
-    cmd = ("PYTHONPATH=/work/main/build/lib/python3/dist-packages xvfb-run -a "
+    cmd = ("PYTHONPATH=build/lib/python3/dist-packages xvfb-run -a "
            "/usr/bin/python3 tools/bench_render.py")
     out.append("## Volume rendering\n")
     out.append(f"Command (from the repository root; {datetime.date.today().isoformat()}):\n")

@@ -597,7 +597,7 @@ def parent(args):
 
 Command (from the repository root; {datetime.date.today().isoformat()}):
 
-    PYTHONPATH=/work/main/build/lib/python3/dist-packages /usr/bin/python3 tools/bench_slice.py
+    PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_slice.py
 
 2-core machine, shared with other work: times ±30%. Time: best of {args.repeat} runs after
 one warm-up, filters built anew for each run, on the hierarchy in memory (reading is not
