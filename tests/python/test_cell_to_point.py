@@ -4,11 +4,11 @@ functions reproduced exactly away from the domain boundary, output usable by vtk
 import pytest
 
 from vtkmodules.vtkCommonCore import vtkDoubleArray
-from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkDataObject, vtkOverlappingAMR, vtkUniformGrid
+from vtkmodules.vtkCommonDataModel import vtkDataObject
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, VTK_XYZ_GRID, make_amr, run, VALID
+from test_decomposition import DATA_DIR, DATASETS, build_amr, make_amr, run, VALID
 
 
 def linear(p):
@@ -16,37 +16,22 @@ def linear(p):
 
 
 def make_linear_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2):
-    """A vtkOverlappingAMR whose cell array 'f' is `linear` at the cell centres."""
-    amr = vtkOverlappingAMR()
-    amr.Initialize(len(level_boxes), [len(b) for b in level_boxes])
-    amr.SetOrigin(origin)
-    amr.SetGridDescription(VTK_XYZ_GRID)
-    h = h0
-    for l, boxes in enumerate(level_boxes):
-        if l > 0:
-            h /= ratio
-        amr.SetSpacing(l, [h, h, h])
-        amr.SetRefinementRatio(l, ratio)
-        for i, (lo, hi) in enumerate(boxes):
-            amr.SetAMRBox(l, i, vtkAMRBox(lo, hi))
-            grid = vtkUniformGrid()
-            grid.SetOrigin([origin[a] + h * lo[a] for a in range(3)])
-            grid.SetSpacing(h, h, h)
-            grid.SetDimensions([hi[a] - lo[a] + 2 for a in range(3)])
-            f = vtkDoubleArray()
-            f.SetName("f")
-            f.SetNumberOfValues(grid.GetNumberOfCells())
-            for c in range(grid.GetNumberOfCells()):
-                bb = grid.GetCell(c).GetBounds()
-                f.SetValue(c, linear([0.5 * (bb[2 * a] + bb[2 * a + 1]) for a in range(3)]))
-            grid.GetCellData().AddArray(f)
-            g = vtkDoubleArray()
-            g.SetName("g")
-            g.DeepCopy(f)
-            g.SetName("g")
-            grid.GetCellData().AddArray(g)
-            amr.SetDataSet(l, i, grid)
-    return amr
+    """A vtkOverlappingAMR whose cell arrays 'f' and 'g' are `linear` at the cell centres."""
+
+    def fill(grid, _l, _i):
+        f = vtkDoubleArray()
+        f.SetName("f")
+        f.SetNumberOfValues(grid.GetNumberOfCells())
+        for c in range(grid.GetNumberOfCells()):
+            bb = grid.GetCell(c).GetBounds()
+            f.SetValue(c, linear([0.5 * (bb[2 * a] + bb[2 * a + 1]) for a in range(3)]))
+        grid.GetCellData().AddArray(f)
+        g = vtkDoubleArray()
+        g.DeepCopy(f)
+        g.SetName("g")
+        grid.GetCellData().AddArray(g)
+
+    return build_amr(level_boxes, fill, h0, origin, ratio)
 
 
 def check_structure(inp, out, name):

@@ -130,9 +130,9 @@ def check_cover(poly, amr, max_level=-1):
 
 # --- hand-built hierarchies ---------------------------------------------------------------
 
-def make_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2, short=None):
-    """A vtkOverlappingAMR with a cell array 'density' and a point array 'temperature'.
-    `short` = (level, block) makes that block's density one value too short."""
+def build_amr(level_boxes, fill, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2):
+    """A vtkOverlappingAMR with the given boxes per level (ratio `ratio`, level-0 spacing
+    `h0`); `fill(grid, level, index)` adds the arrays of each block's vtkUniformGrid."""
     amr = vtkOverlappingAMR()
     amr.Initialize(len(level_boxes), [len(b) for b in level_boxes])
     amr.SetOrigin(origin)
@@ -149,22 +149,32 @@ def make_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2, short=None):
             grid.SetOrigin([origin[a] + h * lo[a] for a in range(3)])
             grid.SetSpacing(h, h, h)
             grid.SetDimensions([hi[a] - lo[a] + 2 for a in range(3)])
-            nc = grid.GetNumberOfCells()
-            density = vtkDoubleArray()
-            density.SetName("density")
-            n = nc - 1 if short == (l, i) else nc
-            density.SetNumberOfValues(n)
-            for c in range(n):
-                density.SetValue(c, float(c))
-            temperature = vtkFloatArray()
-            temperature.SetName("temperature")
-            temperature.SetNumberOfValues(grid.GetNumberOfPoints())
-            for p in range(grid.GetNumberOfPoints()):
-                temperature.SetValue(p, 0.5 * p)
-            grid.GetCellData().AddArray(density)
-            grid.GetPointData().AddArray(temperature)
+            fill(grid, l, i)
             amr.SetDataSet(l, i, grid)
     return amr
+
+
+def make_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2, short=None):
+    """A vtkOverlappingAMR with a cell array 'density' and a point array 'temperature'.
+    `short` = (level, block) makes that block's density one value too short."""
+
+    def fill(grid, l, i):
+        nc = grid.GetNumberOfCells()
+        density = vtkDoubleArray()
+        density.SetName("density")
+        n = nc - 1 if short == (l, i) else nc
+        density.SetNumberOfValues(n)
+        for c in range(n):
+            density.SetValue(c, float(c))
+        temperature = vtkFloatArray()
+        temperature.SetName("temperature")
+        temperature.SetNumberOfValues(grid.GetNumberOfPoints())
+        for p in range(grid.GetNumberOfPoints()):
+            temperature.SetValue(p, 0.5 * p)
+        grid.GetCellData().AddArray(density)
+        grid.GetPointData().AddArray(temperature)
+
+    return build_amr(level_boxes, fill, h0, origin, ratio)
 
 
 VALID = [
