@@ -220,13 +220,12 @@ def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
     write_picture(ren, path, size)
 
 
-def _select_array(vtk, flt, name):
-    """Input array 0 of `flt` by name: cell data if the name is a cell array of the input's
-    first block, else point data."""
+def _select_array(vtk, flt, amr, name):
+    """Input array 0 of `flt` by name: cell data if the name is a cell array of `amr`'s first
+    block, else point data."""
     if not name:
         return
     assoc = vtk.vtkDataObject.FIELD_ASSOCIATION_CELLS
-    amr = flt.GetInputDataObject(0, 0)
     block = amr.GetDataSet(0, 0) if amr is not None and amr.GetNumberOfLevels() else None
     if block is not None and block.GetCellData().GetArray(name) is None:
         if block.GetPointData().GetArray(name) is not None:
@@ -247,83 +246,67 @@ def _shown_array(poly, requested):
     return "level"
 
 
+def run_polydata_command(args, flt, label, noun, picture):
+    """What the commands writing a vtkPolyData share: read the file, pick the array and the
+    deepest level, run `flt`, write the .vtp and, with --png, `picture(poly, path)`."""
+    reader = open_reader(args.file)
+    flt.SetMaxLevel(args.max_level)
+    _select_array(_vtk(), flt, reader.GetOutputDataObject(0), args.array)
+    run_filter(flt, reader, label, args.quiet)
+    poly = flt.GetOutput()
+    write_polydata(poly, args.output)
+    if args.png:
+        picture(poly, args.png)
+    print(
+        f"wrote {args.output}: {poly.GetNumberOfCells()} {noun}"
+        + (f", picture {args.png}" if args.png else "")
+    )
+    return 0
+
+
 def cmd_slice(args):
     import samrvis
 
-    vtk = _vtk()
-    reader = open_reader(args.file)
     flt = samrvis.vtkSAMRSlice()
-    flt.SetInputConnection(reader.GetOutputPort())
     if args.origin is not None:
         flt.UseDomainCentreOff()
         flt.SetOrigin(*args.origin)
     flt.SetNormal(*args.normal)
-    flt.SetMaxLevel(args.max_level)
-    _select_array(vtk, flt, args.array)
-    run_filter(flt, reader, "slice", args.quiet)
-    poly = flt.GetOutput()
-    write_polydata(poly, args.output)
-    if args.png:
-        render_coloured(poly, args.png, _shown_array(poly, args.array), view_normal=args.normal)
-    print(
-        f"wrote {args.output}: {poly.GetNumberOfCells()} polygons"
-        + (f", picture {args.png}" if args.png else "")
+    return run_polydata_command(
+        args, flt, "slice", "polygons",
+        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=args.normal),
     )
-    return 0
 
 
 def cmd_height(args):
     import samrvis
 
-    vtk = _vtk()
-    reader = open_reader(args.file)
     flt = samrvis.vtkSAMRHeightField()
-    flt.SetInputConnection(reader.GetOutputPort())
     flt.SetAxis(args.axis)
     if args.position is not None:
         flt.UseDomainCentreOff()
         flt.SetPosition(args.position)
     flt.SetScaleFactor(args.scale)
-    flt.SetMaxLevel(args.max_level)
-    _select_array(vtk, flt, args.array)
-    run_filter(flt, reader, "height", args.quiet)
-    poly = flt.GetOutput()
-    write_polydata(poly, args.output)
-    if args.png:
-        # Obliquely from above the slice, so that the heights show.
-        view = [0.9, -1.2, 0.9]
-        view[args.axis] = 1.0
-        render_coloured(poly, args.png, _shown_array(poly, args.array), view_normal=view)
-    print(
-        f"wrote {args.output}: {poly.GetNumberOfCells()} triangles"
-        + (f", picture {args.png}" if args.png else "")
+    # Obliquely from above the slice, so that the heights show.
+    view = [0.9, -1.2, 0.9]
+    view[args.axis] = 1.0
+    return run_polydata_command(
+        args, flt, "height", "triangles",
+        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=view),
     )
-    return 0
 
 
 def cmd_contour(args):
     import samrvis
 
-    vtk = _vtk()
-    reader = open_reader(args.file)
     flt = samrvis.vtkSAMRContour()
-    flt.SetInputConnection(reader.GetOutputPort())
     for i, v in enumerate(args.iso):
         flt.SetValue(i, v)
     if args.smooth:
         flt.SetModeToSmooth()
-    flt.SetMaxLevel(args.max_level)
-    _select_array(vtk, flt, args.array)
-    run_filter(flt, reader, "contour", args.quiet)
-    poly = flt.GetOutput()
-    write_polydata(poly, args.output)
-    if args.png:
-        render_coloured(poly, args.png, "level")
-    print(
-        f"wrote {args.output}: {poly.GetNumberOfCells()} triangles"
-        + (f", picture {args.png}" if args.png else "")
+    return run_polydata_command(
+        args, flt, "contour", "triangles", lambda poly, png: render_coloured(poly, png, "level")
     )
-    return 0
 
 
 def parse_tf(spec, lo, hi):
