@@ -3,18 +3,15 @@
 #include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
 #include "vtkSAMRProgress.h"
 
-#include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
 #include "vtkObjectFactory.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 
 #include <exception>
@@ -93,29 +90,7 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
       return 0;
     }
 
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(numPoints);
-    for (vtkIdType i = 0; i < numPoints; ++i)
-    {
-      points->SetPoint(i, c.points.data() + 3 * i);
-    }
-    vtkNew<vtkIdTypeArray> offsets;
-    offsets->SetNumberOfValues(numTris + 1);
-    for (vtkIdType i = 0; i <= numTris; ++i)
-    {
-      offsets->SetValue(i, 3 * i);
-    }
-    vtkNew<vtkIdTypeArray> connectivity;
-    connectivity->SetNumberOfValues(3 * numTris);
-    for (vtkIdType i = 0; i < 3 * numTris; ++i)
-    {
-      connectivity->SetValue(i, static_cast<vtkIdType>(c.triangles[i]));
-    }
-    vtkNew<vtkCellArray> polys;
-    polys->SetData(offsets, connectivity);
-    output->SetPoints(points);
-    output->SetPolys(polys);
+    vtkSAMRHierarchyConverter::SetPolygons(output, c.points, c.triangles);
 
     vtkNew<vtkIntArray> level;
     level->SetName("level");

@@ -2,16 +2,13 @@
 
 #include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
 
-#include "vtkCellArray.h"
 #include "vtkDoubleArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 
 #include <exception>
@@ -89,35 +86,14 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
       return 0;
     }
 
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(numPoints);
     vtkNew<vtkDoubleArray> values;
     values->SetName(field.c_str());
     values->SetNumberOfValues(numPoints);
     for (vtkIdType i = 0; i < numPoints; ++i)
     {
-      points->SetPoint(i, m.points.data() + 3 * i);
       values->SetValue(i, m.values[i]);
     }
-
-    vtkNew<vtkIdTypeArray> offsets;
-    offsets->SetNumberOfValues(numTriangles + 1);
-    for (vtkIdType i = 0; i <= numTriangles; ++i)
-    {
-      offsets->SetValue(i, 3 * i);
-    }
-    vtkNew<vtkIdTypeArray> connectivity;
-    connectivity->SetNumberOfValues(3 * numTriangles);
-    for (vtkIdType i = 0; i < 3 * numTriangles; ++i)
-    {
-      connectivity->SetValue(i, static_cast<vtkIdType>(m.triangles[i]));
-    }
-    vtkNew<vtkCellArray> triangles;
-    triangles->SetData(offsets, connectivity);
-
-    output->SetPoints(points);
-    output->SetPolys(triangles);
+    vtkSAMRHierarchyConverter::SetPolygons(output, m.points, m.triangles);
     output->GetPointData()->SetScalars(values);
   }
   catch (const std::exception& e)

@@ -1,17 +1,21 @@
 #include "vtkSAMRHierarchyConverter.h"
 
-#include "vtkObject.h"
-
 #include "vtkAMRBox.h"
 #include "vtkAMRInformation.h"
 #include "vtkAOSDataArrayTemplate.h"
+#include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
+#include "vtkNew.h"
+#include "vtkObject.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
@@ -366,6 +370,48 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
     vtkWarningWithObjectMacro(reporter, << w);
   }
   return hierarchy;
+}
+
+//------------------------------------------------------------------------------
+void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
+  const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets)
+{
+  const vtkIdType numPoints = static_cast<vtkIdType>(points.size() / 3);
+  const vtkIdType numCells = offsets
+    ? (offsets->empty() ? 0 : static_cast<vtkIdType>(offsets->size() - 1))
+    : static_cast<vtkIdType>(connectivity.size() / 3);
+  vtkNew<vtkPoints> pts;
+  pts->SetDataTypeToDouble();
+  pts->SetNumberOfPoints(numPoints);
+  for (vtkIdType i = 0; i < numPoints; ++i)
+  {
+    pts->SetPoint(i, points.data() + 3 * i);
+  }
+  vtkNew<vtkIdTypeArray> off;
+  off->SetNumberOfValues(numCells + 1);
+  for (vtkIdType i = 0; i <= numCells; ++i)
+  {
+    off->SetValue(i, offsets ? static_cast<vtkIdType>((*offsets)[i]) : 3 * i);
+  }
+  if (off->GetValue(numCells) != static_cast<vtkIdType>(connectivity.size()))
+  {
+    throw std::runtime_error("inconsistent polygons from the samr core");
+  }
+  vtkNew<vtkIdTypeArray> conn;
+  conn->SetNumberOfValues(static_cast<vtkIdType>(connectivity.size()));
+  for (std::size_t i = 0; i < connectivity.size(); ++i)
+  {
+    const vtkIdType id = static_cast<vtkIdType>(connectivity[i]);
+    if (id < 0 || id >= numPoints)
+    {
+      throw std::runtime_error("polygon point id out of range from the samr core");
+    }
+    conn->SetValue(static_cast<vtkIdType>(i), id);
+  }
+  vtkNew<vtkCellArray> polys;
+  polys->SetData(off, conn);
+  out->SetPoints(pts);
+  out->SetPolys(polys);
 }
 
 //------------------------------------------------------------------------------

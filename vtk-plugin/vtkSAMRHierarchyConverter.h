@@ -28,12 +28,14 @@
 #pragma GCC visibility pop
 #endif
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 class vtkInformation;
 class vtkObject;
 class vtkOverlappingAMR;
+class vtkPolyData;
 
 class vtkSAMRHierarchyConverter
 {
@@ -61,6 +63,14 @@ public:
    */
   static std::string SelectField(vtkInformation* arrayInfo,
     const samrcxx::SamrHierarchy& hierarchy, bool cellOnly = false, bool* vertex = nullptr);
+
+  /**
+   * Sets the points (x, y, z each) and polygons of `out` from the core's flat arrays:
+   * polygon i is connectivity[offsets[i] .. offsets[i+1]), or, without `offsets`, every three
+   * ids are a triangle. Throws std::runtime_error if an id is out of range.
+   */
+  static void SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
+    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets = nullptr);
 
   vtkSAMRHierarchyConverter() = delete;
 };

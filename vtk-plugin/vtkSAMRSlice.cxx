@@ -2,10 +2,8 @@
 
 #include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
 
-#include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
-#include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
@@ -13,7 +11,6 @@
 #include "vtkObjectFactory.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
 #include "vtkPolyData.h"
 
 #include <exception>
@@ -89,30 +86,6 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
       return 0;
     }
 
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(numPoints);
-    for (vtkIdType i = 0; i < numPoints; ++i)
-    {
-      points->SetPoint(i, s.points.data() + 3 * i);
-    }
-
-    vtkNew<vtkIdTypeArray> offsets;
-    offsets->SetNumberOfValues(numPolys + 1);
-    offsets->SetValue(0, 0);
-    for (vtkIdType i = 1; i <= numPolys; ++i)
-    {
-      offsets->SetValue(i, static_cast<vtkIdType>(s.offsets[i]));
-    }
-    vtkNew<vtkIdTypeArray> connectivity;
-    connectivity->SetNumberOfValues(static_cast<vtkIdType>(s.connectivity.size()));
-    for (std::size_t i = 0; i < s.connectivity.size(); ++i)
-    {
-      connectivity->SetValue(static_cast<vtkIdType>(i), static_cast<vtkIdType>(s.connectivity[i]));
-    }
-    vtkNew<vtkCellArray> polys;
-    polys->SetData(offsets, connectivity);
-
     vtkNew<vtkIntArray> level;
     level->SetName("level");
     level->SetNumberOfValues(numPolys);
@@ -125,8 +98,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
       patchId->SetValue(i, s.patch_id[i]);
     }
 
-    output->SetPoints(points);
-    output->SetPolys(polys);
+    vtkSAMRHierarchyConverter::SetPolygons(output, s.points, s.connectivity, &s.offsets);
     output->GetCellData()->AddArray(level);
     output->GetCellData()->AddArray(patchId);
 
