@@ -1,7 +1,10 @@
 """Isosurface benchmark: samrvis' vtkSAMRContour against VTK 9.1's per-block route
 (vtkCellDataToPointData + vtkContourFilter on every block of the vtkOverlappingAMR), on the
 shared datasets, in the same run. Reports time (best of 3 after a warm-up), triangles, and
-open edges away from the domain boundary after merging coincident points (cracks).
+open edges away from the domain boundary after merging coincident points (cracks), and the
+"marching cubes reference": VTK's per-block triangles whose centroid lies in a cell not
+covered by a finer level, i.e. plain marching cubes on the leaf cells (what the triangle
+overhead of the crack-free routes is measured against).
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_contour.py
 """
@@ -12,6 +15,7 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests", "python"))
 
+from vtkmodules.vtkCommonCore import vtkIdList  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkDataObject  # noqa: E402
 
 import samrvis  # noqa: E402
@@ -38,6 +42,46 @@ def best_of(f, n=3):
     return best, out
 
 
+def leaf_mc_triangles(amr, field, iso):
+    """Triangles of VTK's per-block contour whose centroid is outside every finer block."""
+    total = 0
+    levels = amr.GetNumberOfLevels()
+    for l in range(levels):
+        finer = []
+        if l + 1 < levels:
+            finer = [amr.GetDataSet(l + 1, j).GetBounds() for j in range(amr.GetNumberOfDataSets(l + 1))
+                     if amr.GetDataSet(l + 1, j) is not None]
+        for i in range(amr.GetNumberOfDataSets(l)):
+            block = amr.GetDataSet(l, i)
+            if block is None:
+                continue
+            bb = block.GetBounds()
+            near = [f for f in finer if all(f[2 * a] <= bb[2 * a + 1] and bb[2 * a] <= f[2 * a + 1] for a in range(3))]
+            poly = vtk_per_block_single(block, field, iso)
+            pts = poly.GetPoints()
+            ids = vtkIdList()
+            polys = poly.GetPolys()
+            polys.InitTraversal()
+            while polys.GetNextCell(ids):
+                c = [sum(pts.GetPoint(ids.GetId(k))[a] for k in range(3)) / 3.0 for a in range(3)]
+                if not any(all(f[2 * a] < c[a] < f[2 * a + 1] for a in range(3)) for f in near):
+                    total += 1
+    return total
+
+
+def vtk_per_block_single(block, field, iso):
+    from vtkmodules.vtkFiltersCore import vtkCellDataToPointData, vtkContourFilter
+
+    c2p = vtkCellDataToPointData()
+    c2p.SetInputData(block)
+    cf = vtkContourFilter()
+    cf.SetInputConnection(c2p.GetOutputPort())
+    cf.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, field)
+    cf.SetValue(0, iso)
+    cf.Update()
+    return cf.GetOutput()
+
+
 def samrvis_route(reader, field, iso, mode):
     def run():
         src = reader
@@ -51,8 +95,9 @@ def samrvis_route(reader, field, iso, mode):
         c.SetInputConnection(src.GetOutputPort())
         c.SetInputArrayToProcess(0, 0, 0, assoc, field)
         c.SetValue(0, iso)
-        if mode == "smooth":
+        if mode.startswith("smooth"):
             c.SetModeToSmooth()
+        c.SetReduction(mode != "smooth, no reduction")
         c.Update()
         return c.GetOutput()
 
@@ -70,17 +115,19 @@ def main():
         amr = reader.GetOutputDataObject(0)
         iso = quantile(amr, field, 0.5)
         b = domain_bounds(amr)
-        routes = [(f"samrvis {m}", samrvis_route(reader, field, iso, m)) for m in ("faces", "smooth", "point data")]
+        routes = [(f"samrvis {m}", samrvis_route(reader, field, iso, m)) for m in ("faces", "smooth", "smooth, no reduction", "point data")]
         routes.append(("VTK per block (CellDataToPointData + ContourFilter)", lambda: vtk_per_block(amr, field, iso)))
         for label, f in routes:
             t, poly = best_of(f)
             tris = poly.GetNumberOfCells()
             open_edges, over, _ = edge_report(poly, b)
-            rows.append((name, f"{iso:.4g}", label, t * 1e3, tris, open_edges, over))
+            rows.append((name, f"{iso:.4g}", label, f"{t * 1e3:.1f}", tris, open_edges, over))
+        rows.append((name, f"{iso:.4g}", "marching cubes reference (VTK's triangles in uncovered cells)",
+                     "", leaf_mc_triangles(amr, field, iso), "", ""))
     print("| dataset | iso | route | ms | triangles | open edges | edges in > 2 triangles |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.1f} | {r[4]} | {r[5]} | {r[6]} |")
+        print("| " + " | ".join(str(x) for x in r) + " |")
 
 
 if __name__ == "__main__":

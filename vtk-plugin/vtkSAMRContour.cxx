@@ -78,7 +78,7 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
     const samrcxx::ContourResult c =
       hierarchy->contour(rust::Str(field.data(), field.size()),
         rust::Slice<const double>(isovalues.data(), isovalues.size()), this->Mode == SMOOTH,
-        this->MaxLevel, progress);
+        this->MaxLevel, this->Reduction, progress);
 
     const vtkIdType numPoints = static_cast<vtkIdType>(c.points.size() / 3);
     const vtkIdType numTris = static_cast<vtkIdType>(c.triangles.size() / 3);
@@ -146,6 +146,7 @@ void vtkSAMRContour::PrintSelf(ostream& os, vtkIndent indent)
   this->ContourValues->PrintSelf(os, indent.GetNextIndent());
   os << indent << "Mode: " << (this->Mode == SMOOTH ? "Smooth" : "Faces") << "\n";
   os << indent << "MaxLevel: " << this->MaxLevel << "\n";
+  os << indent << "Reduction: " << (this->Reduction ? "On" : "Off") << "\n";
   os << indent << "ComputeScalars: " << (this->ComputeScalars ? "On" : "Off") << "\n";
   os << indent << "ComputeNormals: " << (this->ComputeNormals ? "On" : "Off") << "\n";
 }

@@ -16,7 +16,9 @@
  * GenerateValues). The array comes from SetInputArrayToProcess(0, 0, 0, association, name);
  * without one the first scalar array is used. The output has the isovalue as point scalars
  * (ComputeScalars, named like the input array), point normals from the field (ComputeNormals),
- * and a cell array `level`. MaxLevel limits the levels used (-1: all).
+ * and a cell array `level`. MaxLevel limits the levels used (-1: all). Reduction (default
+ * on) re-triangulates the split cells at level boundaries of the trilinear path without
+ * their interior points: fewer triangles, the same boundary, still watertight.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates
  * pipeline information. Progress is reported and AbortExecute honoured.
@@ -78,6 +80,15 @@ public:
 
   ///@{
   /**
+   * Triangle reduction of the trilinear path (point data, Mode Smooth), default on.
+   */
+  vtkSetMacro(Reduction, bool);
+  vtkGetMacro(Reduction, bool);
+  vtkBooleanMacro(Reduction, bool);
+  ///@}
+
+  ///@{
+  /**
    * Whether to output the isovalue as point scalars (default on) and point normals from
    * the field gradient (default on).
    */
@@ -102,6 +113,7 @@ protected:
   vtkNew<vtkContourValues> ContourValues;
   int Mode = FACES;
   int MaxLevel = -1;
+  bool Reduction = true;
   bool ComputeScalars = true;
   bool ComputeNormals = true;
 

@@ -179,13 +179,15 @@ mod ffi {
             max_level: i32,
         ) -> Result<HeightResult>;
         /// Isosurfaces of `field` for each of `isovalues`; `smooth` contours cell data through
-        /// the cell → vertex resampling instead of as cell faces (vertex data: ignored).
+        /// the cell → vertex resampling instead of as cell faces (vertex data: ignored);
+        /// `reduce` switches the triangle reduction of the trilinear path.
         fn contour(
             self: &SamrHierarchy,
             field: &str,
             isovalues: &[f64],
             smooth: bool,
             max_level: i32,
+            reduce: bool,
             progress: Pin<&mut ProgressHandle>,
         ) -> Result<ContourResult>;
         /// Raycasts `field` (5.5): kd-ordered blocks, per-level steps with opacity correction,
@@ -446,6 +448,7 @@ impl SamrHierarchy {
         isovalues: &[f64],
         smooth: bool,
         max_level: i32,
+        reduce: bool,
         mut progress: Pin<&mut ffi::ProgressHandle>,
     ) -> Result<ffi::ContourResult, String> {
         guarded("contour", || {
@@ -460,6 +463,7 @@ impl SamrHierarchy {
                 isovalues,
                 mode,
                 self.max_level(max_level),
+                reduce,
                 &mut |f| progress.as_mut().report(f),
             )
             .map_err(|e| e.to_string())?;

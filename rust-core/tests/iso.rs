@@ -380,7 +380,7 @@ fn progress_is_reported_and_abort_stops() {
     let isos = isovalues(h, "vertex", 2);
     let main = std::thread::current().id();
     let mut seen = Vec::new();
-    let m = contour_with_progress(&kd, "vertex", &isos, IsoMode::Faces, 9, &mut |f| {
+    let m = contour_with_progress(&kd, "vertex", &isos, IsoMode::Faces, 9, true, &mut |f| {
         assert_eq!(std::thread::current().id(), main);
         seen.push(f);
         true
@@ -391,7 +391,7 @@ fn progress_is_reported_and_abort_stops() {
     assert_eq!(seen.last().copied(), Some(1.0));
     assert_eq!(m, contour(&kd, "vertex", &isos, IsoMode::Faces, 9).unwrap());
     let mut calls = 0;
-    let r = contour_with_progress(&kd, "cell", &isos, IsoMode::Faces, 9, &mut |_| {
+    let r = contour_with_progress(&kd, "cell", &isos, IsoMode::Faces, 9, true, &mut |_| {
         calls += 1;
         false
     });

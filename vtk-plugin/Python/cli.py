@@ -304,6 +304,7 @@ def cmd_contour(args):
         flt.SetValue(i, v)
     if args.smooth:
         flt.SetModeToSmooth()
+    flt.SetReduction(not args.no_reduction)
     return run_polydata_command(
         args, flt, "contour", "triangles", lambda poly, png: render_coloured(poly, png, "level")
     )
@@ -495,6 +496,8 @@ def main(argv=None):
     p.add_argument("--array", help="array to contour (default: the first array found)")
     p.add_argument("--smooth", action="store_true",
                    help="cell data: contour the resampled vertex data instead of cell faces")
+    p.add_argument("--no-reduction", action="store_true",
+                   help="keep the split cells' triangles at level boundaries (more triangles)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by level")
     p.set_defaults(run=cmd_contour)

@@ -44,7 +44,8 @@
 mod faces;
 mod lattice;
 mod mesh;
-mod tets;
+mod polyhedra;
+mod trilinear;
 
 use rayon::prelude::*;
 
@@ -93,17 +94,20 @@ pub fn contour(
     mode: IsoMode,
     max_level: usize,
 ) -> Result<IsoMesh, Error> {
-    contour_with_progress(kd, field, isovalues, mode, max_level, &mut |_| true)
+    contour_with_progress(kd, field, isovalues, mode, max_level, true, &mut |_| true)
 }
 
-/// [`contour`] with progress reports: `progress(fraction done)` is called on the calling
-/// thread between parallel chunks; returning `false` stops the work with [`Error::Aborted`].
+/// [`contour`] with progress reports and the triangle reduction switchable: `progress(fraction
+/// done)` is called on the calling thread between parallel chunks; returning `false` stops
+/// the work with [`Error::Aborted`]. `reduce` re-triangulates the split cells of the
+/// trilinear path without their interior points (module docs; no effect on cell faces).
 pub fn contour_with_progress(
     kd: &KdTree,
     field: &str,
     isovalues: &[f64],
     mode: IsoMode,
     max_level: usize,
+    reduce: bool,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
     let h = kd.hierarchy();
@@ -131,14 +135,14 @@ pub fn contour_with_progress(
                 |loc, b, sub, out| job.unit(loc, b, sub, &mut faces::Scratch::default(), out),
             )
         }
-        (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, progress),
+        (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, reduce, progress),
         (Centering::Cell, IsoMode::Smooth) => {
             let hv = cell_to_vertex(kd, field)?;
             let kdv = KdTree::build(&hv)?;
             if !progress(0.0) {
                 return Err(Error::Aborted);
             }
-            vertex_path(&kdv, field, isovalues, max_level, progress)
+            vertex_path(&kdv, field, isovalues, max_level, reduce, progress)
         }
     }
 }
@@ -148,14 +152,16 @@ fn vertex_path(
     field: &str,
     isovalues: &[f64],
     max_level: usize,
+    reduce: bool,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
     let h = kd.hierarchy();
-    let job = tets::Tets {
+    let job = trilinear::Trilinear {
         h,
         field: h.field(field)?,
         isos: isovalues,
         pos: Positions::new(kd),
+        reduce,
     };
     drive(
         kd,
@@ -170,7 +176,7 @@ fn vertex_path(
                 true,
             )
         },
-        |loc, b, sub, out| job.unit(loc, b, sub, &mut tets::Scratch::default(), out),
+        |loc, b, sub, out| job.unit(loc, b, sub, &mut trilinear::Scratch::default(), out),
     )
 }
 

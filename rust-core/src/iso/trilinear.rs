@@ -1,7 +1,8 @@
-//! Vertex data with trilinear interpolation (thesis 5.4.3.2–5.4.3.3): marching tetrahedra on
-//! a conforming tetrahedral split of the leaf cells.
+//! Vertex data with trilinear interpolation (thesis 5.4.3.2–5.4.3.3): marching cubes on the
+//! regular leaf cells, and a conforming split into pyramids and tetrahedra of the cells at
+//! level boundaries.
 //!
-//! Marching cubes on the leaf cells cracks at level boundaries (Fig. 5.11 (a), 5.12): the
+//! Marching cubes on every leaf cell cracks at level boundaries (Fig. 5.11 (a), 5.12): the
 //! coarse face approximates the isoline by one segment, the fine faces by several, and with
 //! dangling nodes that are not dependent nodes the fine side may see a contour the coarse side
 //! does not see at all. The thesis therefore replaces the coarse cells at level boundaries by
@@ -9,61 +10,49 @@
 //! Fig. 5.13), which works for unrestricted hierarchies and non-dependent dangling nodes.
 //! Here:
 //!
-//! * A *regular* leaf cell — no finer leaf touches it along a face or an edge — is split into
-//!   the 6 tetrahedra around its main diagonal (Kuhn). This is a consistent case table by
-//!   construction ("marching tetrahedra … generates triangulations with coinciding isocontours
-//!   on common interfaces", 3.3.2): every face gets the diagonal from its low to its high
-//!   corner, whichever cell it belongs to, so no face ambiguity (Fig. 3.6) arises and no
-//!   asymptotic decider is needed. A modified cube table would be continuous too, but "not
-//!   invariant under the sign inversion operation" (3.3.2); the tetrahedra are. The price: the
-//!   surface is that of the piecewise *linear* interpolant on the tetrahedra, which agrees with
-//!   the trilinear one at the lattice vertices and on the classification of every vertex, but
-//!   may connect a face's ambiguous saddle the other way than the asymptotic decider would;
-//!   and it has more triangles than marching cubes (up to 12 per cell; the crossing on the
-//!   main diagonal, used by this cell only, is removed afterwards where safe, see
-//!   [`reduce_star`]). Its corners may be
-//!   dangling nodes of a coarser neighbour: that neighbour is split and uses them too.
+//! * A *regular* leaf cell — no finer leaf touches it along a face or an edge — is contoured
+//!   as a cube ([`polyhedron`]: marching cubes with the asymptotic decider on ambiguous
+//!   faces). Its corners may be dangling nodes of a coarser neighbour: that neighbour is split
+//!   and uses them too.
 //! * Every other leaf cell (a finer leaf touches a face, or only an edge — "necessary also for
 //!   coarse cells that share only an edge with a refined cell") gets a new vertex at its
-//!   centre with the trilinear interpolant's value there (the mean of its 8 corners), and one
-//!   pyramid per face with that apex. The pyramid base is the face as the other side sees it:
-//!   the finer neighbours' faces tiling it ([`segments`]), each triangulated over all lattice
-//!   vertices on its edges, dangling ones included ([`triangulate`]); every base triangle plus
-//!   the apex is a tetrahedron. A plain same-level face gets the same low–high diagonal as the
-//!   Kuhn split, so pyramids and regular neighbours agree.
+//!   centre with the trilinear interpolant's value there (the mean of its 8 corners), and a
+//!   pyramid per face with that apex (Fig. 5.13). The pyramid base is the face as the other
+//!   side sees it: the finer neighbours' faces tiling it ([`segments`]). A base with no
+//!   lattice vertex inside its edges is a plain quad, contoured with the same face rule as the
+//!   cube on the other side (so the two agree); any other base is triangulated over all
+//!   lattice vertices on its edges, dangling ones included ([`triangulate`]), and every base
+//!   triangle plus the apex is a tetrahedron (the cells on the other side are split too and
+//!   triangulate it the same way). The split cell's surface is then re-triangulated without
+//!   the points inside the cell ([`reduce_split_cell`]).
 //!
 //! Every lattice vertex has one value, whichever cell uses it: the raw sample of the finest
 //! level among the leaf cells around it (from that level's lowest-id patch), i.e. dangling
 //! nodes keep their own samples (5.3: the conforming split is what removes the cracks). The
-//! tetrahedra form a conforming mesh on which the field is piecewise linear, so the marching
-//! tetrahedra surface is watertight: every surface edge lies on a tetrahedron face shared by
-//! exactly two tetrahedra (one on the domain boundary). Edge crossings are interpolated
-//! linearly from the end with the smaller key, so both sides compute the same bits, kept a
-//! millionth of the edge away from its ends ([`crossing`]), and a triangle is oriented so that
-//! its normal points towards the tetrahedron's vertices above the value (along its gradient).
-//! A sample equal to the isovalue counts as above, and its crossings lie next to it rather
-//! than on it: the surface of the value lowered by an infinitesimal. That keeps the surface a
-//! manifold where such a sample is a saddle of the interpolant (there `f = iso` itself is two
-//! sheets crossing, which happens with data that jump between sibling patches, e.g. VTK's
-//! HierarchicalBoxDataset at a sample value); on the sample, the sheets would share edges.
-//! Under `f → −f, iso → −iso` the classification of every vertex not equal to the isovalue
-//! flips, the crossings are the same numbers and the gradients flip exactly: the same surface
-//! with the opposite orientation (the sign-inversion invariance of 3.3.2), up to the side on
-//! which the surface passes samples equal to the isovalue.
+//! cells form a conforming complex whose faces carry one set of isolines each, so the surface
+//! is watertight: every surface edge on a cell face is used by the two cells sharing the face
+//! (one on the domain boundary). Edge crossings are interpolated linearly from the end with
+//! the smaller key, so both sides compute the same bits, and kept a millionth of the edge away
+//! from its ends ([`crossing`]). A sample equal to the isovalue counts as above, and its
+//! crossings lie next to it rather than on it: the surface of the value lowered by an
+//! infinitesimal. That keeps the surface a manifold where such a sample is a saddle of the
+//! interpolant (there `f = iso` itself is two sheets crossing, which happens with data that
+//! jump between sibling patches, e.g. VTK's HierarchicalBoxDataset at a sample value); on the
+//! sample, the sheets would share edges. Under `f → −f, iso → −iso` the classification of
+//! every vertex not equal to the isovalue flips, the crossings are the same numbers, the
+//! decider picks the same pairings and the gradients flip exactly: the same surface with the
+//! opposite orientation (the sign-inversion invariance of 3.3.2), up to the side on which the
+//! surface passes samples equal to the isovalue.
 
-use super::lattice::{segments, triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
+use super::lattice::{segments, triangulate, FaceLoop, FacePt, Loc, Positions, Rect};
 use super::mesh::{cross, dot, sub, LocalMesh};
+use super::polyhedra::{
+    crossing, fitted_gradient, polyhedron, reduce_split_cell, trilinear_gradient, PolyScratch, Tri,
+    CUBE_FACES, SP, TV,
+};
 use crate::decompose::Block;
 use crate::model::{Field, Hierarchy, IndexBox};
 use crate::slice::hash::WeldMap;
-
-/// A tetrahedron vertex: doubled finest-lattice key, position, value.
-#[derive(Clone, Copy, Debug)]
-struct TV {
-    key: [i64; 3],
-    pos: [f64; 3],
-    val: f64,
-}
 
 /// Per work unit: reusable buffers.
 #[derive(Default)]
@@ -76,14 +65,7 @@ pub(super) struct Scratch {
     cache: WeldMap<VKey, VInfo>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
-}
-
-/// An oriented triangle of isovalue `ii` with the unit gradient of its tetrahedron.
-#[derive(Clone, Copy, Debug)]
-struct Tri {
-    ii: usize,
-    p: [(Key, [f64; 3]); 3],
-    g: [f64; 3],
+    poly: PolyScratch,
 }
 
 /// The work unit's block with its half-open finest-lattice box.
@@ -117,25 +99,16 @@ impl std::hash::Hash for VKey {
     }
 }
 
-pub(super) struct Tets<'a> {
+pub(super) struct Trilinear<'a> {
     pub h: &'a Hierarchy,
     pub field: &'a Field,
     pub isos: &'a [f64],
     pub pos: Positions,
+    /// Re-triangulate split cells without their interior points.
+    pub reduce: bool,
 }
 
-/// The 6 Kuhn tetrahedra of a cube as corner indices (bit `a` set: upper side on axis `a`):
-/// the paths 0 → e_a → e_a + e_b → 7 for the permutations (a, b, c).
-const KUHN: [[usize; 4]; 6] = [
-    [0, 1, 3, 7],
-    [0, 1, 5, 7],
-    [0, 2, 3, 7],
-    [0, 2, 6, 7],
-    [0, 4, 5, 7],
-    [0, 4, 6, 7],
-];
-
-impl Tets<'_> {
+impl Trilinear<'_> {
     /// Sample of `patch` at vertex `v` of its level.
     #[inline]
     fn vertex_sample(&self, patch: usize, v: [i64; 3]) -> f64 {
@@ -181,7 +154,7 @@ impl Tets<'_> {
         VInfo { levels, val }
     }
 
-    /// [`Tets::vertex_info`] through the work unit's cache: a block-boundary vertex is shared
+    /// [`Trilinear::vertex_info`] through the work unit's cache: a block-boundary vertex is shared
     /// by up to 8 cells of the unit.
     fn cached_info(
         &self,
@@ -266,28 +239,22 @@ impl Tets<'_> {
                     continue;
                 }
                 sc.cell_tris.clear();
-                for t in &KUHN {
-                    self.tet(t.map(|i| corners[i]), &mut sc.cell_tris);
-                }
-                let centre = Key {
-                    a: corners[0].key,
-                    b: corners[7].key,
-                };
-                for ii in 0..self.isos.len() {
-                    reduce_star(
-                        &mut sc.cell_tris,
-                        ii,
-                        centre,
-                        corners[0].key,
-                        corners[7].key,
-                    );
-                }
+                let grad = |x| trilinear_gradient(&corners, x);
+                polyhedron(
+                    &corners,
+                    &CUBE_FACES,
+                    self.isos,
+                    &grad,
+                    &mut sc.poly,
+                    &mut sc.cell_tris,
+                );
                 for t in sc.cell_tris.drain(..) {
                     out[t.ii].triangle(t.p, t.g, l);
                 }
                 continue;
             }
             // Split cell: apex at the centre with the trilinear interpolant's value.
+            sc.cell_tris.clear();
             let apex_key = [0, 1, 2].map(|a| (2 * ci[a] + 1) * s[a]);
             let apex = TV {
                 key: apex_key,
@@ -308,6 +275,35 @@ impl Tets<'_> {
                     segments(loc, &f, side, l, &mut segs);
                     for r in &segs {
                         sc.lp.build(loc, r, &mut sc.buf);
+                        if sc.lp.pts.len() == 4 {
+                            // A plain quad base: one pyramid, its base contoured like the
+                            // cube face on the other side. Base walk counter-clockwise seen
+                            // from outside the cell: the loop's order (seen from +a) on the
+                            // upper face, reversed on the lower one.
+                            let mut v = [apex; 5];
+                            for (k, q) in sc.lp.pts.iter().enumerate() {
+                                let key = q.map(|x| 2 * x);
+                                v[k] = TV {
+                                    key,
+                                    pos: self.pos.at(key),
+                                    val: self.cached_info(loc, &own, &mut sc.cache, *q).val,
+                                };
+                            }
+                            let base: [usize; 4] = if up { [0, 1, 2, 3] } else { [0, 3, 2, 1] };
+                            let side = |j: usize| [base[(j + 1) % 4], base[j], 4];
+                            let (s0, s1, s2, s3) = (side(0), side(1), side(2), side(3));
+                            let faces: [&[usize]; 5] = [&base, &s0, &s1, &s2, &s3];
+                            let g = fitted_gradient(&v);
+                            polyhedron(
+                                &v,
+                                &faces,
+                                self.isos,
+                                &|_| g,
+                                &mut sc.poly,
+                                &mut sc.cell_tris,
+                            );
+                            continue;
+                        }
                         sc.tris.clear();
                         triangulate(&sc.lp, &mut sc.tris);
                         let c00 = sc.lp.pts[sc.lp.corners[0]];
@@ -352,15 +348,26 @@ impl Tets<'_> {
                                     }
                                 };
                             }
-                            sc.cell_tris.clear();
                             self.tet([apex, tv[0], tv[1], tv[2]], &mut sc.cell_tris);
-                            for t in sc.cell_tris.drain(..) {
-                                out[t.ii].triangle(t.p, t.g, l);
-                            }
                         }
                     }
                     sc.segs = segs;
                 }
+            }
+            let lo_key = corners[0].key;
+            let hi_key = corners[7].key;
+            for ii in (0..self.isos.len()).filter(|_| self.reduce) {
+                reduce_split_cell(
+                    &mut sc.cell_tris,
+                    ii,
+                    apex_key,
+                    lo_key,
+                    hi_key,
+                    &mut sc.poly,
+                );
+            }
+            for t in sc.cell_tris.drain(..) {
+                out[t.ii].triangle(t.p, t.g, l);
             }
         }
     }
@@ -423,7 +430,7 @@ impl Tets<'_> {
     fn oriented(
         &self,
         ii: usize,
-        p: [(Key, [f64; 3]); 3],
+        p: [SP; 3],
         g: [f64; 3],
         t: &[TV; 4],
         mask: u8,
@@ -451,140 +458,6 @@ fn len2(a: [f64; 3]) -> f64 {
     dot(a, a)
 }
 
-/// Triangle reduction (in the spirit of the compact cubes post-processing, 5.4.3.3): the
-/// crossing on a regular cell's main diagonal is used by this cell's triangles only (the
-/// diagonal is inside the cell), so it can be removed and its star re-triangulated as a fan
-/// over its link polygon, which saves two triangles and leaves the cell's boundary — hence
-/// the welding with the neighbours — unchanged. Only done where it is safe: the star is one
-/// disc (its link one cycle), and from some link vertex (tried in key order, independent of
-/// the orientation, so sign inversion still only flips the result) every fan triangle has
-/// area and faces along the summed gradient, and no new edge lies in a cube face (where the
-/// neighbour may have it) or already exists among the cell's other triangles. Otherwise the
-/// star stays.
-fn reduce_star(tris: &mut Vec<Tri>, ii: usize, centre: Key, lo: [i64; 3], hi: [i64; 3]) {
-    let star: Vec<usize> = (0..tris.len())
-        .filter(|&i| tris[i].ii == ii && tris[i].p.iter().any(|x| x.0 == centre))
-        .collect();
-    if star.len() < 3 {
-        return;
-    }
-    // Link edges b → d of the star triangles (centre, b, d), orientation kept.
-    let mut link = Vec::with_capacity(star.len());
-    for &i in &star {
-        let p = tris[i].p;
-        let Some(k) = (0..3).find(|&k| p[k].0 == centre) else {
-            return;
-        };
-        link.push((p[(k + 1) % 3], p[(k + 2) % 3]));
-    }
-    // One cycle through all of them.
-    let mut poly = Vec::with_capacity(link.len());
-    let mut cur = link[0].0;
-    for _ in 0..link.len() {
-        let mut next = link.iter().filter(|e| e.0 .0 == cur.0);
-        let (Some(e), None) = (next.next(), next.next()) else {
-            return;
-        };
-        poly.push(cur);
-        cur = e.1;
-    }
-    if cur.0 != link[0].0 .0 {
-        return;
-    }
-    let mut keys: Vec<Key> = poly.iter().map(|x| x.0).collect();
-    keys.sort_unstable();
-    keys.dedup();
-    if keys.len() != poly.len() {
-        return;
-    }
-    let gsum = star.iter().fold([0.0; 3], |a, &i| {
-        let g = tris[i].g;
-        [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
-    });
-    let others: Vec<(Key, Key)> = (0..tris.len())
-        .filter(|i| tris[*i].ii == ii && !star.contains(i))
-        .flat_map(|i| {
-            let p = tris[i].p;
-            (0..3).map(move |k| {
-                let (a, b) = (p[k].0, p[(k + 1) % 3].0);
-                (a.min(b), a.max(b))
-            })
-        })
-        .collect();
-    let on_face = |p: Key, q: Key| {
-        (0..3).any(|a| {
-            [lo[a], hi[a]]
-                .iter()
-                .any(|&w| p.a[a] == w && p.b[a] == w && q.a[a] == w && q.b[a] == w)
-        })
-    };
-    let n = poly.len();
-    for apex_key in &keys {
-        let Some(k) = poly.iter().position(|x| x.0 == *apex_key) else {
-            continue;
-        };
-        let at = |j: usize| poly[(k + j) % n];
-        let mut fan = Vec::with_capacity(n - 2);
-        let mut ok = true;
-        for j in 1..n - 1 {
-            let t = [at(0), at(j), at(j + 1)];
-            let nrm = cross(sub(t[1].1, t[0].1), sub(t[2].1, t[0].1));
-            let e = [0, 1, 2]
-                .map(|m| len2(sub(t[(m + 1) % 3].1, t[m].1)))
-                .into_iter()
-                .fold(0.0, f64::max);
-            if !(len2(nrm) > 1e-18 * e * e && dot(nrm, gsum) > 0.0) {
-                ok = false;
-                break;
-            }
-            if j >= 2 {
-                let (a, b) = (t[0].0, t[1].0);
-                let chord = (a.min(b), a.max(b));
-                if on_face(a, b) || others.contains(&chord) {
-                    ok = false;
-                    break;
-                }
-            }
-            fan.push(t);
-        }
-        if !ok {
-            continue;
-        }
-        let gl = len2(gsum).sqrt();
-        let g = if gl > 0.0 { gsum.map(|x| x / gl) } else { gsum };
-        let mut m = 0;
-        tris.retain(|_| {
-            m += 1;
-            !star.contains(&(m - 1))
-        });
-        tris.extend(fan.into_iter().map(|p| Tri { ii, p, g }));
-        return;
-    }
-}
-
-/// How close to an end of its edge a crossing may lie, as a fraction of the edge: far enough
-/// that crossings on different edges are different points in floating point (up to ~10⁹
-/// finest cells from the origin), close enough not to matter (a millionth of a cell).
-const T_MIN: f64 = 1.0 / (1u64 << 20) as f64;
-
-/// The isovalue crossing on the edge between two vertices of different class, computed from
-/// the end with the smaller key so that every tetrahedron sharing the edge gets the same bits,
-/// and keyed by the edge. Its parameter is kept within `[T_MIN, 1 − T_MIN]`: an end equal to
-/// the isovalue (which counts as above) gets a crossing next to it, not on it, so that the
-/// crossings of its different edges stay different points. Placed on the sample itself they
-/// would weld, and where the sample is a saddle of the interpolant — `f = iso` is then two
-/// sheets crossing there, the data is degenerate — the sheets of the sectors below would
-/// share the lattice edges between such samples (edges of four triangles). Kept apart, the
-/// surface is that of the isovalue lowered by an infinitesimal (simulation of simplicity),
-/// a manifold. The same clamp keeps a crossing that rounds onto an end (a value within an
-/// ulp of the isovalue) off the crossings of the end's other edges (no collapsed triangle).
-fn crossing(p: &TV, q: &TV, iso: f64) -> (Key, [f64; 3]) {
-    let (a, b) = if p.key <= q.key { (p, q) } else { (q, p) };
-    let t = ((iso - a.val) / (b.val - a.val)).clamp(T_MIN, 1.0 - T_MIN);
-    let x = [0, 1, 2].map(|d| a.pos[d] + t * (b.pos[d] - a.pos[d]));
-    (Key { a: a.key, b: b.key }, x)
-}
-
 /// Gradient of the linear interpolant on a tetrahedron (Cramer's rule). Negating the values
 /// negates it exactly, which the sign-inversion invariance relies on.
 fn gradient(t: &[TV; 4]) -> [f64; 3] {
@@ -603,6 +476,8 @@ fn gradient(t: &[TV; 4]) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests {
+    use super::super::lattice::Key;
+    use super::super::polyhedra::T_MIN;
     use super::*;
 
     fn tv(key: [i64; 3], val: f64) -> TV {
@@ -611,88 +486,6 @@ mod tests {
             pos: key.map(|k| k as f64 * 0.5),
             val,
         }
-    }
-
-    /// Every Kuhn tetrahedron face on a cube face uses that face's low–high diagonal, the one
-    /// [`triangulate`] gives a plain quad: regular cells and pyramids agree.
-    #[test]
-    fn kuhn_faces_use_the_low_high_diagonal() {
-        for t in &KUHN {
-            for skip in 0..4 {
-                let tri: Vec<usize> = (0..4).filter(|&i| i != skip).map(|i| t[i]).collect();
-                for a in 0..3 {
-                    for side in 0..2 {
-                        if !tri.iter().all(|&c| (c >> a) & 1 == side) {
-                            continue;
-                        }
-                        // On face (a, side); its diagonal joins the in-plane (0,0) and (1,1).
-                        let mask = 7 & !(1 << a);
-                        let low = side << a;
-                        let high = low | mask;
-                        assert!(
-                            tri.contains(&low) && tri.contains(&high),
-                            "tet {t:?} face {tri:?}"
-                        );
-                    }
-                }
-            }
-        }
-    }
-
-    /// Directed edges used once among `tris` (the boundary of the cell's surface patch).
-    fn boundary(tris: &[Tri]) -> Vec<(Key, Key)> {
-        let mut e: Vec<(Key, Key)> = tris
-            .iter()
-            .flat_map(|t| (0..3).map(move |k| (t.p[k].0, t.p[(k + 1) % 3].0)))
-            .collect();
-        let all = e.clone();
-        e.retain(|(a, b)| !all.contains(&(*b, *a)));
-        e.sort_unstable();
-        e
-    }
-
-    #[test]
-    fn main_diagonal_reduction_keeps_the_cell_boundary() {
-        let job_isos = [0.0];
-        let h = crate::synth::generate(&crate::synth::SynthParams::default()).unwrap();
-        let field = &h.fields()[0];
-        let job = Tets {
-            h: &h,
-            field,
-            isos: &job_isos,
-            pos: Positions {
-                origin: [0.0; 3],
-                half_h: [0.5; 3],
-            },
-        };
-        let mut reduced = 0;
-        // Planes and a saddle-ish function through the cube, sign-inverted too.
-        for (c, sign) in [(1.4, 1.0), (1.4, -1.0), (1.1, 1.0), (1.7, 1.0), (0.9, -1.0)] {
-            let corners: [TV; 8] = std::array::from_fn(|k| {
-                let x = [0, 1, 2].map(|a| ((k >> a) & 1) as f64);
-                let v = x[0] + 0.8 * x[1] + 1.1 * x[2] - c + 0.3 * x[0] * x[1];
-                tv([0, 1, 2].map(|a| 2 * ((k >> a) & 1) as i64), sign * v)
-            });
-            let mut tris = Vec::new();
-            for t in &KUHN {
-                job.tet(t.map(|i| corners[i]), &mut tris);
-            }
-            let before = (tris.len(), boundary(&tris));
-            let centre = Key {
-                a: corners[0].key,
-                b: corners[7].key,
-            };
-            reduce_star(&mut tris, 0, centre, corners[0].key, corners[7].key);
-            assert_eq!(boundary(&tris), before.1, "c {c} sign {sign}");
-            assert!(tris
-                .iter()
-                .all(|t| t.p.iter().all(|x| x.0 != centre) || tris.len() == before.0));
-            if tris.len() < before.0 {
-                assert_eq!(tris.len() + 2, before.0);
-                reduced += 1;
-            }
-        }
-        assert!(reduced >= 3, "reduced only {reduced} cells");
     }
 
     #[test]
