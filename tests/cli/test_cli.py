@@ -144,6 +144,16 @@ def test_contour_writes_vtp_and_picture(name, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_contour_smooth_reduction_switch(tmp_path):
+    polys = []
+    for extra in ([], ["--no-reduction"]):
+        out = tmp_path / f"c{len(polys)}.vtp"
+        r = run("contour", EMBEDDED, "--array", "Density", "--iso", "1e-25", "--smooth", *extra, "-o", str(out))
+        assert r.returncode == 0, r.stderr
+        polys.append(int(ET.parse(out).getroot().find("PolyData/Piece").get("NumberOfPolys")))
+    assert polys[1] > polys[0] > 0
+
+
 def test_contour_errors(tmp_path):
     r = run("contour", EMBEDDED, "--array", "nope", "--iso", "1", "-o", str(tmp_path / "c.vtp"))
     assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr

@@ -105,6 +105,14 @@ def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
     assert out.GetCellData().GetArray("level").GetNumberOfTuples() == out.GetNumberOfCells()
     assert out.GetPointData().GetNormals().GetNumberOfTuples() == out.GetNumberOfPoints()
     assert edge_report(out, domain_bounds(amr)) == (0, 0, 0)
+    if smooth:
+        # The reduction only re-triangulates split cells: fewer triangles, still watertight.
+        reduced = out.GetNumberOfCells()
+        contour.ReductionOff()
+        contour.Update()
+        unreduced = contour.GetOutput()
+        assert unreduced.GetNumberOfCells() >= reduced
+        assert edge_report(unreduced, domain_bounds(amr)) == (0, 0, 0)
 
 
 def test_vtk_route_cracks_where_samrvis_does_not():

@@ -203,9 +203,8 @@ pub(super) enum FacePt {
 /// and its boundary vertices only, so that the cells on both sides of it (and, for the vertex
 /// path, the tetrahedra built on it) agree triangle by triangle.
 ///
-/// * A plain quad is split by the diagonal from its low corner `c00` to its high corner `c11`:
-///   the diagonal the fixed 6-tetrahedron (Kuhn) split of a regular cell puts on every face,
-///   so a pyramid on a same-level face matches the neighbour's tetrahedra.
+/// * A plain quad is split by the diagonal from its low corner `c00` to its high corner `c11`
+///   (the cell-face path; the trilinear path contours plain quads as quads).
 /// * A face with vertices inside its edges (the dangling nodes of finer neighbours, 5.4.3.3)
 ///   becomes a fan from the first corner whose two edges hold none — no new point, and no
 ///   degenerate triangle because every fan triangle spans two points of an edge not

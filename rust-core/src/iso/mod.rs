@@ -7,9 +7,10 @@
 //!
 //! * Cell data, [`IsoMode::Faces`]: nearest-neighbour interpolation, the surface made of cell
 //!   faces between cells below and above the isovalue (5.4.3.1, Fig. 5.10), see `faces`.
-//! * Vertex data (any mode): the C0 trilinear interpolant, contoured by marching tetrahedra on
-//!   a conforming split of the leaf cells into tetrahedra and pyramids (5.4.3.2–5.4.3.3,
-//!   Fig. 5.11–5.14), see `tets`.
+//! * Vertex data (any mode): the C0 trilinear interpolant, contoured by marching cubes with
+//!   the asymptotic decider on the regular leaf cells and by a conforming split into pyramids
+//!   and tetrahedra of the cells at level boundaries (5.4.3.2–5.4.3.3, Fig. 5.11–5.14), see
+//!   `trilinear` and `polyhedra`.
 //! * Cell data, [`IsoMode::Smooth`]: the cell data resampled to the vertices
 //!   ([`crate::interp::cell_to_vertex`], 5.3.0.2) and contoured like vertex data.
 //!
@@ -29,17 +30,18 @@
 //! (along the gradient). A sample equal to the isovalue counts as above; for vertex data the
 //! surface then passes next to that sample, a millionth of an edge on the side of its
 //! neighbours below (the surface of the value lowered by an infinitesimal), so that it stays
-//! a manifold even where the sample is a saddle and the level set itself pinches (`tets`).
+//! a manifold even where the sample is a saddle and the level set itself pinches
+//! (`polyhedra::crossing`).
 //!
-//! Topological consistency (3.3.2) holds, for the trilinear path, with the piecewise linear
-//! interpolant on the tetrahedra, which classifies every lattice vertex as the trilinear one
-//! does but may resolve an ambiguous face the other way than the asymptotic decider (`tets`).
+//! Topological consistency (3.3.2) holds for the trilinear path: every cell face carries the
+//! isolines of the bilinear interpolant on it, ambiguous faces resolved by the asymptotic
+//! decider, whichever cell — cube or pyramid — contours it (`polyhedra`).
 //!
-//! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right): only the crossing on a
-//! regular cell's main diagonal — inside the cell, so removable without touching the welding
-//! with the neighbours — is removed and its star re-fanned (10–16 % fewer triangles on the
-//! test hierarchies). Not done: merging across cells (compact cubes proper), reduction in
-//! split cells, and any reduction of the cell-face surfaces.
+//! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right): the surface inside a
+//! split cell is re-triangulated over its boundary on the cell's faces, without the points
+//! on the edges to the cell's centre ([`contour_with_progress`]'s `reduce`). Regular cells
+//! need none (marching cubes puts points on cube edges only). Not done: merging across cells
+//! (compact cubes proper) and any reduction of the cell-face surfaces.
 
 mod faces;
 mod lattice;
