@@ -29,9 +29,23 @@ pub(crate) struct Around {
 
 impl Around {
     pub fn gather(loc: &mut Locator, vf: [i64; 3]) -> Around {
-        let mut blocks = [None; 8];
-        for (oct, b) in blocks.iter_mut().enumerate() {
-            *b = loc.locate(octant_cell(vf, oct));
+        let kd = loc.kd();
+        let mut blocks: [Option<Block>; 8] = [None; 8];
+        for oct in 0..8 {
+            let c = octant_cell(vf, oct);
+            // The 8 cells mostly lie in 1–4 blocks, so the blocks of the octants before this
+            // one (differing on one axis) are tried first. The blocks of one search depth
+            // partition the domain, so one holding the cell is the located block (speed only).
+            let near = [1, 2, 4]
+                .into_iter()
+                .filter(|&bit| oct & bit != 0)
+                .filter_map(|bit| blocks[oct ^ bit])
+                .find(|b| {
+                    let s = kd.scale(b.level);
+                    (0..3)
+                        .all(|a| b.cells.lo[a] * s[a] <= c[a] && c[a] < (b.cells.hi[a] + 1) * s[a])
+                });
+            blocks[oct] = near.or_else(|| loc.locate(c));
         }
         Around { blocks }
     }
@@ -58,10 +72,10 @@ impl Around {
     }
 
     /// The coarsest leaf cell around the vertex for which it is dangling (not on that level's
-    /// lattice): its level and cell index. Several cells of that level may qualify; they share
-    /// the face or edge holding the vertex, so their interpolants agree there and the first
-    /// octant is taken for determinism.
-    pub fn coarsest_dangling(&self, kd: &KdTree, vf: [i64; 3]) -> Option<(usize, [i64; 3])> {
+    /// lattice): its block and its cell index on the block's level. Several cells of that
+    /// level may qualify; they share the face or edge holding the vertex, so their
+    /// interpolants agree there and the first octant is taken for determinism.
+    pub fn coarsest_dangling(&self, kd: &KdTree, vf: [i64; 3]) -> Option<(Block, [i64; 3])> {
         let coarsest = self.coarsest()?;
         // Lattices nest, so the vertex is dangling for exactly the cells coarser than the
         // coarsest level whose lattice holds it; one lattice test per level, not per cell.
@@ -80,7 +94,7 @@ impl Around {
             .find(|(_, b)| b.level == coarsest)?;
         let s = kd.scale(b.level);
         let c = octant_cell(vf, oct);
-        Some((b.level, [0, 1, 2].map(|a| c[a].div_euclid(s[a]))))
+        Some((b, [0, 1, 2].map(|a| c[a].div_euclid(s[a]))))
     }
 }
 
@@ -112,10 +126,14 @@ pub(crate) fn finest_sample(kd: &KdTree, field: &Field, vf: [i64; 3], around: &A
         return f64::NAN;
     };
     let s = kd.scale(l);
-    let cells = kd.hierarchy().patch(patch).cells;
-    let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+    let vb = vertex_box(&kd.hierarchy().patch(patch).cells);
     // Not dangling, so `vf` lies on level l's lattice and the division is exact.
     field.data[patch].get(vb.linear_index([0, 1, 2].map(|a| vf[a] / s[a])))
+}
+
+/// The vertex box of cell box `cells`: vertex fields store one sample per cell corner.
+pub(crate) fn vertex_box(cells: &IndexBox) -> IndexBox {
+    IndexBox::new(cells.lo, cells.hi.map(|x| x + 1))
 }
 
 /// The canonical value of vertex field `field` at finest-lattice vertex `vf` (what
@@ -137,35 +155,58 @@ pub(crate) fn canonical_with<F>(
 where
     F: Fn([i64; 3], &Around) -> f64,
 {
+    let kd = loc.kd();
+    // A corner of an in-domain cell is in the domain; NaN would only flag a broken tree.
+    dependent_or_leaf(kd, vf, around, leaf, |_, cv| {
+        canonical(loc, cv, leaf).unwrap_or(f64::NAN)
+    })
+}
+
+/// The canonical rule at finest-lattice vertex `vf` with located surroundings `around`: the
+/// dependent value of the coarsest leaf cell for which the vertex dangles, or else
+/// `leaf(vf, around)`; `None` outside the domain. `corner(block, cv)` supplies the canonical
+/// value of that cell's corner `cv` (finest-lattice units; `block` holds the cell), so that a
+/// caller holding those values already need not classify the corners again.
+pub(crate) fn dependent_or_leaf<F, C>(
+    kd: &KdTree,
+    vf: [i64; 3],
+    around: &Around,
+    leaf: &F,
+    mut corner: C,
+) -> Option<f64>
+where
+    F: Fn([i64; 3], &Around) -> f64,
+    C: FnMut(&Block, [i64; 3]) -> f64,
+{
     around.finest()?;
-    match around.coarsest_dangling(loc.kd(), vf) {
-        Some((level, cell)) => Some(cell_interpolant(loc, level, cell, vf, leaf)),
+    match around.coarsest_dangling(kd, vf) {
+        Some((b, cell)) => Some(cell_interpolant(kd, b.level, cell, vf, |cv| corner(&b, cv))),
         None => Some(leaf(vf, around)),
     }
 }
 
-/// The trilinear interpolant of level-`level` cell `cell`, whose corners carry canonical values,
-/// at finest-lattice vertex `vf` on the cell's closure (the dependent-node rule of 5.3). Only
-/// corners of the face or edge holding `vf` have non-zero weight; the others are not visited,
-/// which keeps the recursion to 4 (face) or 2 (edge) corners per step.
-pub(crate) fn cell_interpolant<F>(
-    loc: &mut Locator,
+/// The trilinear interpolant of level-`level` cell `cell`, whose corners carry the canonical
+/// values `corner(cv)`, at finest-lattice vertex `vf` on the cell's closure (the dependent-node
+/// rule of 5.3). Only corners of the face or edge holding `vf` have non-zero weight; the others
+/// are not visited, which keeps the recursion to 4 (face) or 2 (edge) corners per step.
+fn cell_interpolant<C>(
+    kd: &KdTree,
     level: usize,
     cell: [i64; 3],
     vf: [i64; 3],
-    leaf: &F,
+    mut corner: C,
 ) -> f64
 where
-    F: Fn([i64; 3], &Around) -> f64,
+    C: FnMut([i64; 3]) -> f64,
 {
-    let s = loc.kd().scale(level);
+    let s = kd.scale(level);
     // Exact local coordinates num/s ∈ [0, 1] per axis.
     let num = [0, 1, 2].map(|a| vf[a] - cell[a] * s[a]);
     let mut acc = 0.0;
-    for corner in 0..8 {
+    for c in 0..8 {
         let mut w = 1.0;
         for a in 0..3 {
-            let n = if (corner >> a) & 1 == 1 {
+            let n = if (c >> a) & 1 == 1 {
                 num[a]
             } else {
                 s[a] - num[a]
@@ -175,9 +216,7 @@ where
         if w == 0.0 {
             continue;
         }
-        let cv = [0, 1, 2].map(|a| (cell[a] + ((corner >> a) & 1) as i64) * s[a]);
-        // A corner of an in-domain cell is in the domain; NaN would only flag a broken tree.
-        acc += w * canonical(loc, cv, leaf).unwrap_or(f64::NAN);
+        acc += w * corner([0, 1, 2].map(|a| (cell[a] + ((c >> a) & 1) as i64) * s[a]));
     }
     acc
 }
@@ -228,6 +267,26 @@ mod tests {
                     c[rng.below(3) as usize] += rng.below(3) as i64 - 1;
                 }
                 assert_eq!(loc.locate(c), kd.locate_cell(c, m), "cell {c:?} depth {m}");
+            }
+        }
+    }
+
+    #[test]
+    fn gathered_blocks_equal_kd_location() {
+        let h = crate::synth::generate(&crate::synth::SynthParams::default()).unwrap();
+        let kd = KdTree::build(&h).unwrap();
+        let n = 16 * kd.scale(0)[0];
+        let mut rng = crate::synth::Rng::new(5);
+        for m in 0..h.num_levels() {
+            let mut loc = Locator::new(&kd, m);
+            for _ in 0..5_000 {
+                // Vertices on coarse lattices lie on block faces, edges and corners more often.
+                let s = kd.scale(rng.below(h.num_levels() as u64) as usize);
+                let v = [0, 1, 2].map(|a| (rng.below((n / s[a] + 2) as u64) as i64 - 1) * s[a]);
+                let around = Around::gather(&mut loc, v);
+                for (oct, b) in around.blocks.iter().enumerate() {
+                    assert_eq!(*b, kd.locate_cell(octant_cell(v, oct), m), "{v:?} {oct}");
+                }
             }
         }
     }

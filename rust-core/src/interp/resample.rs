@@ -29,21 +29,22 @@
 //! computed "on its own level", with maximal search depth l, which is the value a coarser
 //! approximation (5.2) at depth l reads.
 
+use std::cell::RefCell;
 use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::canonical::{canonical, canonical_with, octant_cell, Around};
-use crate::decompose::KdTree;
-use crate::decompose::Locator;
+use super::canonical::{canonical, dependent_or_leaf, octant_cell, vertex_box, Around};
+use crate::decompose::{Block, KdTree, Locator};
 use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use crate::Error;
 
 /// Resamples cell field `field` of `kd`'s hierarchy to the vertices: a new hierarchy with the
 /// same levels and patches and one f64 vertex field of the same name, complete on every patch
 /// (vertices of covered cells included). Fails if there is no such field or it is not
-/// cell-centred. Parallel over patches and z-planes; every vertex is computed on its own, so
-/// the result does not depend on the number of threads.
+/// cell-centred. Parallel over patches and z-planes; every vertex value is a function of the
+/// vertex alone (caches only save work), so the result does not depend on the number of
+/// threads.
 pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error> {
     let h = kd.hierarchy();
     let f = h.field(field)?;
@@ -65,10 +66,22 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         field: f,
         finest,
     };
-    let values: Vec<Vec<f64>> = (0..h.num_patches())
-        .into_par_iter()
-        .map(|pid| rs.patch_values(pid, &blocks_of[pid]))
-        .collect();
+    // Level by level, coarse first: the dependent value of a dangling vertex (5.3.0.1) is
+    // interpolated from the corners of a strictly coarser leaf cell, whose resampled values are
+    // then complete and are read instead of being classified again for every vertex on that
+    // cell's faces and edges.
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); h.num_patches()];
+    for lv in h.levels() {
+        let done = &values;
+        let level: Vec<Vec<f64>> = lv
+            .patches
+            .par_iter()
+            .map(|&pid| rs.patch_values(pid, &blocks_of[pid], done))
+            .collect();
+        for (&pid, v) in lv.patches.iter().zip(level) {
+            values[pid] = v;
+        }
+    }
 
     let mut b = HierarchyBuilder::new(h.origin());
     let mut index_in_level = vec![0usize; h.num_patches()];
@@ -92,6 +105,19 @@ struct Resampler<'a> {
     finest: usize,
 }
 
+/// Point location state of one worker (speed only: the answers are those of
+/// [`KdTree::locate_cell`]).
+struct Scratch<'a> {
+    /// Search depth `finest`: classification among all leaf cells.
+    all: Locator<'a>,
+    /// Search depth = the patch's level: vertices without a leaf cell on their level.
+    own: Locator<'a>,
+    /// One locator per level m, telling whether a level-m cell exists and in which patch
+    /// (dual-grid interpolation). In a cell so that the `Fn` leaf rule of
+    /// [`canonical`] can use it; it is never borrowed twice.
+    levels: RefCell<Vec<Locator<'a>>>,
+}
+
 impl Resampler<'_> {
     #[inline]
     fn cell_sample(&self, patch: usize, c: [i64; 3]) -> f64 {
@@ -102,11 +128,11 @@ impl Resampler<'_> {
     /// All vertex values of patch `pid`, x fastest. `blocks` are its kd blocks: a vertex
     /// strictly inside one has the block's 8 cells around it, all on the patch's level and
     /// either all leaves or all covered, so eq. 5.1 applies with the patch's own cells and no
-    /// classification is needed.
-    fn patch_values(&self, pid: usize, blocks: &[IndexBox]) -> Vec<f64> {
+    /// classification is needed. `done` holds the values of all patches of coarser levels.
+    fn patch_values(&self, pid: usize, blocks: &[IndexBox], done: &[Vec<f64>]) -> Vec<f64> {
         let p = self.kd.hierarchy().patch(pid);
         let (l, cells) = (p.level, p.cells);
-        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let vb = vertex_box(&cells);
         let mut fast = vec![false; vb.num_cells() as usize];
         for b in blocks {
             for v in IndexBox::new(b.lo.map(|x| x + 1), b.hi).cells() {
@@ -116,12 +142,17 @@ impl Resampler<'_> {
         let shape = vb.shape();
         let plane = (shape[0] * shape[1]) as usize;
         let mut out = vec![0.0; vb.num_cells() as usize];
-        out.par_chunks_mut(plane.max(1))
-            .enumerate()
-            .for_each(|(k, row)| {
-                // Block caches per search depth, shared along the row (speed only).
-                let mut all = Locator::new(self.kd, self.finest);
-                let mut own = Locator::new(self.kd, l);
+        out.par_chunks_mut(plane.max(1)).enumerate().for_each_init(
+            || Scratch {
+                all: Locator::new(self.kd, self.finest),
+                own: Locator::new(self.kd, l),
+                levels: RefCell::new(
+                    (0..=self.finest)
+                        .map(|m| Locator::new(self.kd, m))
+                        .collect(),
+                ),
+            },
+            |sc, (k, row)| {
                 for (n, slot) in row.iter_mut().enumerate() {
                     let n = n as i64;
                     let v = [
@@ -136,32 +167,53 @@ impl Resampler<'_> {
                         }
                         sum / 8.0
                     } else {
-                        self.vertex_value(&mut all, &mut own, l, v)
+                        self.vertex_value(sc, done, l, v)
                     };
                 }
-            });
+            },
+        );
         out
     }
 
     /// The resampled value at vertex `v` of level `l` (see the module doc for the depth used).
-    /// `all` and `own` locate with depths `finest` and `l`.
-    fn vertex_value(&self, all: &mut Locator, own: &mut Locator, l: usize, v: [i64; 3]) -> f64 {
+    fn vertex_value(&self, sc: &mut Scratch, done: &[Vec<f64>], l: usize, v: [i64; 3]) -> f64 {
         let s = self.kd.scale(l);
         let vf = [0, 1, 2].map(|a| v[a] * s[a]);
-        let leaf = |vf: [i64; 3], around: &Around| self.stencil(vf, around);
-        let around = Around::gather(all, vf);
+        let levels = &sc.levels;
+        let leaf = |vf: [i64; 3], around: &Around| self.stencil(levels, vf, around);
+        let around = Around::gather(&mut sc.all, vf);
         let value = if around.coarsest().is_some_and(|c| c <= l) {
-            canonical_with(all, vf, &around, &leaf)
+            dependent_or_leaf(self.kd, vf, &around, &leaf, |b, cv| {
+                self.resampled(done, b, cv)
+            })
         } else {
-            canonical(own, vf, &leaf)
+            canonical(&mut sc.own, vf, &leaf)
         };
         value.unwrap_or(f64::NAN)
+    }
+
+    /// The finished value at finest-lattice vertex `cv`, a corner of a leaf cell of block `b`
+    /// of a coarser level: the value of `b`'s patch there. That patch computed it with the
+    /// maximal search depth, as the cell is a leaf of its level around `cv`, which is the
+    /// canonical value the dependent-node rule needs. NaN only if the cell were not coarser.
+    fn resampled(&self, done: &[Vec<f64>], b: &Block, cv: [i64; 3]) -> f64 {
+        let s = self.kd.scale(b.level);
+        let vb = vertex_box(&self.kd.hierarchy().patch(b.patch).cells);
+        // A corner of a level-b.level cell lies on that level's lattice: the division is exact.
+        let v = [0, 1, 2].map(|a| cv[a] / s[a]);
+        if !vb.contains_cell(v) {
+            return f64::NAN;
+        }
+        done.get(b.patch)
+            .and_then(|vals| vals.get(vb.linear_index(v)))
+            .copied()
+            .unwrap_or(f64::NAN)
     }
 
     /// Eq. 5.1 at non-dangling finest-lattice vertex `vf` with the spacing of the finest leaf
     /// level L around it. The stencil point of octant o lies in the same level-L cell as the
     /// octant's finest cell, hence in the already located block of that octant.
-    fn stencil(&self, vf: [i64; 3], around: &Around) -> f64 {
+    fn stencil(&self, levels: &RefCell<Vec<Locator>>, vf: [i64; 3], around: &Around) -> f64 {
         let Some(fl) = around.finest() else {
             return f64::NAN;
         };
@@ -177,11 +229,12 @@ impl Resampler<'_> {
             } else {
                 // Doubled finest-lattice coordinates keep the half-spacing offset integral.
                 let q2 = [0, 1, 2].map(|a| 2 * vf[a] + if up(a) { s[a] } else { -s[a] });
-                self.dual_trilinear(q2, b.level).unwrap_or_else(|| {
-                    let sb = self.kd.scale(b.level);
-                    let oc = octant_cell(vf, oct);
-                    self.cell_sample(b.patch, [0, 1, 2].map(|a| oc[a].div_euclid(sb[a])))
-                })
+                self.dual_trilinear(&mut levels.borrow_mut(), q2, b.level)
+                    .unwrap_or_else(|| {
+                        let sb = self.kd.scale(b.level);
+                        let oc = octant_cell(vf, oct);
+                        self.cell_sample(b.patch, [0, 1, 2].map(|a| oc[a].div_euclid(sb[a])))
+                    })
             };
             sum += value;
             n += 1;
@@ -198,10 +251,11 @@ impl Resampler<'_> {
     /// grid of that level's cell centres. Per axis the natural pair of centres around the
     /// point is tried first, then the pair shifted by one towards the cell holding the point
     /// (weights outside [0, 1]: linear extrapolation); a pair cell with zero weight need not
-    /// exist. `None` if no level has all needed cells.
-    fn dual_trilinear(&self, q2: [i64; 3], m: usize) -> Option<f64> {
+    /// exist. `None` if no level has all needed cells. `levels[m]` locates with depth m.
+    fn dual_trilinear(&self, levels: &mut [Locator], q2: [i64; 3], m: usize) -> Option<f64> {
         for m in (0..=m).rev() {
             let s = self.kd.scale(m);
+            let loc = levels.get_mut(m)?;
             // Level-m cell-centre coordinates x = (q2 − s) / 2s: centre of cell i at x = i.
             let mut base = [0i64; 3];
             let mut t = [0.0f64; 3];
@@ -220,29 +274,38 @@ impl Resampler<'_> {
                     1
                 };
             }
+            // A level-m cell exists iff locating it with depth m ends on level m.
+            let mut on_level = |c: [i64; 3]| {
+                loc.locate([0, 1, 2].map(|a| c[a] * s[a]))
+                    .filter(|b| b.level == m)
+            };
             'combo: for combo in 0..8usize {
                 if (0..3).any(|a| (combo >> a) & 1 == 1 && shift[a] == 0) {
                     continue;
                 }
+                let d = [0, 1, 2].map(|a| if (combo >> a) & 1 == 1 { shift[a] } else { 0 });
+                // Mostly the 2×2×2 cells lie in one level-m block; then its one location
+                // answers for all of them (blocks are boxes, so both extreme cells suffice).
+                let lo = [0, 1, 2].map(|a| base[a] + d[a]);
+                let whole = on_level(lo).filter(|b| b.cells.contains_cell(lo.map(|x| x + 1)));
                 let mut acc = 0.0;
                 for corner in 0..8usize {
                     let mut w = 1.0;
                     let mut c = [0i64; 3];
                     for a in 0..3 {
-                        let d = if (combo >> a) & 1 == 1 { shift[a] } else { 0 };
-                        let ta = t[a] - d as f64;
+                        let ta = t[a] - d[a] as f64;
                         let hi = (corner >> a) & 1 == 1;
                         w *= if hi { ta } else { 1.0 - ta };
-                        c[a] = base[a] + d + hi as i64;
+                        c[a] = lo[a] + hi as i64;
                     }
                     if w == 0.0 {
                         continue;
                     }
-                    let lo_fine = [0, 1, 2].map(|a| c[a] * s[a]);
-                    match self.kd.locate_cell(lo_fine, m) {
-                        Some(b) if b.level == m => acc += w * self.cell_sample(b.patch, c),
-                        _ => continue 'combo,
-                    }
+                    let patch = match whole.or_else(|| on_level(c)) {
+                        Some(b) => b.patch,
+                        None => continue 'combo,
+                    };
+                    acc += w * self.cell_sample(patch, c);
                 }
                 return Some(acc);
             }

@@ -134,7 +134,7 @@ pub fn contour_with_progress(
                 isovalues,
                 progress,
                 |b| sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false),
-                |loc, b, sub, out| job.unit(loc, b, sub, &mut faces::Scratch::default(), out),
+                |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
             )
         }
         (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, reduce, progress),
@@ -178,7 +178,7 @@ fn vertex_path(
                 true,
             )
         },
-        |loc, b, sub, out| job.unit(loc, b, sub, &mut trilinear::Scratch::default(), out),
+        |loc, sc: &mut trilinear::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
     )
 }
 
@@ -205,7 +205,7 @@ const CHUNKS: u64 = 32;
 
 /// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
 /// on them in parallel chunks, and welds the unit meshes in unit order.
-fn drive<R, W>(
+fn drive<R, S, W>(
     kd: &KdTree,
     max_level: usize,
     isovalues: &[f64],
@@ -215,7 +215,8 @@ fn drive<R, W>(
 ) -> Result<IsoMesh, Error>
 where
     R: Fn(&Block) -> (f64, f64) + Sync,
-    W: Fn(&mut Loc, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
+    S: Default,
+    W: Fn(&mut Loc, &mut S, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
 {
     let blocks = leaf_blocks(kd, max_level);
     let own: Vec<(f64, f64)> = blocks.par_iter().map(&range).collect();
@@ -255,13 +256,17 @@ where
         }
         let outs: Vec<Vec<LocalMesh>> = units[start..end]
             .par_iter()
-            .map(|(b, sub)| {
-                let mut loc = Loc::new(kd, max_level);
-                let mut out: Vec<LocalMesh> =
-                    isovalues.iter().map(|_| LocalMesh::default()).collect();
-                work(&mut loc, b, sub, &mut out);
-                out
-            })
+            // Locator and scratch per thread: caches only, the result of a unit does not
+            // depend on what ran before it on the same thread.
+            .map_init(
+                || (Loc::new(kd, max_level), S::default()),
+                |(loc, sc), (b, sub)| {
+                    let mut out: Vec<LocalMesh> =
+                        isovalues.iter().map(|_| LocalMesh::default()).collect();
+                    work(loc, sc, b, sub, &mut out);
+                    out
+                },
+            )
             .collect();
         for unit in outs {
             for (g, m) in global.iter_mut().zip(unit) {

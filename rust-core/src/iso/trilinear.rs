@@ -61,7 +61,8 @@ pub(super) struct Scratch {
     buf: Vec<i64>,
     segs: Vec<Rect>,
     tris: Vec<[FacePt; 3]>,
-    /// Levels around and values of the block-boundary lattice vertices met so far.
+    /// Levels around and values of the block-boundary lattice vertices met so far (by this
+    /// thread: results only, so reuse across units changes nothing).
     cache: WeldMap<VKey, VInfo>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
@@ -154,7 +155,7 @@ impl Trilinear<'_> {
         VInfo { levels, val }
     }
 
-    /// [`Trilinear::vertex_info`] through the work unit's cache: a block-boundary vertex is shared
+    /// [`Trilinear::vertex_info`] through the thread's cache: a block-boundary vertex is shared
     /// by up to 8 cells of the unit.
     fn cached_info(
         &self,
@@ -180,6 +181,11 @@ impl Trilinear<'_> {
         sc: &mut Scratch,
         out: &mut [LocalMesh],
     ) {
+        // The cache lives per thread across units (a vertex's info does not depend on the
+        // unit asking); bounded so that it stays in cache.
+        if sc.cache.len() > 1 << 15 {
+            sc.cache.clear();
+        }
         let kd = loc.kd();
         let l = b.level;
         let s = kd.scale(l);
