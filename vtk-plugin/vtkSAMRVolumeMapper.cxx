@@ -38,6 +38,9 @@ struct vtkSAMRVolumeMapper::Internals
   std::optional<rust::Box<samrcxx::SamrHierarchy>> Hierarchy;
   vtkOverlappingAMR* BuiltFrom = nullptr;
   vtkMTimeType BuiltTime = 0;
+  // Cell data resampled to the vertices (5.3.0.2) for linear interpolation, per field.
+  std::optional<rust::Box<samrcxx::SamrHierarchy>> Resampled;
+  std::string ResampledField;
 
   // Converts the input (cached across frames) and renders one frame of `self`'s settings;
   // false after an error. `stops` is empty or per pixel the world point of opaque geometry.
@@ -300,6 +303,7 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
       in.Hierarchy = vtkSAMRHierarchyConverter::Convert(self, amr);
       in.BuiltFrom = amr;
       in.BuiltTime = amr->GetMTime();
+      in.Resampled.reset();
     }
     vtkNew<vtkInformation> arrayInfo;
     if (self->GetArrayName() && self->GetArrayName()[0] != '\0')
@@ -328,8 +332,24 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     r.tolerance = self->GetTolerance();
     r.pre_classification = self->GetPreClassification();
     r.stop_points = std::move(stops);
+    // The property's interpolation type decides how cell data is sampled: nearest (VTK's
+    // default) per cell, linear through the C0 vertex resampling, kept across frames.
+    // Vertex data is always trilinear.
+    const rust::Str name(field.data(), field.size());
+    const samrcxx::SamrHierarchy* source = &**in.Hierarchy;
+    if (vol->GetProperty()->GetInterpolationType() == VTK_LINEAR_INTERPOLATION &&
+      !(*in.Hierarchy)->field_is_vertex(name))
+    {
+      if (!in.Resampled || in.ResampledField != field)
+      {
+        in.Resampled.reset();
+        in.Resampled = (*in.Hierarchy)->cell_to_vertex(name);
+        in.ResampledField = field;
+      }
+      source = &**in.Resampled;
+    }
     vtkSAMRProgress progress(self, 0.0, 1.0);
-    out = (*in.Hierarchy)->render(rust::Str(field.data(), field.size()), r, progress);
+    out = source->render(name, r, progress);
     if (out.rgba.size() != 4 * static_cast<std::size_t>(width) * height)
     {
       vtkErrorWithObjectMacro(self, << "inconsistent image from the samr core");

@@ -10,6 +10,9 @@
  *
  * Use it like vtkSmartVolumeMapper: a vtkVolume with a vtkVolumeProperty (colour transfer
  * function, scalar opacity, scalar opacity unit distance, interpolation type) in a renderer.
+ * Cell data is sampled per cell with nearest interpolation (the property's default) and C0
+ * trilinearly, through the vertex resampling of vtkSAMRCellToPoint (kept across frames),
+ * with linear interpolation; point data is always trilinear.
  * Opaque geometry occludes the volume through the depth buffer. The scalar array is chosen
  * with SelectScalarArray (cell or point data; default: the first scalar array).
  * RenderImage() is a windowless path to an image, for batch use and the samrvis command.

@@ -172,3 +172,40 @@ def test_errors_are_reported_not_fatal():
     assert mapper.RenderImage(vtkCamera(), vol, 0, 10, img) == 0
     mapper.SelectScalarArray("no such array")
     assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 0
+
+
+def test_interpolation_type_selects_nearest_or_resampled_linear():
+    """Cell data: nearest per cell by default; linear renders what vtkSAMRCellToPoint's
+    resampled point data renders, pixel for pixel."""
+    name, rel, make_reader, arrays = DATASETS[2]  # Chombo, cell data
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = make_reader(path)
+    vol, mapper, _ = volume_for(reader, arrays[0])
+    ren, _ = scene(vol)
+    cam = ren.GetActiveCamera()
+    cam.Azimuth(30)
+    cam.Elevation(20)
+
+    def image(m, v):
+        img = vtkImageData()
+        assert m.RenderImage(cam, v, SIZE, SIZE, img) == 1
+        arr = img.GetPointData().GetScalars()
+        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
+
+    nearest = image(mapper, vol)
+    vol.GetProperty().SetInterpolationTypeToLinear()
+    linear = image(mapper, vol)
+    assert nearest != linear
+
+    c2p = samrvis.vtkSAMRCellToPoint()
+    c2p.SetInputConnection(reader.GetOutputPort())
+    c2p.SetInputArrayToProcess(0, 0, 0, 1, arrays[0])  # cell data
+    point_mapper = samrvis.vtkSAMRVolumeMapper()
+    point_mapper.SetInputConnection(c2p.GetOutputPort())
+    point_mapper.SelectScalarArray(arrays[0])
+    point_vol = vtkVolume()
+    point_vol.SetMapper(point_mapper)
+    point_vol.SetProperty(vol.GetProperty())
+    assert image(point_mapper, point_vol) == linear
