@@ -66,6 +66,11 @@ pub(super) struct Scratch {
     cache: WeldMap<VKey, VInfo>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
+    /// A split cell's face pieces (upper face, range in `piece_pts`, loop corners), their
+    /// lattice vertices and those as cell vertices.
+    pieces: Vec<(bool, usize, usize, [usize; 4])>,
+    piece_pts: Vec<[i64; 3]>,
+    piece_tvs: Vec<TV>,
     poly: PolyScratch,
 }
 
@@ -267,6 +272,12 @@ impl Trilinear<'_> {
                 pos: self.pos.at(apex_key),
                 val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
             };
+            // Pass 1: the pieces of the cell's faces as the other side sees them, with the
+            // value of every lattice vertex on them.
+            sc.pieces.clear();
+            sc.piece_pts.clear();
+            sc.piece_tvs.clear();
+            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
             for a in 0..3 {
                 let (u, v) = ((a + 1) % 3, (a + 2) % 3);
                 for up in [false, true] {
@@ -281,83 +292,83 @@ impl Trilinear<'_> {
                     segments(loc, &f, side, l, &mut segs);
                     for r in &segs {
                         sc.lp.build(loc, r, &mut sc.buf);
-                        if sc.lp.pts.len() == 4 {
-                            // A plain quad base: one pyramid, its base contoured like the
-                            // cube face on the other side. Base walk counter-clockwise seen
-                            // from outside the cell: the loop's order (seen from +a) on the
-                            // upper face, reversed on the lower one.
-                            let mut v = [apex; 5];
-                            for (k, q) in sc.lp.pts.iter().enumerate() {
-                                let key = q.map(|x| 2 * x);
-                                v[k] = TV {
-                                    key,
-                                    pos: self.pos.at(key),
-                                    val: self.cached_info(loc, &own, &mut sc.cache, *q).val,
-                                };
-                            }
-                            let base: [usize; 4] = if up { [0, 1, 2, 3] } else { [0, 3, 2, 1] };
-                            let side = |j: usize| [base[(j + 1) % 4], base[j], 4];
-                            let (s0, s1, s2, s3) = (side(0), side(1), side(2), side(3));
-                            let faces: [&[usize]; 5] = [&base, &s0, &s1, &s2, &s3];
-                            let g = fitted_gradient(&v);
-                            polyhedron(
-                                &v,
-                                &faces,
-                                self.isos,
-                                &|_| g,
-                                &mut sc.poly,
-                                &mut sc.cell_tris,
-                            );
-                            continue;
+                        let start = sc.piece_pts.len();
+                        for q in &sc.lp.pts {
+                            let key = q.map(|x| 2 * x);
+                            let val = self.cached_info(loc, &own, &mut sc.cache, *q).val;
+                            vmin = vmin.min(val);
+                            vmax = vmax.max(val);
+                            sc.piece_pts.push(*q);
+                            sc.piece_tvs.push(TV {
+                                key,
+                                pos: self.pos.at(key),
+                                val,
+                            });
                         }
-                        sc.tris.clear();
-                        triangulate(&sc.lp, &mut sc.tris);
-                        let c00 = sc.lp.pts[sc.lp.corners[0]];
-                        let c11 = sc.lp.pts[sc.lp.corners[2]];
-                        let centre_key = [0, 1, 2].map(|d| c00[d] + c11[d]);
-                        let mut centre_val = None;
-                        for t in 0..sc.tris.len() {
-                            let tri = sc.tris[t];
-                            let mut tv = [apex; 3];
-                            for (j, p) in tri.iter().enumerate() {
-                                tv[j] = match *p {
-                                    FacePt::Lattice(vf) => {
-                                        let key = vf.map(|x| 2 * x);
-                                        TV {
-                                            key,
-                                            pos: self.pos.at(key),
-                                            val: self.cached_info(loc, &own, &mut sc.cache, vf).val,
-                                        }
-                                    }
-                                    FacePt::Centre => {
-                                        // Bilinear at the centre: the mean of the 4 corners,
-                                        // the same from both sides of the face.
-                                        let cv = match centre_val {
-                                            Some(x) => x,
-                                            None => {
-                                                let mut acc = 0.0;
-                                                for k in 0..4 {
-                                                    let q = sc.lp.pts[sc.lp.corners[k]];
-                                                    acc += self
-                                                        .cached_info(loc, &own, &mut sc.cache, q)
-                                                        .val;
-                                                }
-                                                centre_val = Some(acc / 4.0);
-                                                acc / 4.0
-                                            }
-                                        };
-                                        TV {
-                                            key: centre_key,
-                                            pos: self.pos.at(centre_key),
-                                            val: cv,
-                                        }
-                                    }
-                                };
-                            }
-                            self.tet([apex, tv[0], tv[1], tv[2]], &mut sc.cell_tris);
-                        }
+                        sc.pieces
+                            .push((up, start, sc.piece_pts.len(), sc.lp.corners));
                     }
                     sc.segs = segs;
+                }
+            }
+            // Every value the cell's pyramids and tetrahedra use is one of these or a mean of
+            // them (face centres, the apex): no isovalue in range, no surface (most split
+            // cells, which cost far more than regular ones to contour).
+            if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
+                continue;
+            }
+            // Pass 2: a pyramid per plain quad piece, tetrahedra over the triangulation of
+            // any other.
+            for pi in 0..sc.pieces.len() {
+                let (up, start, end, corners_at) = sc.pieces[pi];
+                let tvs = &sc.piece_tvs[start..end];
+                if end - start == 4 {
+                    // A plain quad base: one pyramid, its base contoured like the cube face
+                    // on the other side. Base walk counter-clockwise seen from outside the
+                    // cell: the loop's order (seen from +a) on the upper face, reversed on the
+                    // lower one.
+                    let v = [tvs[0], tvs[1], tvs[2], tvs[3], apex];
+                    let base: [usize; 4] = if up { [0, 1, 2, 3] } else { [0, 3, 2, 1] };
+                    let side = |j: usize| [base[(j + 1) % 4], base[j], 4];
+                    let (s0, s1, s2, s3) = (side(0), side(1), side(2), side(3));
+                    let faces: [&[usize]; 5] = [&base, &s0, &s1, &s2, &s3];
+                    let g = fitted_gradient(&v);
+                    polyhedron(
+                        &v,
+                        &faces,
+                        self.isos,
+                        &|_| g,
+                        &mut sc.poly,
+                        &mut sc.cell_tris,
+                    );
+                    continue;
+                }
+                sc.lp.pts.clear();
+                sc.lp.pts.extend_from_slice(&sc.piece_pts[start..end]);
+                sc.lp.corners = corners_at;
+                sc.tris.clear();
+                triangulate(&sc.lp, &mut sc.tris);
+                let c00 = sc.lp.pts[corners_at[0]];
+                let c11 = sc.lp.pts[corners_at[2]];
+                let centre_key = [0, 1, 2].map(|d| c00[d] + c11[d]);
+                // Bilinear at the centre: the mean of the 4 corners, the same from both sides
+                // of the face.
+                let centre = TV {
+                    key: centre_key,
+                    pos: self.pos.at(centre_key),
+                    val: corners_at.iter().map(|&k| tvs[k].val).sum::<f64>() / 4.0,
+                };
+                for t in 0..sc.tris.len() {
+                    let tv = sc.tris[t].map(|p| match p {
+                        FacePt::Lattice(vf) => sc
+                            .lp
+                            .pts
+                            .iter()
+                            .position(|q| *q == vf)
+                            .map_or(centre, |k| tvs[k]),
+                        FacePt::Centre => centre,
+                    });
+                    self.tet([apex, tv[0], tv[1], tv[2]], &mut sc.cell_tris);
                 }
             }
             let lo_key = corners[0].key;
