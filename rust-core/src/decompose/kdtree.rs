@@ -306,6 +306,57 @@ impl KdTree {
         }
     }
 
+    /// Every block of the tree cut at `max_level` (leaves, and refined blocks of level
+    /// `max_level`) whose closed finest-lattice box meets the closed box `[lo, hi]`
+    /// (finest-lattice vertex coordinates), with its node id, depth first: the blocks whose
+    /// cells touch a region, faces, edges and corners included.
+    pub fn touching(
+        &self,
+        lo: [i64; 3],
+        hi: [i64; 3],
+        max_level: usize,
+        f: &mut dyn FnMut(u32, &Block),
+    ) {
+        let mut stack: Vec<u32> = self.root.into_iter().collect();
+        while let Some(id) = stack.pop() {
+            match self.nodes[id as usize] {
+                KdNode::Leaf(b) => {
+                    if self.meets(&b, lo, hi) {
+                        f(id, &b);
+                    }
+                }
+                KdNode::Refined { block, child } => {
+                    if block.level >= max_level {
+                        if self.meets(&block, lo, hi) {
+                            f(id, &block);
+                        }
+                    } else {
+                        stack.push(child);
+                    }
+                }
+                KdNode::Split {
+                    axis,
+                    plane,
+                    lower,
+                    upper,
+                } => {
+                    // The lower side's cells end at vertex `plane`, the upper side's start there.
+                    if hi[axis as usize] >= plane {
+                        stack.extend(upper);
+                    }
+                    if lo[axis as usize] <= plane {
+                        stack.extend(lower);
+                    }
+                }
+            }
+        }
+    }
+
+    fn meets(&self, b: &Block, lo: [i64; 3], hi: [i64; 3]) -> bool {
+        let s = self.scale[b.level];
+        (0..3).all(|a| b.cells.lo[a] * s[a] <= hi[a] && lo[a] <= (b.cells.hi[a] + 1) * s[a])
+    }
+
     fn inside(&self, b: &Block, c: [i64; 3]) -> bool {
         let s = self.scale[b.level];
         (0..3).all(|a| c[a] >= b.cells.lo[a] * s[a] && c[a] < (b.cells.hi[a] + 1) * s[a])

@@ -55,7 +55,7 @@ use crate::decompose::{Block, KdTree};
 use crate::interp::cell_to_vertex;
 use crate::model::{Centering, IndexBox, Samples};
 use crate::Error;
-use lattice::{leaf_blocks, neighbourhood_ranges, Loc, Positions};
+use lattice::{neighbourhood_ranges, Leaves, Loc, Positions};
 use mesh::{GlobalMesh, LocalMesh};
 
 /// A welded triangle mesh of one or more isosurfaces.
@@ -128,12 +128,15 @@ pub fn contour_with_progress(
                 isos: isovalues,
                 pos: Positions::new(kd),
             };
+            let leaves = Leaves::new(kd, max_level, &|b| {
+                sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false)
+            });
             drive(
                 kd,
                 max_level,
+                &leaves,
                 isovalues,
                 progress,
-                |b| sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false),
                 |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
             )
         }
@@ -158,26 +161,26 @@ fn vertex_path(
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
     let h = kd.hierarchy();
+    let f = h.field(field)?;
+    let leaves = Leaves::new(kd, max_level, &|b| {
+        sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, true)
+    });
+    let node_ranges = leaves.by_node(kd);
     let job = trilinear::Trilinear {
         h,
-        field: h.field(field)?,
+        field: f,
         isos: isovalues,
         pos: Positions::new(kd),
         reduce,
+        max_level,
+        node_ranges: &node_ranges,
     };
     drive(
         kd,
         max_level,
+        &leaves,
         isovalues,
         progress,
-        |b| {
-            sample_range(
-                &job.field.data[b.patch],
-                &h.patch(b.patch).cells,
-                &b.cells,
-                true,
-            )
-        },
         |loc, sc: &mut trilinear::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
     )
 }
@@ -205,24 +208,21 @@ const CHUNKS: u64 = 32;
 
 /// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
 /// on them in parallel chunks, and welds the unit meshes in unit order.
-fn drive<R, S, W>(
+fn drive<S, W>(
     kd: &KdTree,
     max_level: usize,
+    leaves: &Leaves,
     isovalues: &[f64],
     progress: &mut dyn FnMut(f64) -> bool,
-    range: R,
     work: W,
 ) -> Result<IsoMesh, Error>
 where
-    R: Fn(&Block) -> (f64, f64) + Sync,
     S: Default,
     W: Fn(&mut Loc, &mut S, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
 {
-    let blocks = leaf_blocks(kd, max_level);
-    let own: Vec<(f64, f64)> = blocks.par_iter().map(&range).collect();
-    let near = neighbourhood_ranges(kd, &blocks, &own);
+    let near = neighbourhood_ranges(kd, &leaves.blocks, &leaves.own);
     let mut units: Vec<(Block, IndexBox)> = Vec::new();
-    for (b, (lo, hi)) in blocks.into_iter().zip(near) {
+    for (&b, (lo, hi)) in leaves.blocks.iter().zip(near) {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
         // outside it (v ≥ iso for all, or v < iso for all).
         if !isovalues.iter().any(|&iso| lo < iso && iso <= hi) {

@@ -112,6 +112,9 @@ pub(super) struct Trilinear<'a> {
     pub pos: Positions,
     /// Re-triangulate split cells without their interior points.
     pub reduce: bool,
+    pub max_level: usize,
+    /// Per kd node, the range of the samples a leaf block uses ([`super::lattice::Leaves`]).
+    pub node_ranges: &'a [(f64, f64)],
 }
 
 impl Trilinear<'_> {
@@ -272,6 +275,21 @@ impl Trilinear<'_> {
                 pos: self.pos.at(apex_key),
                 val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
             };
+            // Every value the split cell uses is a sample of a leaf touching it, or a mean of
+            // such samples: skip it, before any face walk, when no isovalue lies within the
+            // leaves' ranges (most split cells; they cost far more than regular ones).
+            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
+            let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
+            kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, _| {
+                let r = self.node_ranges.get(id as usize).copied();
+                let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                vmin = vmin.min(a);
+                vmax = vmax.max(b);
+            });
+            if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
+                continue;
+            }
             // Pass 1: the pieces of the cell's faces as the other side sees them, with the
             // value of every lattice vertex on them.
             sc.pieces.clear();
