@@ -126,6 +126,50 @@ fn point_location_equals_brute_force() {
     }
 }
 
+/// `touching` returns exactly the cut tree's leaf blocks whose closed boxes meet a query box
+/// (brute force over `blocks`), each once.
+#[test]
+fn touching_blocks_equal_brute_force() {
+    let mut rng = Rng::new(7);
+    for h in hierarchies() {
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let s = kd.scale(0);
+        let extent = [0, 1, 2].map(|a| {
+            let hf = h.level(h.finest_level()).spacing[a];
+            ((hi[a] - lo[a]) / hf).round() as i64
+        });
+        for i in 0..300 {
+            let max_level = i % h.num_levels();
+            let leaves: Vec<(u32, [i64; 3], [i64; 3])> = kd
+                .blocks(max_level)
+                .into_iter()
+                .filter(|(_, k, b)| *k == NodeKind::Leaf || b.level >= max_level)
+                .map(|(id, _, b)| {
+                    let sc = kd.scale(b.level);
+                    (
+                        id,
+                        [0, 1, 2].map(|a| b.cells.lo[a] * sc[a]),
+                        [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * sc[a]),
+                    )
+                })
+                .collect();
+            let q0 = [0, 1, 2].map(|a| (rng.unit() * (extent[a] + 2) as f64) as i64 - 1);
+            let q1 = [0, 1, 2].map(|a| q0[a] + (rng.unit() * 2.0 * s[a] as f64) as i64);
+            let mut got = Vec::new();
+            kd.touching(q0, q1, max_level, &mut |id, _| got.push(id));
+            got.sort_unstable();
+            let mut want: Vec<u32> = leaves
+                .iter()
+                .filter(|(_, l, u)| (0..3).all(|a| l[a] <= q1[a] && q0[a] <= u[a]))
+                .map(|x| x.0)
+                .collect();
+            want.sort_unstable();
+            assert_eq!(got, want, "box {q0:?}..{q1:?} depth {max_level}");
+        }
+    }
+}
+
 #[test]
 fn visibility_order_never_puts_an_occluder_later() {
     let mut rng = Rng::new(5);
