@@ -168,6 +168,16 @@ def test_render_writes_a_picture(name, tmp_path):
     assert "64x48" in r.stdout
 
 
+def test_render_smooth_differs_from_nearest(tmp_path):
+    pictures = []
+    for extra in ([], ["--smooth"]):
+        png = tmp_path / f"r{len(pictures)}.png"
+        r = run("render", EMBEDDED, "--array", "Temperature", "--size", "48", "48", *extra, "-o", str(png))
+        assert r.returncode == 0, r.stderr
+        pictures.append(png.read_bytes())
+    assert pictures[0] != pictures[1]
+
+
 def test_render_errors(tmp_path):
     png = tmp_path / "r.png"
     r = run("render", EMBEDDED, "--array", "nope", "-o", str(png))

@@ -353,6 +353,8 @@ def cmd_render(args):
     prop = vtk.vtkVolumeProperty()
     prop.SetColor(colour)
     prop.SetScalarOpacity(opacity)
+    if args.smooth:
+        prop.SetInterpolationTypeToLinear()
     bounds = [0.0] * 6
     amr.GetBounds(bounds)
     diag = sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)) ** 0.5
@@ -518,6 +520,8 @@ def main(argv=None):
     p.add_argument("--zoom", type=float, default=1.0)
     p.add_argument("--background", type=float, nargs=3, default=[1.0, 1.0, 1.0], metavar=("R", "G", "B"))
     p.add_argument("--sample-distance", type=float, default=-1.0, help="level-0 step (default: auto)")
+    p.add_argument("--smooth", action="store_true",
+                   help="cell data: trilinear through the vertex resampling (default: nearest per cell)")
     p.add_argument("--adaptive", action="store_true", help="adaptive trapezoid/Simpson integration")
     p.add_argument("--tolerance", type=float, default=1e-3, help="adaptive integration tolerance")
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
