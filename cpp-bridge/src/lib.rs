@@ -217,6 +217,9 @@ pub struct Builder(Option<HierarchyBuilder>);
 pub struct SamrHierarchy {
     hierarchy: Arc<Hierarchy>,
     kd: KdTree,
+    /// The core's per-hierarchy frame cache (vertex tables), kept with the hierarchy so that
+    /// a mapper's repeated frames reuse it; behind a mutex because cxx hands out `&self`.
+    render_cache: std::sync::Mutex<samr::render::RenderCache>,
 }
 
 /// Runs `f`, turning a panic into an error so it never unwinds into C++.
@@ -343,12 +346,20 @@ impl Builder {
                 .ok_or_else(|| "builder was already used by build()".to_string())?;
             let hierarchy = b.build().map_err(|e| e.to_string())?;
             let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
-            Ok(Box::new(SamrHierarchy { hierarchy, kd }))
+            Ok(Box::new(SamrHierarchy::new(hierarchy, kd)))
         })
     }
 }
 
 impl SamrHierarchy {
+    fn new(hierarchy: Arc<Hierarchy>, kd: KdTree) -> SamrHierarchy {
+        SamrHierarchy {
+            hierarchy,
+            kd,
+            render_cache: Default::default(),
+        }
+    }
+
     fn summary(&self) -> Result<String, String> {
         guarded("summary", || {
             Ok(samr::decompose::summary(&self.hierarchy, &self.kd))
@@ -560,16 +571,24 @@ impl SamrHierarchy {
                         .collect::<Vec<_>>(),
                 )
             };
-            let img = samr::render::render_with_stops(
-                &self.kd,
-                field,
-                &camera,
-                &tf,
-                &params,
-                stops.as_deref(),
-                &mut |f| progress.as_mut().report(f),
-            )
-            .map_err(err)?;
+            // A panic during an earlier frame poisons the lock; the cache only holds results,
+            // so a fresh one is as good.
+            let mut cache = self.render_cache.lock().unwrap_or_else(|poisoned| {
+                let mut c = poisoned.into_inner();
+                *c = Default::default();
+                c
+            });
+            let img = cache
+                .render_with_stops(
+                    &self.kd,
+                    field,
+                    &camera,
+                    &tf,
+                    &params,
+                    stops.as_deref(),
+                    &mut |f| progress.as_mut().report(f),
+                )
+                .map_err(err)?;
             Ok(ffi::RenderResult {
                 width: img.width,
                 height: img.height,
@@ -613,7 +632,7 @@ impl SamrHierarchy {
             let hierarchy =
                 samr::interp::cell_to_vertex(&self.kd, field).map_err(|e| e.to_string())?;
             let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
-            Ok(Box::new(SamrHierarchy { hierarchy, kd }))
+            Ok(Box::new(SamrHierarchy::new(hierarchy, kd)))
         })
     }
 

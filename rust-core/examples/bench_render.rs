@@ -6,7 +6,15 @@
 //!
 //! Run: `cargo run --release -p samr --example bench_render [-- DATA_DIR]` (default
 //! `../shared/data` next to the repository). `RAYON_NUM_THREADS=n` sets the thread count;
-//! `SAMR_BENCH_DUMP=DIR` writes every frame to DIR as a PPM image.
+//! `SAMR_BENCH_DUMP=DIR` writes every frame to DIR as a PPM image; `SAMR_BENCH_ONLY=a,b` runs
+//! only the frames whose "case field mode" name contains all of the comma-separated substrings
+//! (for profiling, e.g. `SAMR_BENCH_ONLY='6 levels,cell,fixed'`).
+//! `ns/eval` is frame wall time per field evaluation (all threads together), `cpu ns/eval` the
+//! CPU time of all the process's threads per evaluation (Linux `/proc/self/task/*/schedstat`;
+//! steadier than wall time when other jobs compete for the cores). Frames render
+//! through one [`RenderCache`] per case, as an interactive caller would: the vertex set-up
+//! line is a 1×1 frame with a fresh cache (LOD cut and canonical vertex tables), later frames
+//! reuse its tables.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -14,7 +22,9 @@ use std::time::Instant;
 use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::render::{render, AdaptiveParams, Camera, Integration, RenderParams, TransferFunction};
+use samr::render::{
+    AdaptiveParams, Camera, Integration, RenderCache, RenderParams, TransferFunction,
+};
 use samr::synth::{analytic, generate, SynthParams};
 use samr::Error;
 
@@ -22,11 +32,23 @@ const SIZE: usize = 512;
 
 fn main() -> Result<(), Error> {
     println!("rayon threads: {}", rayon::current_num_threads());
+    let only = std::env::var("SAMR_BENCH_ONLY").unwrap_or_default();
+    let wanted = |name: &str| only.split(',').all(|w| name.contains(w));
+    // A generated case is skipped when a term names neither it nor a field or mode (its
+    // generation takes seconds and would dominate a profile of another case).
+    let frame_words = "cell vertex set-up fixed, LOD 1 px adaptive c_tol 1e-3";
+    let may_want = |case: &str| {
+        only.split(',')
+            .all(|w| case.contains(w) || frame_words.contains(w))
+    };
     let mut cases: Vec<(String, Arc<Hierarchy>)> = Vec::new();
     for (name, root, levels) in [
         ("generated 32³ ×4 levels", 32, 3),
         ("generated 32³ ×6 levels", 32, 5),
     ] {
+        if !may_want(name) {
+            continue;
+        }
         let h = generate(&SynthParams {
             seed: 7,
             root_cells: [root; 3],
@@ -74,6 +96,7 @@ fn main() -> Result<(), Error> {
         let n = (dir.iter().map(|x| x * x).sum::<f64>()).sqrt();
         let eye = [0, 1, 2].map(|a| c[a] + 2.2 * diag * dir[a] / n);
         let cam = Camera::perspective(eye, c, [0.0, 0.0, 1.0], 30.0, SIZE, SIZE);
+        let mut cache = RenderCache::new();
         for field in ["cell", "vertex"] {
             let (vmin, vmax) = h.field(field)?.range();
             let tf = TransferFunction::new(
@@ -88,7 +111,7 @@ fn main() -> Result<(), Error> {
                 ],
             )?
             .with_unit_distance(0.05 * diag)?;
-            if field == "vertex" {
+            if field == "vertex" && wanted(&format!("{name} {field} set-up")) {
                 // A 1×1 frame costs the per-frame set-up: kd cut and canonical vertex tables.
                 let tiny = Camera {
                     width: 1,
@@ -96,7 +119,7 @@ fn main() -> Result<(), Error> {
                     ..cam
                 };
                 let t = Instant::now();
-                render(&kd, field, &tiny, &tf, &RenderParams::default())?;
+                cache.render(&kd, field, &tiny, &tf, &RenderParams::default())?;
                 println!(
                     "  vertex set-up (1×1 frame: LOD cut + canonical vertex tables) {:.3} s",
                     t.elapsed().as_secs_f64()
@@ -119,13 +142,17 @@ fn main() -> Result<(), Error> {
                     },
                 ),
             ] {
+                if !wanted(&format!("{name} {field} {label}")) {
+                    continue;
+                }
                 // The first frame warms caches; report the faster of two.
-                let mut best = f64::INFINITY;
+                let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
                 let mut img = None;
                 for _ in 0..2 {
-                    let t = Instant::now();
-                    let i = render(&kd, field, &cam, &tf, &p)?;
+                    let (t, c) = (Instant::now(), cpu_seconds());
+                    let i = cache.render(&kd, field, &cam, &tf, &p)?;
                     best = best.min(t.elapsed().as_secs_f64());
+                    best_cpu = best_cpu.min(cpu_seconds() - c);
                     img = Some(i);
                 }
                 let Some(img) = img else { continue };
@@ -135,9 +162,12 @@ fn main() -> Result<(), Error> {
                 let s = img.stats;
                 let cover = img.rgba.chunks(4).filter(|px| px[3] > 0.01).count();
                 println!(
-                    "  {field:6} {label:20} {:7.3} s  rays {:6} segments {:8} evaluations {:9} \
-                     ({:.1}/ray) terminated {:6} lod blocks {:4} covered px {cover}",
+                    "  {field:6} {label:20} {:7.3} s {:6.1} ns/eval {:6.1} cpu ns/eval  rays {:6} \
+                     segments {:8} evaluations {:9} ({:.1}/ray) terminated {:6} lod blocks {:4} \
+                     covered px {cover}",
                     best,
+                    best * 1e9 / s.evaluations.max(1) as f64,
+                    best_cpu * 1e9 / s.evaluations.max(1) as f64,
                     s.rays,
                     s.segments,
                     s.evaluations,
@@ -149,6 +179,19 @@ fn main() -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// CPU time of all threads of this process so far (NaN where `/proc` does not tell).
+fn cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return f64::NAN;
+    };
+    let ns: u64 = tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .sum();
+    ns as f64 * 1e-9
 }
 
 /// Writes the frame over black as a binary PPM named after `what` into `dir` (inspection only;

@@ -9,7 +9,7 @@ use samr::decompose::KdTree;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::render::{
     render, render_with_progress, render_with_stops, Accumulation, AdaptiveParams, Camera,
-    Classification, Image, Integration, RenderParams, TransferFunction,
+    Classification, Image, Integration, RenderCache, RenderParams, TransferFunction,
 };
 use samr::synth::{generate, SynthParams};
 use samr::Error;
@@ -956,5 +956,55 @@ fn opaque_stops_end_rays_at_the_geometry() {
             true
         })
         .is_err()
+    );
+}
+
+#[test]
+fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
+    // The cache keeps the canonical vertex values between frames: frames with different
+    // cameras, depths and LOD cuts (which need other (patch, depth) tables), and a second
+    // hierarchy with the same boxes but another field, must all equal uncached frames.
+    let gen = generated(7, vec![[2; 3], [4; 3]]);
+    let (h1, h2) = (
+        with_field(&gen, &gaussian),
+        with_field(&gen, &|x| gaussian([x[0] + 0.1, x[1], x[2]])),
+    );
+    let (k1, k2) = (kd(&h1), kd(&h2));
+    let tf = ramp_tf();
+    let far = Camera::perspective([3.5, -1.0, 2.0], [0.5; 3], [0.0, 0.0, 1.0], 25.0, 32, 32);
+    let frames = [
+        (oblique(32), RenderParams::default()),
+        (
+            far,
+            RenderParams {
+                lod_pixels: 2.0,
+                ..Default::default()
+            },
+        ),
+        (
+            oblique(32),
+            RenderParams {
+                max_level: 1,
+                classification: Classification::Pre,
+                ..Default::default()
+            },
+        ),
+    ];
+    let mut cache = RenderCache::new();
+    for k in [&k1, &k2, &k1] {
+        for (cam, p) in &frames {
+            for field in ["v", "c"] {
+                let cached = cache.render(k, field, cam, &tf, p).unwrap();
+                let fresh = render(k, field, cam, &tf, p).unwrap();
+                assert!(fresh.rgba.iter().any(|x| *x > 0.05));
+                assert_same(&cached, &fresh, &format!("{field} {p:?}: cached vs fresh"));
+            }
+        }
+    }
+    let a = cache.render(&k1, "v", &oblique(32), &tf, &RenderParams::default());
+    let b = cache.render(&k2, "v", &oblique(32), &tf, &RenderParams::default());
+    assert!(
+        max_diff(&a.unwrap(), &b.unwrap()) > 1e-2,
+        "the fields differ"
     );
 }

@@ -4,8 +4,8 @@
 
 use glam::DVec3;
 
-use super::sample::{BlockCtx, CellCache, Classifier};
-use super::transfer::Coef;
+use super::sample::{BlockCtx, Classifier, Probe};
+use super::transfer::{Coef, StepTable};
 use super::AdaptiveParams;
 
 /// Accumulated intensity I (premultiplied colour) and transparency T of a ray, front to back:
@@ -38,21 +38,6 @@ impl RayState {
     }
 }
 
-/// Emission and transparency of a homogeneous segment of length `len`: T = e^{−κ·len} and
-/// b = ∫ η e^{−κ(len−s)} ds = (η/κ)(1 − T) (eq. 3.9, 3.10 with constant coefficients).
-#[inline]
-fn homogeneous(c: &Coef, len: f64) -> ([f64; 3], f64) {
-    let tau = c.kappa * len;
-    let t = (-tau).exp();
-    let b = if tau > 1e-12 {
-        let f = (1.0 - t) / c.kappa;
-        c.q.map(|q| q * f)
-    } else {
-        c.q.map(|q| q * len)
-    };
-    (b, t)
-}
-
 /// What the integrators count.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Counts {
@@ -60,50 +45,60 @@ pub(crate) struct Counts {
     pub intervals: u64,
 }
 
-/// Fixed stepping on [t0, t1] with nominal step `step` (Δ_l): n = ⌈(t1−t0)/Δ_l⌉ equal steps
-/// of length Δ ≤ Δ_l, each sampled at its midpoint and treated as homogeneous. By default
-/// (`uncorrected = None`) the opacity of a step is 1 − (1 − α_0)^{Δ/u} = 1 − e^{−κΔ}, u the
-/// table's unit distance: eq. 5.2 generalised from Δ_l = Δ_0/r^l to any Δ, so that a constant
-/// field gives e^{−κL} whatever the levels and step counts along the ray. With
-/// `uncorrected = Some(Δ_0)` every step instead gets the opacity of a level-0 step,
-/// 1 − (1 − α_0)^{Δ_0/u}, whatever its length (one colour map for all levels: the artefact
-/// 5.5.2 corrects).
-#[allow(clippy::too_many_arguments)]
+/// Fixed stepping on [t0, t1] of the block `probe` views with nominal step `step` (Δ_l):
+/// n = ⌈(t1−t0)/Δ_l⌉ steps, the first n − 1 of length Δ_l and the last of the rest
+/// r ∈ (0, Δ_l], each sampled at its midpoint and treated as homogeneous. Full steps take
+/// their opacity and colour from `table`, computed once per frame: by default the level's,
+/// 1 − (1 − α_0)^{Δ_l/u} (eq. 5.2 with the table's unit distance u), and the last step gets
+/// 1 − e^{−κr}, so a constant field gives e^{−κL} whatever the levels and step counts along
+/// the ray. With `uncorrected` the caller passes the level-0 table and every step, the last
+/// included, gets the opacity of a level-0 step, 1 − (1 − α_0)^{Δ_0/u}, whatever its length
+/// (one colour map for all levels: the artefact 5.5.2 corrects).
+///
+/// Steps of exactly Δ_l, rather than n equal steps of (t1−t0)/n, are what lets the full
+/// steps read tables instead of evaluating κ's logarithm and an exponential per sample; the
+/// sample count is the same.
 pub(crate) fn fixed(
-    cls: &Classifier,
-    cache: &mut CellCache,
-    b: &BlockCtx,
-    (o, d): (DVec3, DVec3),
-    (t0, t1): (f64, f64),
+    probe: &Probe,
+    table: &StepTable,
     step: f64,
-    uncorrected: Option<f64>,
+    (t0, t1): (f64, f64),
+    uncorrected: bool,
     ray: &mut RayState,
     n_out: &mut Counts,
 ) {
-    let n = ((t1 - t0) / step).ceil().max(1.0) as u64;
-    let dt = (t1 - t0) / n as f64;
-    for k in 0..n {
-        let t = t0 + (k as f64 + 0.5) * dt;
-        let c = cls.coef(cache, b, o + d * t);
-        let (e, tr) = match uncorrected {
-            None => homogeneous(&c, dt),
-            Some(step0) => {
-                let tr = (-c.kappa * step0).exp();
-                let f = if c.kappa > 0.0 {
-                    (1.0 - tr) / c.kappa
-                } else {
-                    step0
-                };
-                (c.q.map(|q| q * f), tr)
-            }
-        };
-        n_out.evaluations += 1;
-        n_out.intervals += 1;
-        ray.composite(e, tr);
-        if ray.done() {
-            return;
+    // ⌈q⌉ by truncation (q ≥ 0; `ceil` is a libm call without SSE4.1), at least one step.
+    let q = (t1 - t0) / step;
+    let n = q as u64;
+    let n = (n + u64::from((n as f64) < q)).max(1);
+    let full = n - 1;
+    let mid = t0 + 0.5 * step;
+    // A local copy keeps I and T in registers through the loop (the reference would be
+    // stored and reloaded every step, lengthening the loop-carried T chain).
+    let mut r = *ray;
+    let mut k = 0;
+    while k < full {
+        let (e, tr) = probe.step(table, probe.at(mid + k as f64 * step));
+        k += 1;
+        r.composite(e, tr);
+        if r.done() {
+            break;
         }
     }
+    if k == full && !r.done() {
+        let a = t0 + full as f64 * step;
+        let x = probe.at(0.5 * (a + t1));
+        let (e, tr) = if uncorrected {
+            probe.step(table, x)
+        } else {
+            probe.coef(x).homogeneous(t1 - a)
+        };
+        k += 1;
+        r.composite(e, tr);
+    }
+    n_out.evaluations += k;
+    n_out.intervals += k;
+    *ray = r;
 }
 
 /// One interval of the adaptive scheme: its ends, its three samples (front end `l`, middle
@@ -183,7 +178,6 @@ impl AdaptiveRay {
     pub fn push_segment(
         &mut self,
         cls: &Classifier,
-        cache: &mut CellCache,
         b: BlockCtx,
         (o, d): (DVec3, DVec3),
         (t0, t1): (f64, f64),
@@ -193,9 +187,10 @@ impl AdaptiveRay {
     ) {
         let blk = self.blocks.len() as u32;
         self.blocks.push(b);
+        let probe = cls.probe(&b, o, d);
         let mut eval = |t: f64| {
             n_out.evaluations += 1;
-            cls.coef(cache, &b, o + d * t)
+            probe.coef(probe.at(t))
         };
         let n0 = ((t1 - t0) / (step * p.initial_step)).ceil().max(1.0) as usize;
         let h0 = (t1 - t0) / n0 as f64;
@@ -235,7 +230,6 @@ impl AdaptiveRay {
     pub fn finish(
         &mut self,
         cls: &Classifier,
-        cache: &mut CellCache,
         (o, d): (DVec3, DVec3),
         p: &AdaptiveParams,
         ray: &mut RayState,
@@ -287,10 +281,10 @@ impl AdaptiveRay {
             for iv in &self.cur {
                 if iv.eloc >= threshold && iv.eloc > 0.0 && iv.depth < p.max_refinements {
                     refined = true;
-                    let b = &self.blocks[iv.blk as usize];
+                    let probe = cls.probe(&self.blocks[iv.blk as usize], o, d);
                     let sm = 0.5 * (iv.sl + iv.sr);
-                    let fa = cls.coef(cache, b, o + d * (0.5 * (iv.sl + sm)));
-                    let fb = cls.coef(cache, b, o + d * (0.5 * (sm + iv.sr)));
+                    let fa = probe.coef(probe.at(0.5 * (iv.sl + sm)));
+                    let fb = probe.coef(probe.at(0.5 * (sm + iv.sr)));
                     n_out.evaluations += 2;
                     let child = |sl, sr, fl, fm, fr| Interval {
                         sl,

@@ -22,8 +22,14 @@
 //!   with the stopping criterion (eq. 4.10) on the whole ray so that it bounds the error
 //!   relative to the pixel.
 //! * **Vertex data.** Trilinear with the canonical (dependent dangling node) values of 5.3 —
-//!   the interpolant of [`crate::interp::Sampler`] — computed once per frame for the
-//!   vertices where levels or patches meet, so a ray sample costs a lookup in its block.
+//!   the interpolant of [`crate::interp::Sampler`] — computed before the rays start for the
+//!   vertices where levels or patches meet, so a ray sample costs a lookup in its block. They
+//!   depend on the hierarchy only: a [`RenderCache`] keeps them from frame to frame.
+//! * **Per-sample cost.** Each ray segment sets up its block's lattice coordinates and patch
+//!   strides once (a sample is a direct array read, no point location), and the transfer
+//!   function is resampled once per frame into tables holding, per level, the colour and
+//!   opacity of a full step with eq. 5.2 applied, so a full step costs no logarithm or
+//!   exponential.
 //! * **Level of detail.** [`RenderParams::max_level`] and [`RenderParams::lod_pixels`] cut the
 //!   kd tree once per frame (5.5.4): a refined block is rendered with its own cells when its
 //!   subgrid cells would project below the pixel threshold.
@@ -52,12 +58,15 @@ use crate::decompose::KdTree;
 use crate::model::Centering;
 use crate::Error;
 use integrate::{AdaptiveRay, Counts, RayState};
-use sample::{CellCache, Classifier, VertexTable};
+use sample::{BlockCtx, Classifier, VertexCache};
+use transfer::Tables;
 
 /// How each ray segment is integrated.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Integration {
-    /// Midpoint steps of at most Δ_l per block, each treated as homogeneous.
+    /// Midpoint steps per block segment, each treated as homogeneous: ⌈length/Δ_l⌉ steps, all
+    /// of length Δ_l but the last, which takes the rest (so full steps read their colour and
+    /// eq. 5.2 opacity from per-level tables).
     Fixed,
     /// Error-controlled trapezoid/Simpson bisection (4.3) over the whole ray, each interval
     /// inside one block segment. Suited to vertex data (C0, as 4.3 assumes); on nearest-
@@ -242,6 +251,76 @@ pub fn render_with_stops(
     stops: Option<&[[f64; 3]]>,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Image, Error> {
+    RenderCache::default().render_with_stops(kd, field, camera, tf, params, stops, progress)
+}
+
+/// What the frames of one hierarchy share that depends neither on the camera nor on the
+/// transfer function: the canonical vertex values of vertex fields (5.3), per patch and
+/// search depth, filled as frames' kd cuts first render them. The free functions start from
+/// an empty cache every frame; a caller rendering a hierarchy repeatedly (interaction,
+/// animation, several views) keeps one and renders through it, so only the first frame pays
+/// for the vertex tables (seconds on hierarchies with ~10⁴ patches). The image is the same
+/// either way. A cache used with another hierarchy drops what it holds and starts over.
+/// Memory: one f64 per vertex of every rendered (patch, depth) pair of a vertex field.
+#[derive(Default)]
+pub struct RenderCache {
+    vertices: VertexCache,
+}
+
+impl RenderCache {
+    pub fn new() -> RenderCache {
+        RenderCache::default()
+    }
+
+    /// [`render`] through this cache.
+    pub fn render(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+    ) -> Result<Image, Error> {
+        self.render_with_stops(kd, field, camera, tf, params, None, &mut |_| true)
+    }
+
+    /// [`render_with_stops`] through this cache.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_with_stops(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+        stops: Option<&[[f64; 3]]>,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Image, Error> {
+        render_frame(
+            kd,
+            &mut self.vertices,
+            field,
+            camera,
+            tf,
+            params,
+            stops,
+            progress,
+        )
+    }
+}
+
+/// One frame, the work of [`RenderCache::render_with_stops`].
+#[allow(clippy::too_many_arguments)]
+fn render_frame(
+    kd: &KdTree,
+    cache: &mut VertexCache,
+    field: &str,
+    camera: &Camera,
+    tf: &TransferFunction,
+    params: &RenderParams,
+    stops: Option<&[[f64; 3]]>,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Image, Error> {
     let frame = camera.frame()?;
     if let Some(s) = stops {
         if s.len() != frame.width * frame.height {
@@ -286,18 +365,18 @@ pub fn render_with_stops(
         Centering::Cell => None,
         Centering::Vertex => {
             let needed = traverse::rendered_patches(kd, &cut, max_level);
-            Some(VertexTable::new(kd, field, max_level, &needed)?)
+            cache.fill(kd, field, &needed)?;
+            Some(cache.table(field, max_level, &needed))
         }
     };
-    let cls = Classifier::new(h, fld, tf, params.classification, vertices);
+    let tables = Tables::new(tf, &steps[..=max_level]);
+    let cls = Classifier::new(h, fld, tables, params.classification, vertices);
     let bg = params.background;
     let ctx = Ctx {
         kd,
         frame,
         cls,
         cut: &cut,
-        steps,
-        step0,
         max_level,
         domain: (dlo, dhi),
         params: p,
@@ -407,7 +486,6 @@ fn validate(p: &RenderParams) -> Result<RenderParams, Error> {
 #[derive(Default)]
 struct Scratch {
     stack: Vec<(u32, f64, f64)>,
-    cache: CellCache,
     adaptive: AdaptiveRay,
 }
 
@@ -417,9 +495,6 @@ struct Ctx<'a> {
     frame: camera::Frame,
     cls: Classifier<'a>,
     cut: &'a traverse::Cut,
-    /// Δ_l per level.
-    steps: Vec<f64>,
-    step0: f64,
     max_level: usize,
     domain: (DVec3, DVec3),
     params: RenderParams,
@@ -464,12 +539,7 @@ impl Ctx<'_> {
         if a < b {
             st.rays += 1;
             let mut n = Counts::default();
-            let Scratch {
-                stack,
-                cache,
-                adaptive,
-            } = sc;
-            *cache = CellCache::default();
+            let Scratch { stack, adaptive } = sc;
             adaptive.clear();
             traverse::walk_ray(self.kd, self.cut, o, d, (a, b), stack, |seg| {
                 st.segments += 1;
@@ -478,18 +548,26 @@ impl Ctx<'_> {
                 } else {
                     self.max_level
                 };
-                let bc = self.cls.block(seg.block, depth);
-                let step = self.steps[seg.block.level];
+                let bc = BlockCtx {
+                    block: seg.block,
+                    depth,
+                };
+                let tables = self.cls.tables();
+                let step = tables.step_table(seg.block.level);
                 match p.integration {
                     Integration::Fixed => {
+                        // Without the correction every level steps Δ_l with level-0 opacity.
+                        let opacity = if p.opacity_correction {
+                            step
+                        } else {
+                            tables.step_table(0)
+                        };
                         integrate::fixed(
-                            &self.cls,
-                            cache,
-                            &bc,
-                            (o, d),
+                            &self.cls.probe(&bc, o, d),
+                            opacity,
+                            step.len,
                             (seg.t0, seg.t1),
-                            step,
-                            (!p.opacity_correction).then_some(self.step0),
+                            !p.opacity_correction,
                             &mut ray,
                             &mut n,
                         );
@@ -498,11 +576,10 @@ impl Ctx<'_> {
                     Integration::Adaptive(ap) => {
                         adaptive.push_segment(
                             &self.cls,
-                            cache,
                             bc,
                             (o, d),
                             (seg.t0, seg.t1),
-                            step,
+                            step.len,
                             &ap,
                             &mut n,
                         );
@@ -511,7 +588,7 @@ impl Ctx<'_> {
                 }
             });
             if let Integration::Adaptive(ap) = p.integration {
-                adaptive.finish(&self.cls, cache, (o, d), &ap, &mut ray, &mut n);
+                adaptive.finish(&self.cls, (o, d), &ap, &mut ray, &mut n);
             }
             st.evaluations += n.evaluations;
             st.intervals += n.intervals;

@@ -2,26 +2,32 @@
 //! C0 trilinear for vertex data (5.3, 5.5.1), with post- or pre-classification (3.4.1).
 //!
 //! The ray already knows its block, so point location is not repeated per sample (5.5.3: the
-//! block decomposition "accelerates the point location operation"): the level-l cell follows
-//! from the coordinates. Vertex data needs the canonical vertex values of 5.3.0.1 (dependent
-//! dangling nodes) so that the interpolant is C0 across blocks and levels. Where all 8 cells
-//! around a vertex are leaf cells of one patch, the canonical value is the patch sample; only
-//! vertices on patch boundaries and next to covered cells need the rule itself. Those are
-//! evaluated once per frame and patch (for the patches the frame's kd cut renders) into a
-//! copy of the patch's vertex array, not once per ray: a boundary cell is visited by many
-//! rays, and a canonical value costs several point locations. The rule is
-//! [`crate::interp::Sampler`]'s own (`interp::canonical`), with a location cache shared along
-//! a patch's vertex rows.
+//! block decomposition "accelerates the point location operation"): a [`Probe`] set up once
+//! per ray segment maps the ray parameter to the block's lattice, so a sample is a direct
+//! read of the patch array, classified through the frame's [`Tables`].
+//!
+//! Vertex data needs the canonical vertex values of 5.3.0.1 (dependent dangling nodes) so
+//! that the interpolant is C0 across blocks and levels. Where all 8 cells around a vertex are
+//! leaf cells of one patch, the canonical value is the patch sample; only vertices on patch
+//! boundaries and next to covered cells need the rule itself. Those are evaluated per patch
+//! and search depth into a copy of the patch's vertex array before the rays start, not once
+//! per ray: a boundary cell is visited by many rays, and a canonical value costs several
+//! point locations. They depend on the hierarchy alone, so a [`VertexCache`] keeps them for
+//! later frames. The rule is [`crate::interp::Sampler`]'s own (`interp::canonical`), with a
+//! location cache shared along a patch's vertex rows.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Weak};
 
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::transfer::{Coef, TransferFunction};
+use super::transfer::{Coef, StepTable, Tables};
 use crate::decompose::Block;
 use crate::decompose::KdTree;
 use crate::decompose::Locator;
 use crate::interp::canonical::vertex_field_value;
-use crate::model::{Centering, Field, Hierarchy, IndexBox};
+use crate::model::{Centering, Field, Hierarchy, IndexBox, Samples};
 
 use super::Classification;
 
@@ -30,130 +36,269 @@ use super::Classification;
 pub(crate) struct Classifier<'a> {
     h: &'a Hierarchy,
     field: &'a Field,
-    tf: &'a TransferFunction,
+    tables: Tables,
     class: Classification,
     vertices: Option<VertexTable<'a>>,
     origin: DVec3,
     inv_spacing: Vec<DVec3>,
 }
 
-/// Canonical vertex values per patch and search depth, computed before the rays start for
-/// the patches the frame's kd cut can render. Leaf blocks use the frame's depth; refined
-/// blocks the LOD cut renders with their own cells use their own level, so their values come
-/// from the level rendered (slot 1).
-pub(crate) struct VertexTable<'a> {
-    kd: &'a KdTree,
-    max_level: usize,
-    /// Per patch: values at depth `max_level`, and at the patch's own level.
-    slots: Vec<[Option<Vec<f64>>; 2]>,
+/// Canonical vertex values per field, patch and search depth. They depend on the hierarchy
+/// only, not on camera or transfer function, so frames share them: each (patch, depth) pair
+/// is computed the first time a frame's kd cut renders it. Bound to one hierarchy: given
+/// another, it starts over (the [`Weak`] keeps the old allocation's address from being
+/// reused, so the identity test cannot be fooled).
+#[derive(Default)]
+pub(crate) struct VertexCache {
+    hierarchy: Weak<Hierarchy>,
+    fields: HashMap<String, HashMap<(usize, usize), Vec<f64>>>,
 }
 
-impl<'a> VertexTable<'a> {
-    /// The tables of the (patch, search depth) pairs in `needed`, patches in parallel.
-    pub fn new(
-        kd: &'a KdTree,
+impl VertexCache {
+    /// Computes the missing (patch, search depth) tables of `needed`, patches in parallel.
+    pub fn fill(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        needed: &[(usize, usize)],
+    ) -> Result<(), crate::Error> {
+        let h = kd.hierarchy();
+        if !Weak::ptr_eq(&self.hierarchy, &Arc::downgrade(h)) {
+            self.fields.clear();
+            self.hierarchy = Arc::downgrade(h);
+        }
+        let fld = h.field(field)?;
+        let have = self.fields.entry(field.to_string()).or_default();
+        let mut missing: Vec<(usize, usize)> = needed
+            .iter()
+            .copied()
+            .filter(|k| !have.contains_key(k))
+            .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let filled: Vec<Vec<f64>> = missing
+            .par_iter()
+            .map(|&(p, d)| canonical_values(kd, fld, p, d))
+            .collect();
+        have.extend(missing.into_iter().zip(filled));
+        Ok(())
+    }
+
+    /// The frame's view of `field`'s tables for the pairs in `needed` (filled before).
+    pub fn table(
+        &self,
         field: &str,
         max_level: usize,
         needed: &[(usize, usize)],
-    ) -> Result<Self, crate::Error> {
-        let h = kd.hierarchy();
-        let fld = h.field(field)?;
-        let mut t = VertexTable {
-            kd,
-            max_level,
-            slots: (0..h.num_patches()).map(|_| Default::default()).collect(),
-        };
-        let mut needed = needed.to_vec();
-        needed.sort_unstable();
-        needed.dedup();
-        let filled: Vec<Vec<f64>> = needed
-            .par_iter()
-            .map(|&(p, d)| t.fill(h, fld, p, d))
-            .collect();
-        for ((p, d), v) in needed.into_iter().zip(filled) {
-            let slot = usize::from(d != max_level);
-            t.slots[p][slot] = Some(v);
+    ) -> VertexTable<'_> {
+        let mut slots: Vec<[Option<&[f64]>; 2]> = Vec::new();
+        if let Some(have) = self.fields.get(field) {
+            for &(p, d) in needed {
+                if slots.len() <= p {
+                    slots.resize(p + 1, [None; 2]);
+                }
+                slots[p][usize::from(d != max_level)] = have.get(&(p, d)).map(Vec::as_slice);
+            }
         }
-        Ok(t)
+        VertexTable { max_level, slots }
     }
+}
 
+/// One frame's canonical vertex values per patch, for the patches its kd cut renders. Leaf
+/// blocks use the frame's depth; refined blocks the LOD cut renders with their own cells use
+/// their own level, so their values come from the level rendered (slot 1).
+pub(crate) struct VertexTable<'a> {
+    max_level: usize,
+    /// Per patch: values at depth `max_level`, and at the patch's own level.
+    slots: Vec<[Option<&'a [f64]>; 2]>,
+}
+
+impl VertexTable<'_> {
     /// The canonical values over the vertex box of `patch` at search depth `depth` (empty if
     /// the frame's cut does not render it).
     fn values(&self, patch: usize, depth: usize) -> &[f64] {
         let slot = usize::from(depth != self.max_level);
-        self.slots[patch][slot].as_deref().unwrap_or(&[])
+        self.slots.get(patch).and_then(|s| s[slot]).unwrap_or(&[])
     }
+}
 
-    /// The patch's vertex samples, with the canonical value wherever it can differ: on the
-    /// patch boundary (siblings, coarser or finer neighbours) and next to cells a finer level
-    /// covers (when the depth reaches it). Elsewhere all 8 cells around the vertex are leaf
-    /// cells of this patch, and the canonical value is the patch sample (5.3.0.1: the finest
-    /// level around a non-dangling vertex gives it). Vertices whose in-patch cells are all
-    /// covered are never read at this depth and keep the patch sample.
-    fn fill(&self, h: &Hierarchy, field: &Field, patch: usize, depth: usize) -> Vec<f64> {
-        let p = h.patch(patch);
-        let cells = p.cells;
-        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
-        let data = &field.data[patch];
-        let mut out: Vec<f64> = (0..data.len()).map(|i| data.get(i)).collect();
-        let covered = if p.level < depth {
-            h.covered_mask(patch)
-        } else {
-            vec![false; cells.num_cells() as usize]
-        };
-        let sl = self.kd.scale(p.level);
-        let mut loc = Locator::new(self.kd, depth);
-        for (i, v) in vb.cells().enumerate() {
-            let (mut inside, mut any_cov, mut all_cov) = (0, false, true);
-            for oct in 0..8 {
-                let c = [0, 1, 2].map(|a| v[a] - 1 + ((oct >> a) & 1) as i64);
-                if cells.contains_cell(c) {
-                    inside += 1;
-                    let cv = covered[cells.linear_index(c)];
-                    any_cov |= cv;
-                    all_cov &= cv;
-                }
+/// The vertex samples of `patch`, with the canonical value wherever it can differ: on the
+/// patch boundary (siblings, coarser or finer neighbours) and next to cells a finer level
+/// covers (when the search depth reaches it). Elsewhere all 8 cells around the vertex are
+/// leaf cells of this patch, and the canonical value is the patch sample (5.3.0.1: the finest
+/// level around a non-dangling vertex gives it). Vertices whose in-patch cells are all
+/// covered are never read at this depth and keep the patch sample.
+fn canonical_values(kd: &KdTree, field: &Field, patch: usize, depth: usize) -> Vec<f64> {
+    let h = kd.hierarchy();
+    let p = h.patch(patch);
+    let cells = p.cells;
+    let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+    let data = &field.data[patch];
+    let mut out: Vec<f64> = (0..data.len()).map(|i| data.get(i)).collect();
+    let covered = if p.level < depth {
+        h.covered_mask(patch)
+    } else {
+        vec![false; cells.num_cells() as usize]
+    };
+    let sl = kd.scale(p.level);
+    let mut loc = Locator::new(kd, depth);
+    for (i, v) in vb.cells().enumerate() {
+        let (mut inside, mut any_cov, mut all_cov) = (0, false, true);
+        for oct in 0..8 {
+            let c = [0, 1, 2].map(|a| v[a] - 1 + ((oct >> a) & 1) as i64);
+            if cells.contains_cell(c) {
+                inside += 1;
+                let cv = covered[cells.linear_index(c)];
+                any_cov |= cv;
+                all_cov &= cv;
             }
-            if all_cov || (inside == 8 && !any_cov) {
-                continue;
-            }
-            let vf = [0, 1, 2].map(|a| v[a] * sl[a]);
-            out[i] = vertex_field_value(&mut loc, field, vf).unwrap_or(f64::NAN);
         }
-        out
+        if all_cov || (inside == 8 && !any_cov) {
+            continue;
+        }
+        let vf = [0, 1, 2].map(|a| v[a] * sl[a]);
+        out[i] = vertex_field_value(&mut loc, field, vf).unwrap_or(f64::NAN);
     }
+    out
 }
 
-/// Per-ray cache of the last vertex cell (patch, cell) with its corner values and corner
-/// coefficients: consecutive samples mostly fall in the same cell. Only saves work.
-#[derive(Default)]
-pub(crate) struct CellCache {
-    key: Option<(usize, [i64; 3])>,
-    values: [f64; 8],
-    coefs: [Coef; 8],
-}
-
-/// The block a segment samples, with what its samples need.
+/// The block a segment samples, with the search depth of its canonical vertex values.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BlockCtx {
     pub block: Block,
     /// Search depth of the sampler for boundary cells.
     pub depth: usize,
-    cells: IndexBox,
+}
+
+/// The samples of one kd block in the field's patch array.
+#[derive(Clone, Copy)]
+enum Data<'a> {
+    CellF32(&'a [f32]),
+    CellF64(&'a [f64]),
+    /// Canonical vertex values over the patch's vertex box.
+    Vertex(&'a [f64], Classification),
+}
+
+/// A ray's view of one block, set up once per segment (5.5.3: the block decomposition makes
+/// point location a per-block, not a per-sample, operation): lattice coordinates x(t) =
+/// x0 + t·dx relative to the block's lower cell, the block's cell extent and the strides of
+/// the patch array. A sample is then a truncation, a clamp and a direct indexed read.
+#[derive(Clone, Copy)]
+pub(crate) struct Probe<'a> {
+    x0: DVec3,
+    dx: DVec3,
+    /// Largest cell offset per axis inside the block.
+    last: [i64; 3],
+    /// Strides of the patch array (x fastest) and the index of the block's lower cell.
+    stride: [i64; 2],
+    offset: i64,
+    data: Data<'a>,
+    tables: &'a Tables,
+}
+
+impl<'a> Probe<'a> {
+    /// Lattice position of ray parameter `t`.
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> DVec3 {
+        self.x0 + self.dx * t
+    }
+
+    /// Cell offsets of lattice position `x` in the block. Truncation equals floor here:
+    /// offsets below 0 (rounding at the lower face, x in (−1, 0)) clamp to 0 either way, and
+    /// rounding may also put a point on a block face one cell outside, hence the clamp.
+    #[inline(always)]
+    fn cell(&self, x: DVec3) -> [i64; 3] {
+        // Spelled out: `[_; 3].map` is not always inlined, and this runs once per sample.
+        let c = |v: f64, last: i64| (v as i64).clamp(0, last);
+        [
+            c(x.x, self.last[0]),
+            c(x.y, self.last[1]),
+            c(x.z, self.last[2]),
+        ]
+    }
+
+    #[inline(always)]
+    fn index(&self, c: [i64; 3]) -> usize {
+        (self.offset + c[0] + self.stride[0] * c[1] + self.stride[1] * c[2]) as usize
+    }
+
+    /// The 8 corner values of the vertex cell at `x` (corner bit a = upper side on axis a)
+    /// and the local coordinates of `x` in it; NaN where the table lacks them.
+    #[inline(always)]
+    fn corners(&self, vals: &[f64], x: DVec3) -> ([f64; 8], DVec3) {
+        let c = self.cell(x);
+        let t =
+            (x - DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64)).clamp(DVec3::ZERO, DVec3::ONE);
+        let (sy, sz) = (self.stride[0] as usize, self.stride[1] as usize);
+        let base = self.index(c);
+        let v = match vals.get(base..=base + sz + sy + 1) {
+            Some(w) => [
+                w[0],
+                w[1],
+                w[sy],
+                w[sy + 1],
+                w[sz],
+                w[sz + 1],
+                w[sz + sy],
+                w[sz + sy + 1],
+            ],
+            None => [f64::NAN; 8],
+        };
+        (v, t)
+    }
+
+    /// The field value at lattice position `x`: the cell's sample (nearest neighbour) or the
+    /// trilinear interpolant of the canonical vertex values; NaN where the arrays lack it.
+    #[inline(always)]
+    fn value(&self, x: DVec3) -> f64 {
+        match self.data {
+            Data::CellF32(d) => d
+                .get(self.index(self.cell(x)))
+                .map_or(f64::NAN, |&v| f64::from(v)),
+            Data::CellF64(d) => d.get(self.index(self.cell(x))).map_or(f64::NAN, |&v| v),
+            Data::Vertex(vals, _) => {
+                let (v, t) = self.corners(vals, x);
+                trilinear(&v, t)
+            }
+        }
+    }
+
+    /// Emission and transparency of a full step of `table` sampled at lattice position `x`:
+    /// a table read under post-classification; pre-classification blends the corners'
+    /// coefficients, which no value table can give.
+    #[inline(always)]
+    pub fn step(&self, table: &StepTable, x: DVec3) -> ([f64; 3], f64) {
+        match self.data {
+            Data::Vertex(_, Classification::Pre) => self.coef(x).homogeneous(table.len),
+            _ => table.at(self.tables, self.value(x)),
+        }
+    }
+
+    /// Emission and absorption per unit length at lattice position `x`.
+    #[inline(always)]
+    pub fn coef(&self, x: DVec3) -> Coef {
+        match self.data {
+            Data::Vertex(vals, Classification::Pre) => {
+                let (v, t) = self.corners(vals, x);
+                Coef::blend(&v.map(|v| self.tables.coef(v)), &trilinear_weights(t))
+            }
+            _ => self.tables.coef(self.value(x)),
+        }
+    }
 }
 
 impl<'a> Classifier<'a> {
     pub fn new(
         h: &'a Hierarchy,
         field: &'a Field,
-        tf: &'a TransferFunction,
+        tables: Tables,
         class: Classification,
         vertices: Option<VertexTable<'a>>,
     ) -> Self {
         Classifier {
             h,
             field,
-            tf,
+            tables,
             class,
             vertices,
             origin: DVec3::from(h.origin()),
@@ -165,70 +310,73 @@ impl<'a> Classifier<'a> {
         }
     }
 
-    pub fn block(&self, block: Block, depth: usize) -> BlockCtx {
-        BlockCtx {
-            block,
-            depth,
-            cells: self.h.patch(block.patch).cells,
-        }
+    pub fn tables(&self) -> &Tables {
+        &self.tables
     }
 
-    /// Emission and absorption at point `p` of block `b`'s segment.
-    #[inline]
-    pub fn coef(&self, cache: &mut CellCache, b: &BlockCtx, p: DVec3) -> Coef {
-        let x = (p - self.origin) * self.inv_spacing[b.block.level];
-        let (lo, hi) = (b.block.cells.lo, b.block.cells.hi);
-        // Rounding may put a point on a block face one cell outside: clamp into the block.
-        let ci = [0, 1, 2].map(|a| (x[a].floor() as i64).clamp(lo[a], hi[a]));
-        match self.field.centering {
-            Centering::Cell => {
-                let v = self.field.data[b.block.patch].get(b.cells.linear_index(ci));
-                self.tf.coef(v)
-            }
-            Centering::Vertex => {
-                let t = [0, 1, 2].map(|a| (x[a] - ci[a] as f64).clamp(0.0, 1.0));
-                let w = trilinear_weights(t);
-                if cache.key != Some((b.block.patch, ci)) {
-                    cache.values = self.corners(b, ci);
-                    if self.class == Classification::Pre {
-                        cache.coefs = cache.values.map(|v| self.tf.coef(v));
-                    }
-                    cache.key = Some((b.block.patch, ci));
-                }
-                match self.class {
-                    Classification::Post => {
-                        let v = cache.values.iter().zip(&w).map(|(v, w)| v * w).sum();
-                        self.tf.coef(v)
-                    }
-                    Classification::Pre => Coef::blend(&cache.coefs, &w),
-                }
-            }
-        }
-    }
-
-    /// The canonical corner values of vertex cell `ci` of block `b`, corner bit `a` meaning the
-    /// upper side on axis `a`.
-    fn corners(&self, b: &BlockCtx, ci: [i64; 3]) -> [f64; 8] {
-        let Some(t) = &self.vertices else {
-            return [f64::NAN; 8];
+    /// Block `b` seen from the ray o + t·d.
+    pub fn probe(&self, b: &BlockCtx, o: DVec3, d: DVec3) -> Probe<'_> {
+        let (level, cells) = (b.block.level, b.block.cells);
+        let inv = self.inv_spacing[level];
+        let lo = DVec3::from(cells.lo.map(|x| x as f64));
+        let patch = self.h.patch(b.block.patch).cells;
+        // Vertex samples cover the cell box grown by one on the high side.
+        let grow = i64::from(self.field.centering == Centering::Vertex);
+        let shape = [0, 1].map(|a| patch.hi[a] - patch.lo[a] + 1 + grow);
+        let stride = [shape[0], shape[0] * shape[1]];
+        let rel = [0, 1, 2].map(|a| cells.lo[a] - patch.lo[a]);
+        let data = match (self.field.centering, &self.field.data[b.block.patch]) {
+            (Centering::Cell, Samples::F32(v)) => Data::CellF32(v),
+            (Centering::Cell, Samples::F64(v)) => Data::CellF64(v),
+            (Centering::Vertex, _) => Data::Vertex(
+                self.vertices
+                    .as_ref()
+                    .map_or(&[][..], |t| t.values(b.block.patch, b.depth)),
+                self.class,
+            ),
         };
-        let vals = t.values(b.block.patch, b.depth);
-        let vb = IndexBox::new(b.cells.lo, b.cells.hi.map(|x| x + 1));
-        [0usize, 1, 2, 3, 4, 5, 6, 7].map(|c| {
-            let v = [0, 1, 2].map(|a| ci[a] + ((c >> a) & 1) as i64);
-            vals.get(vb.linear_index(v)).copied().unwrap_or(f64::NAN)
-        })
+        Probe {
+            x0: (o - self.origin) * inv - lo,
+            dx: d * inv,
+            last: [0, 1, 2].map(|a| cells.hi[a] - cells.lo[a]),
+            stride,
+            offset: rel[0] + stride[0] * rel[1] + stride[1] * rel[2],
+            data,
+            tables: &self.tables,
+        }
     }
 }
 
-/// Trilinear weights of the 8 corners at local coordinates `t`.
+/// The trilinear interpolant of corner values `v` (corner bit a = upper side on axis a) at
+/// local coordinates `t`, as nested linear interpolations (7 instead of the 8 weighted terms
+/// of [`trilinear_weights`], and no weight array).
+#[inline(always)]
+fn trilinear(v: &[f64; 8], t: DVec3) -> f64 {
+    let l = |a: f64, b: f64, f: f64| a + f * (b - a);
+    let (c0, c1) = (
+        l(l(v[0], v[1], t.x), l(v[2], v[3], t.x), t.y),
+        l(l(v[4], v[5], t.x), l(v[6], v[7], t.x), t.y),
+    );
+    l(c0, c1, t.z)
+}
+
+/// Trilinear weights of the 8 corners at local coordinates `t` (corner bit a = upper side on
+/// axis a).
 #[inline]
-fn trilinear_weights(t: [f64; 3]) -> [f64; 8] {
-    [0usize, 1, 2, 3, 4, 5, 6, 7].map(|c| {
-        (0..3)
-            .map(|a| if (c >> a) & 1 == 1 { t[a] } else { 1.0 - t[a] })
-            .product()
-    })
+fn trilinear_weights(t: DVec3) -> [f64; 8] {
+    let (x1, y1, z1) = (t.x, t.y, t.z);
+    let (x0, y0, z0) = (1.0 - x1, 1.0 - y1, 1.0 - z1);
+    let (a, b, c, d) = (x0 * y0, x1 * y0, x0 * y1, x1 * y1);
+    [
+        a * z0,
+        b * z0,
+        c * z0,
+        d * z0,
+        a * z1,
+        b * z1,
+        c * z1,
+        d * z1,
+    ]
 }
 
 #[cfg(test)]
@@ -282,7 +430,9 @@ mod tests {
                 .filter(|&p| h.patch(p).level <= max_level)
                 .flat_map(|p| [(p, max_level), (p, h.patch(p).level)])
                 .collect();
-            let t = VertexTable::new(&kd, "v", max_level, &all).unwrap();
+            let mut cache = VertexCache::default();
+            cache.fill(&kd, "v", &all).unwrap();
+            let t = cache.table("v", max_level, &all);
             for pid in 0..h.num_patches() {
                 let p = h.patch(pid);
                 if p.level > max_level {

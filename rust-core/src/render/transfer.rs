@@ -28,6 +28,21 @@ pub(crate) struct Coef {
 }
 
 impl Coef {
+    /// Emission and transparency of a homogeneous segment of length `len`: T = e^{−κ·len} and
+    /// b = ∫ η e^{−κ(len−s)} ds = (η/κ)(1 − T) (eq. 3.9, 3.10 with constant coefficients).
+    #[inline]
+    pub fn homogeneous(&self, len: f64) -> ([f64; 3], f64) {
+        let tau = self.kappa * len;
+        let t = exp_neg(tau);
+        let b = if tau > 1e-12 {
+            let f = (1.0 - t) / self.kappa;
+            self.q.map(|q| q * f)
+        } else {
+            self.q.map(|q| q * len)
+        };
+        (b, t)
+    }
+
     /// Trilinear combination of 8 corner coefficients with weights `w`.
     #[inline]
     pub fn blend(corners: &[Coef; 8], w: &[f64; 8]) -> Coef {
@@ -40,6 +55,54 @@ impl Coef {
         }
         out
     }
+}
+
+/// e^{−τ} for τ ≥ 0 (and τ = NaN → NaN) to ~10⁻¹⁴ relative, inlined: the last, partial step
+/// of every ray segment needs one, and the libm call through the PLT cost as much as all the
+/// segment's full steps together. Range reduction τ = k·ln 2 + s, |s| ≤ ln 2 / 2, then
+/// e^{−τ} = 2^{−k}·e^{−s} with the Taylor polynomial of degree 11 (remainder < 10⁻¹⁴),
+/// evaluated by Estrin's scheme (a short dependency chain: there is no FMA in the baseline
+/// x86-64 target, and Horner's 11 dependent multiply-adds would be the latency of the whole
+/// step). Results below 2^{−1022} (opaque for any purpose here) flush to 0.
+#[inline]
+pub(crate) fn exp_neg(tau: f64) -> f64 {
+    // ln 2 split as in fdlibm: the high part has trailing zero bits, so k·LN2_HI is exact.
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    // 1/j!, folded at compile time.
+    const C: [f64; 12] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5_040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+        1.0 / 3_628_800.0,
+        1.0 / 39_916_800.0,
+    ];
+    if tau.is_nan() {
+        return tau;
+    }
+    if tau > 708.0 {
+        return 0.0;
+    }
+    // Nearest integer by truncation (τ ≥ 0); `round` is a libm call without SSE4.1.
+    let k = (tau * std::f64::consts::LOG2_E + 0.5) as i64;
+    let kf = k as f64;
+    let x = -((tau - kf * LN2_HI) - kf * LN2_LO);
+    // e^{x} = Σ x^j / j!, j ≤ 11, as pairs (c_j + c_{j+1} x) combined with x², x⁴, x⁸.
+    let (x2, pair) = (x * x, |j: usize| C[j] + C[j + 1] * x);
+    let x4 = x2 * x2;
+    let lo = (pair(0) + x2 * pair(2)) + x4 * (pair(4) + x2 * pair(6));
+    let hi = pair(8) + x2 * pair(10);
+    let p = lo + (x4 * x4) * hi;
+    // 2^{−k} from its exponent bits; k ∈ [0, 1022) here.
+    let scale = f64::from_bits(((1023 - k) as u64) << 52);
+    p * scale
 }
 
 /// Largest table opacity used: α = 1 would mean κ = ∞, and η = c·κ must stay finite.
@@ -136,13 +199,214 @@ impl TransferFunction {
     }
 
     /// Emission and absorption per unit length at value `v`.
-    #[inline]
     pub(crate) fn coef(&self, v: f64) -> Coef {
-        let [r, g, b, a] = self.lookup(v);
+        self.coef_of(self.lookup(v))
+    }
+
+    /// Emission and absorption per unit length of the RGBA entry `rgba`: κ = −ln(1 − α_0)/u
+    /// (eq. 3.18, 5.2), η = c·κ.
+    fn coef_of(&self, [r, g, b, a]: [f64; 4]) -> Coef {
         let kappa = -(-a.min(MAX_ALPHA)).ln_1p() / self.unit_distance;
         Coef {
             q: [r * kappa, g * kappa, b * kappa],
             kappa,
+        }
+    }
+}
+
+/// Nodes the transfer function is resampled to for [`Tables`] (about; a multiple of the
+/// table's intervals so that every entry of the table is a node).
+const RESAMPLED_NODES: usize = 1024;
+
+/// Largest error of a table read against the exact classification, in κ·Δ_0 and in the
+/// colour and transparency of one step; intervals between nodes that miss it are classified
+/// exactly instead.
+const TABLE_TOLERANCE: f64 = 1e-6;
+
+/// The transfer function resampled once per frame at `last + 1` evenly spaced nodes over
+/// [vmin, vmax], each node holding what a sample needs, interpolated linearly between nodes:
+/// the coefficients (η, κ) and, per level l, the premultiplied colour c·α_l and transparency
+/// 1 − α_l of one full step Δ_l, α_l = 1 − (1 − α_0)^{Δ_l/u} (eq. 5.2). A full fixed step then
+/// costs a table read instead of the logarithm of κ and the exponential of eq. 5.2 (the
+/// correction computed once per level and table entry, not per sample).
+///
+/// Every entry of the user's table is a node, so the piecewise linear RGBA is represented
+/// exactly and a constant transfer function is reproduced exactly; only the nonlinear maps
+/// α_0 ↦ κ, α_l are interpolated. Where α_0 approaches 1 those have unbounded slope, and no
+/// node spacing makes linear interpolation accurate: intervals between nodes whose
+/// interpolation misses the exact values by more than [`TABLE_TOLERANCE`] (checked at their
+/// quarter points, per level) are flagged and their samples classified exactly, as before the
+/// tables. So a table read is never worse than that tolerance, whatever the transfer function.
+pub(crate) struct Tables {
+    /// For the exact classification in flagged intervals.
+    tf: TransferFunction,
+    vmin: f64,
+    /// Nodes per unit value.
+    scale: f64,
+    /// Index of the last node (≥ 1), also as f64 (converted once, not per sample).
+    last: usize,
+    last_f: f64,
+    /// (η_r, η_g, η_b, κ) per node.
+    coef: Vec<[f64; 4]>,
+    /// Per interval between nodes j and j + 1: classify exactly (interpolation inaccurate).
+    exact: Vec<bool>,
+    /// Per level, the full-step table.
+    steps: Vec<StepTable>,
+}
+
+/// Premultiplied colour and transparency (c·α, 1 − α) of one step of length `len` per node.
+pub(crate) struct StepTable {
+    pub len: f64,
+    entries: Vec<[f64; 4]>,
+}
+
+/// (η, κ) as the table stores them.
+fn coef_entry(c: Coef) -> [f64; 4] {
+    [c.q[0], c.q[1], c.q[2], c.kappa]
+}
+
+/// Colour and transparency of a step as the table stores them.
+fn step_entry(c: Coef, len: f64) -> [f64; 4] {
+    let (b, t) = c.homogeneous(len);
+    [b[0], b[1], b[2], t]
+}
+
+impl Tables {
+    /// The tables of `tf` for steps of length `steps[l]` at level l (at least one step).
+    pub fn new(tf: &TransferFunction, steps: &[f64]) -> Tables {
+        let n = tf.table.len();
+        // k fine intervals per table interval (a constant table gets one interval).
+        let k = RESAMPLED_NODES.div_ceil(n.saturating_sub(1).max(1));
+        let last = (k * n.saturating_sub(1)).max(1);
+        let scale = last as f64 / (tf.vmax - tf.vmin);
+        let value = |x: f64| tf.vmin + x / scale;
+        let coef: Vec<[f64; 4]> = (0..=last)
+            .map(|j| coef_entry(tf.coef(value(j as f64))))
+            .collect();
+        let steps: Vec<StepTable> = steps
+            .iter()
+            .map(|&len| StepTable {
+                len,
+                entries: coef
+                    .iter()
+                    .map(|c| step_entry(Coef::from(*c), len))
+                    .collect(),
+            })
+            .collect();
+        let longest = steps.iter().map(|s| s.len).fold(0.0, f64::max);
+        let err = |a: [f64; 4], b: [f64; 4], w: [f64; 4]| {
+            (0..4)
+                .map(|c| (a[c] - b[c]).abs() * w[c])
+                .fold(0.0, f64::max)
+        };
+        // A range so narrow that the node spacing overflows (width ~1e-305) is classified
+        // exactly everywhere.
+        let exact = (0..last)
+            .map(|j| {
+                if !scale.is_finite() {
+                    return true;
+                }
+                [0.25, 0.5, 0.75].iter().any(|&f| {
+                    let c = tf.coef(value(j as f64 + f));
+                    let wk = [longest, longest, longest, longest];
+                    err(coef_entry(c), lerp(&coef, j, f), wk) > TABLE_TOLERANCE
+                        || steps.iter().any(|s| {
+                            let want = step_entry(c, s.len);
+                            err(want, lerp(&s.entries, j, f), [1.0; 4]) > TABLE_TOLERANCE
+                        })
+                })
+            })
+            .collect();
+        Tables {
+            tf: tf.clone(),
+            vmin: tf.vmin,
+            scale,
+            last,
+            last_f: last as f64,
+            coef,
+            exact,
+            steps,
+        }
+    }
+
+    /// The full-step table of level `level` (clamped to the levels given).
+    #[inline]
+    pub fn step_table(&self, level: usize) -> &StepTable {
+        &self.steps[level.min(self.steps.len() - 1)]
+    }
+
+    /// Node index and fraction of value `v` (clamped to the range) where interpolation is
+    /// accurate; `Err(true)` where `v` needs the exact classification, `Err(false)` if it is
+    /// not finite.
+    #[inline(always)]
+    fn locate(&self, v: f64) -> Result<(usize, f64), bool> {
+        if !v.is_finite() {
+            return Err(false);
+        }
+        let x = ((v - self.vmin) * self.scale).clamp(0.0, self.last_f);
+        // Through i64: the f64 ↔ i64 conversions are single instructions, usize's are not.
+        let i = (x as i64).min(self.last as i64 - 1);
+        if self.exact.get(i as usize).copied().unwrap_or(true) {
+            return Err(true);
+        }
+        Ok((i as usize, x - i as f64))
+    }
+
+    /// Emission and absorption per unit length at value `v` (non-finite → none).
+    #[inline(always)]
+    pub fn coef(&self, v: f64) -> Coef {
+        match self.locate(v) {
+            Ok((i, f)) => Coef::from(lerp(&self.coef, i, f)),
+            Err(true) => self.exact_coef(v),
+            Err(false) => Coef::default(),
+        }
+    }
+
+    /// The exact classification, out of line: rare, and it would crowd the hot loops.
+    #[cold]
+    #[inline(never)]
+    fn exact_coef(&self, v: f64) -> Coef {
+        self.tf.coef(v)
+    }
+}
+
+impl StepTable {
+    /// Premultiplied colour and transparency of a full step at value `v` (non-finite →
+    /// transparent).
+    #[inline(always)]
+    pub fn at(&self, tables: &Tables, v: f64) -> ([f64; 3], f64) {
+        match tables.locate(v) {
+            Ok((i, f)) => {
+                let e = lerp(&self.entries, i, f);
+                ([e[0], e[1], e[2]], e[3])
+            }
+            Err(true) => tables.exact_coef(v).homogeneous(self.len),
+            Err(false) => ([0.0; 3], 1.0),
+        }
+    }
+}
+
+/// Linear interpolation between nodes `i` and `i + 1` of `t` (`i + 1` clamped to the table).
+#[inline(always)]
+fn lerp(t: &[[f64; 4]], i: usize, f: f64) -> [f64; 4] {
+    let (Some(a), Some(b)) = (t.get(i), t.get(i + 1).or(t.get(i))) else {
+        return [0.0, 0.0, 0.0, 1.0];
+    };
+    // Spelled out: `[_; 4].map` is not always inlined, and this runs once per sample.
+    [
+        a[0] + f * (b[0] - a[0]),
+        a[1] + f * (b[1] - a[1]),
+        a[2] + f * (b[2] - a[2]),
+        a[3] + f * (b[3] - a[3]),
+    ]
+}
+
+impl From<[f64; 4]> for Coef {
+    #[inline]
+    fn from(c: [f64; 4]) -> Coef {
+        Coef {
+            q: [c[0], c[1], c[2]],
+            kappa: c[3],
         }
     }
 }
@@ -172,6 +436,79 @@ mod tests {
             assert!((a - b).abs() < 1e-15);
         }
         assert_eq!(tf.lookup(f64::NAN), [0.0; 4]);
+    }
+
+    #[test]
+    fn exp_neg_matches_libm() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let tau = i as f64 * 1e-3 + (i % 7) as f64 * 1e-7;
+            let (a, b) = (exp_neg(tau), (-tau).exp());
+            if b > 1e-300 {
+                worst = worst.max(((a - b) / b).abs());
+            }
+        }
+        for tau in [0.0, 1e-300, 1e-12, 0.3465, 0.3466, 700.0] {
+            let (a, b) = (exp_neg(tau), (-tau).exp());
+            assert!(((a - b) / b).abs() < 1e-14, "{tau}: {a} vs {b}");
+        }
+        assert!(worst < 1e-14, "relative error {worst:e}");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(1e6), 0.0);
+        assert_eq!(exp_neg(f64::INFINITY), 0.0);
+        assert!(exp_neg(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn tables_match_the_transfer_function() {
+        let tf = TransferFunction::new(
+            -1.0,
+            2.0,
+            vec![
+                [0.0, 0.0, 0.0, 0.0],
+                [0.1, 0.3, 0.9, 0.05],
+                [0.3, 0.9, 0.3, 0.2],
+                [1.0, 0.8, 0.1, 0.4],
+                [1.0, 0.2, 0.1, 0.999],
+            ],
+        )
+        .unwrap()
+        .with_unit_distance(0.3)
+        .unwrap();
+        let steps = [0.02, 0.005];
+        let t = Tables::new(&tf, &steps);
+        let (mut worst_c, mut worst_s): (f64, f64) = (0.0, 0.0);
+        for i in 0..=30_000 {
+            let v = -1.5 + 4.0 * i as f64 / 30_000.0;
+            let (want, got) = (tf.coef(v), t.coef(v));
+            worst_c = worst_c.max((want.kappa - got.kappa).abs());
+            for (l, &len) in steps.iter().enumerate() {
+                let (wb, wt) = want.homogeneous(len);
+                let (gb, gt) = t.step_table(l).at(&t, v);
+                worst_s = worst_s.max((wt - gt).abs());
+                for ch in 0..3 {
+                    worst_s = worst_s.max((wb[ch] - gb[ch]).abs());
+                }
+            }
+        }
+        // The checked tolerance, up to what lies between the quarter points (the opacity
+        // runs to 0.999, where interpolation fails and exact classification takes over).
+        assert!(
+            worst_c * steps[0] < 2e-6 && worst_s < 2e-6,
+            "κΔ {:e}, step {worst_s:e}",
+            worst_c * steps[0]
+        );
+        assert!(t.exact.iter().any(|&e| e) && t.exact.iter().filter(|&&e| e).count() < 100);
+        // Table entries are nodes: exact there, and outside the range clamped.
+        for v in [-1.0, -0.25, 0.5, 1.25, 2.0, 7.0] {
+            let (want, got) = (tf.coef(v), t.coef(v));
+            assert!(
+                (want.kappa - got.kappa).abs() <= 1e-12 * want.kappa.max(1.0),
+                "{v}"
+            );
+        }
+        assert_eq!(t.coef(f64::NAN), Coef::default());
+        assert_eq!(t.step_table(1).at(&t, f64::NAN), ([0.0; 3], 1.0));
     }
 
     #[test]

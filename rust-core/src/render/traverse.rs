@@ -91,6 +91,13 @@ pub(crate) fn rendered_patches(kd: &KdTree, cut: &Cut, max_level: usize) -> Vec<
 /// t0 ≥ t1. Axes the ray runs parallel to only test the origin.
 #[inline]
 pub(crate) fn slab(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
+    slab_inv(o, d, d.recip(), lo, hi)
+}
+
+/// [`slab`] with the reciprocal direction `inv` = 1/d given (a ray computes it once for all
+/// its blocks: a division costs several multiplications).
+#[inline]
+fn slab_inv(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
     let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
     for a in 0..3 {
         if d[a] == 0.0 {
@@ -99,7 +106,7 @@ pub(crate) fn slab(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
             }
             continue;
         }
-        let inv = 1.0 / d[a];
+        let inv = inv[a];
         let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
         let (ta, tb) = if ta <= tb { (ta, tb) } else { (tb, ta) };
         t0 = t0.max(ta);
@@ -139,6 +146,7 @@ pub(crate) fn walk_ray<F>(
     let origin = DVec3::from(h.origin());
     let hf = DVec3::from(h.level(h.finest_level()).spacing);
     let nodes = kd.nodes();
+    let inv = d.recip();
     stack.clear();
     stack.extend(kd.root().map(|r| (r, t0, t1)));
     while let Some((id, tmin, tmax)) = stack.pop() {
@@ -169,7 +177,7 @@ pub(crate) fn walk_ray<F>(
                     stack.extend(near.map(|n| (n, tmin, tmax)));
                     continue;
                 }
-                let ts = (x - o[a]) / d[a];
+                let ts = (x - o[a]) * inv[a];
                 if ts > tmax || ts <= 0.0 {
                     stack.extend(near.map(|n| (n, tmin, tmax)));
                 } else if ts < tmin {
@@ -182,7 +190,7 @@ pub(crate) fn walk_ray<F>(
             }
         };
         let (lo, hi) = h.box_bounds(block.level, &block.cells);
-        let (s0, s1) = slab(o, d, DVec3::from(lo), DVec3::from(hi));
+        let (s0, s1) = slab_inv(o, d, inv, DVec3::from(lo), DVec3::from(hi));
         let (a, b) = (s0.max(tmin), s1.min(tmax));
         if a < b
             && !visit(Segment {
