@@ -7,14 +7,13 @@
 //! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path).
 
 use std::collections::HashMap;
-use std::sync::Arc;
 use std::time::Instant;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::iso::{contour, IsoMesh, IsoMode};
-use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::synth::{generate, SynthParams};
+
+#[path = "common/cases.rs"]
+mod cases;
 
 /// Edges used by one triangle (after merging exactly coincident points), and by more than 2.
 fn edge_stats(m: &IsoMesh) -> (usize, usize) {
@@ -43,103 +42,26 @@ fn edge_stats(m: &IsoMesh) -> (usize, usize) {
     )
 }
 
-/// The level boxes of the shared Enzo moving7 DD0010 hierarchy (as VTK 9.1 reads them), with
-/// a collapse-like field 1 / (|x − c| + 10⁻³) around the finest box, cell and vertex centred.
-fn enzo_like() -> Result<Arc<Hierarchy>, samr::Error> {
-    let levels: [&[([i64; 3], [i64; 3])]; 8] = [
-        &[([0; 3], [15; 3])],
-        &[
-            ([6; 3], [15; 3]),
-            ([18, 16, 16], [27; 3]),
-            ([16, 18, 18], [17, 27, 27]),
-        ],
-        &[([36; 3], [55; 3])],
-        &[([86; 3], [105; 3])],
-        &[([184; 3], [199; 3])],
-        &[([378; 3], [389; 3])],
-        &[([764; 3], [773; 3])],
-        &[([1534, 1532, 1532], [1541; 3])],
-    ];
-    let c = [1538.0 / 2048.0, 1537.0 / 2048.0, 1537.0 / 2048.0];
-    let f = |p: [f64; 3]| {
-        1.0 / (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
-            + 1e-3)
-    };
-    let mut b = HierarchyBuilder::new([0.0; 3]);
-    let cell = b.add_field("cell", Centering::Cell);
-    let vertex = b.add_field("vertex", Centering::Vertex);
-    for (l, boxes) in levels.iter().enumerate() {
-        let h = 1.0 / (16 << l) as f64;
-        b.add_level([h; 3], [2; 3]);
-        for &(lo, hi) in boxes.iter() {
-            let bx = IndexBox::new(lo, hi);
-            let m = b.add_patch(l, bx)?;
-            let cv = bx
-                .cells()
-                .map(|q| f(q.map(|x| (x as f64 + 0.5) * h)))
-                .collect();
-            let vv = IndexBox::new(lo, hi.map(|x| x + 1))
-                .cells()
-                .map(|q| f(q.map(|x| x as f64 * h)))
-                .collect();
-            b.set_samples(cell, l, m, bx, Samples::F64(cv))?;
-            b.set_samples(vertex, l, m, bx, Samples::F64(vv))?;
-        }
-    }
-    b.build()
-}
-
 fn main() -> Result<(), samr::Error> {
-    if let Some(n) = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse::<usize>().ok())
-    {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| samr::Error::InvalidArgument(e.to_string()))?;
-    }
-    let cases = [
-        (
-            "amrex-sized (3 levels)",
-            SynthParams {
-                seed: 3,
-                root_cells: [32, 32, 16],
-                ratios: vec![[2; 3]; 2],
-                spheres: 3,
-                cluster: ClusterParams {
-                    efficiency: 0.7,
-                    min_extent: 4,
-                },
-                band: 0.05,
-            },
-        ),
-        (
-            "large (6 levels)",
-            SynthParams {
-                seed: 7,
-                root_cells: [32, 32, 32],
-                ratios: vec![[2; 3]; 5],
-                spheres: 4,
-                cluster: ClusterParams {
-                    efficiency: 0.8,
-                    min_extent: 4,
-                },
-                band: 0.02,
-            },
-        ),
+    cases::threads_from_args()?;
+    let cases: [(&str, cases::Case); 2] = [
+        ("amrex-sized (3 levels)", cases::amrex_like),
+        ("large (6 levels)", cases::large),
     ];
     println!("threads: {}", rayon::current_num_threads());
     let only = std::env::var("BENCH_ISO_CASE").ok();
     let mut inputs = Vec::new();
     if only.as_deref().is_none_or(|o| "enzo".starts_with(o)) {
-        inputs.push(("enzo-sized (8 levels, moving7's boxes)", enzo_like()?));
+        inputs.push((
+            "enzo-sized (8 levels, moving7's boxes)",
+            cases::enzo_like()?,
+        ));
     }
-    for (name, p) in cases {
+    for (name, make) in cases {
         if only.as_deref().is_some_and(|o| !name.starts_with(o)) {
             continue;
         }
-        inputs.push((name, generate(&p)?));
+        inputs.push((name, make()?));
     }
     for (name, h) in inputs {
         let kd = KdTree::build(&h)?;

@@ -9,72 +9,15 @@ use std::io::Write;
 use std::sync::Arc;
 use std::time::Instant;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
-use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::synth::{generate, SynthParams};
+use samr::model::Hierarchy;
 use samr::Error;
 
-/// bench_iso's Enzo moving7-like hierarchy: its level boxes with 1 / (|x − c| + 10⁻³).
-fn enzo_like() -> Result<Arc<Hierarchy>, Error> {
-    let levels: [&[([i64; 3], [i64; 3])]; 8] = [
-        &[([0; 3], [15; 3])],
-        &[
-            ([6; 3], [15; 3]),
-            ([18, 16, 16], [27; 3]),
-            ([16, 18, 18], [17, 27, 27]),
-        ],
-        &[([36; 3], [55; 3])],
-        &[([86; 3], [105; 3])],
-        &[([184; 3], [199; 3])],
-        &[([378; 3], [389; 3])],
-        &[([764; 3], [773; 3])],
-        &[([1534, 1532, 1532], [1541; 3])],
-    ];
-    let c = [1538.0 / 2048.0, 1537.0 / 2048.0, 1537.0 / 2048.0];
-    let f = |p: [f64; 3]| {
-        1.0 / (((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
-            + 1e-3)
-    };
-    let mut b = HierarchyBuilder::new([0.0; 3]);
-    let cell = b.add_field("cell", Centering::Cell);
-    for (l, boxes) in levels.iter().enumerate() {
-        let h = 1.0 / (16 << l) as f64;
-        b.add_level([h; 3], [2; 3]);
-        for &(lo, hi) in boxes.iter() {
-            let bx = IndexBox::new(lo, hi);
-            let m = b.add_patch(l, bx)?;
-            let cv = bx
-                .cells()
-                .map(|q| f(q.map(|x| (x as f64 + 0.5) * h)))
-                .collect();
-            b.set_samples(cell, l, m, bx, Samples::F64(cv))?;
-        }
-    }
-    b.build()
-}
+#[path = "common/cases.rs"]
+mod cases;
 
 fn main() -> Result<(), Error> {
-    if let Some(n) = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse::<usize>().ok())
-    {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| Error::InvalidArgument(e.to_string()))?;
-    }
-    let synth = |seed, root_cells, levels, efficiency, band| SynthParams {
-        seed,
-        root_cells,
-        ratios: vec![[2; 3]; levels],
-        spheres: if seed == 3 { 3 } else { 4 },
-        cluster: ClusterParams {
-            efficiency,
-            min_extent: 4,
-        },
-        band,
-    };
+    cases::threads_from_args()?;
     let only = std::env::var("BENCH_RESAMPLE_CASE").ok();
     let wanted = |name: &str| only.as_deref().is_none_or(|o| name.starts_with(o));
     let mut inputs: Vec<(String, Arc<Hierarchy>)> = Vec::new();
@@ -84,15 +27,13 @@ fn main() -> Result<(), Error> {
         }
     }
     if wanted("enzo") {
-        inputs.push(("enzo-sized (8 levels)".into(), enzo_like()?));
+        inputs.push(("enzo-sized (8 levels)".into(), cases::enzo_like()?));
     }
     if wanted("amrex") {
-        let h = generate(&synth(3, [32, 32, 16], 2, 0.7, 0.05))?;
-        inputs.push(("amrex-sized (3 levels)".into(), h));
+        inputs.push(("amrex-sized (3 levels)".into(), cases::amrex_like()?));
     }
     if wanted("large") {
-        let h = generate(&synth(7, [32; 3], 5, 0.8, 0.02))?;
-        inputs.push(("large (6 levels)".into(), h));
+        inputs.push(("large (6 levels)".into(), cases::large()?));
     }
     let mut dump = match std::env::var("BENCH_RESAMPLE_DUMP") {
         Ok(p) => Some(std::io::BufWriter::new(
