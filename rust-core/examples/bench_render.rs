@@ -8,7 +8,14 @@
 //! `../shared/data` next to the repository). `RAYON_NUM_THREADS=n` sets the thread count;
 //! `SAMR_BENCH_DUMP=DIR` writes every frame to DIR as a PPM image; `SAMR_BENCH_ONLY=a,b` runs
 //! only the frames whose "case field mode" name contains all of the comma-separated substrings
-//! (for profiling, e.g. `SAMR_BENCH_ONLY='6 levels,cell,fixed'`).
+//! (for profiling, e.g. `SAMR_BENCH_ONLY='6 levels,cell,fixed'`). `SAMR_BENCH_REF=k` also
+//! renders a fixed-step reference with step Δ_0/k per case and field and reports each frame's
+//! image error against it (max and mean |Δ| over the premultiplied RGBA channels): the check
+//! that adaptive integration (4.3) saves evaluations at comparable quality, not by being
+//! coarser. `SAMR_BENCH_SIZE=n` renders n² frames instead of 512². `SAMR_BENCH_ADAPTIVE=
+//! c_tol,initial_step,max_refinements` replaces the default [`AdaptiveParams`] (for sweeps);
+//! `SAMR_BENCH_ET=x` sets the early ray termination opacity of every frame (1 measures the
+//! quadrature error alone).
 //! `ns/eval` is frame wall time per field evaluation (all threads together), `cpu ns/eval` the
 //! CPU time of all the process's threads per evaluation (Linux `/proc/self/task/*/schedstat`;
 //! steadier than wall time when other jobs compete for the cores). Frames render
@@ -32,11 +39,39 @@ const SIZE: usize = 512;
 
 fn main() -> Result<(), Error> {
     println!("rayon threads: {}", rayon::current_num_threads());
+    let size: usize = std::env::var("SAMR_BENCH_SIZE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(SIZE);
+    let ref_factor: Option<f64> = std::env::var("SAMR_BENCH_REF")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|&k: &f64| k.is_finite() && k >= 1.0);
+    let mut adaptive = AdaptiveParams::default();
+    if let Ok(v) = std::env::var("SAMR_BENCH_ADAPTIVE") {
+        let x: Vec<f64> = v.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+        if let [c_tol, initial_step, max_refinements] = x[..] {
+            adaptive = AdaptiveParams {
+                c_tol,
+                initial_step,
+                max_refinements: max_refinements as u32,
+            };
+        }
+        println!("adaptive parameters {adaptive:?}");
+    }
+    let base = RenderParams {
+        early_termination: std::env::var("SAMR_BENCH_ET")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(RenderParams::default().early_termination),
+        ..Default::default()
+    };
     let only = std::env::var("SAMR_BENCH_ONLY").unwrap_or_default();
     let wanted = |name: &str| only.split(',').all(|w| name.contains(w));
     // A generated case is skipped when a term names neither it nor a field or mode (its
     // generation takes seconds and would dominate a profile of another case).
-    let frame_words = "cell vertex set-up fixed, LOD 1 px adaptive c_tol 1e-3";
+    let frame_words = "cell vertex set-up fixed, LOD 1 px adaptive";
     let may_want = |case: &str| {
         only.split(',')
             .all(|w| case.contains(w) || frame_words.contains(w))
@@ -95,7 +130,7 @@ fn main() -> Result<(), Error> {
         let dir = [1.0, 0.7, 0.6];
         let n = (dir.iter().map(|x| x * x).sum::<f64>()).sqrt();
         let eye = [0, 1, 2].map(|a| c[a] + 2.2 * diag * dir[a] / n);
-        let cam = Camera::perspective(eye, c, [0.0, 0.0, 1.0], 30.0, SIZE, SIZE);
+        let cam = Camera::perspective(eye, c, [0.0, 0.0, 1.0], 30.0, size, size);
         let mut cache = RenderCache::new();
         for field in ["cell", "vertex"] {
             let (vmin, vmax) = h.field(field)?.range();
@@ -125,23 +160,50 @@ fn main() -> Result<(), Error> {
                     t.elapsed().as_secs_f64()
                 );
             }
-            for (label, p) in [
-                ("fixed", RenderParams::default()),
+            let modes = [
+                ("fixed", base),
                 (
                     "fixed, LOD 1 px",
                     RenderParams {
                         lod_pixels: 1.0,
-                        ..Default::default()
+                        ..base
                     },
                 ),
                 (
-                    "adaptive c_tol 1e-3",
+                    "adaptive",
                     RenderParams {
-                        integration: Integration::Adaptive(AdaptiveParams::default()),
-                        ..Default::default()
+                        integration: Integration::Adaptive(adaptive),
+                        ..base
                     },
                 ),
-            ] {
+            ];
+            let any = modes
+                .iter()
+                .any(|(label, _)| wanted(&format!("{name} {field} {label}")));
+            // The reference: fixed steps of Δ_0/k (the default Δ_0 is half the smallest
+            // level-0 spacing, see RenderParams::step).
+            let reference = match ref_factor {
+                Some(k) if any => {
+                    let h0 = h
+                        .level(0)
+                        .spacing
+                        .iter()
+                        .copied()
+                        .fold(f64::INFINITY, f64::min);
+                    let p = RenderParams {
+                        step: Some(0.5 * h0 / k),
+                        ..base
+                    };
+                    let r = cache.render(&kd, field, &cam, &tf, &p)?;
+                    println!(
+                        "  {field:6} reference Δ_0/{k}: evaluations {}",
+                        r.stats.evaluations
+                    );
+                    Some(r)
+                }
+                _ => None,
+            };
+            for (label, p) in modes {
                 if !wanted(&format!("{name} {field} {label}")) {
                     continue;
                 }
@@ -175,6 +237,18 @@ fn main() -> Result<(), Error> {
                     s.terminated,
                     s.lod_blocks
                 );
+                if let Some(r) = &reference {
+                    let (mut max, mut sum) = (0.0f64, 0.0f64);
+                    for (a, b) in img.rgba.iter().zip(&r.rgba) {
+                        let d = f64::from((a - b).abs());
+                        max = max.max(d);
+                        sum += d;
+                    }
+                    println!(
+                        "  {field:6} {label:20} error vs reference: max {max:.2e} mean {:.2e}",
+                        sum / img.rgba.len().max(1) as f64
+                    );
+                }
             }
         }
     }

@@ -534,6 +534,134 @@ fn adaptive_integration_meets_tolerance_with_fewer_evaluations() {
     }
 }
 
+#[test]
+fn adaptive_needs_fewer_evaluations_than_fixed_on_smooth_data() {
+    // The default adaptive parameters against default fixed steps, with early ray
+    // termination on (the defaults): on a smooth vertex field (C0 trilinear, 4.3) the coarse
+    // initial discretisation plus the transparency-weighted refinement must need clearly
+    // fewer field evaluations (the thesis saw 53–76 % fewer, Table 4.1) at an image error
+    // against a fine fixed-step reference comparable to that of fixed stepping.
+    let gen = generated(5, vec![[2; 3], [2; 3]]);
+    let h = with_field(&gen, &gaussian);
+    let k = kd(&h);
+    let cam = oblique(48);
+    for tf in [ramp_tf(), sparse_tf()] {
+        let step0 = 0.5 * h.level(0).spacing[0];
+        let reference = render(
+            &k,
+            "v",
+            &cam,
+            &tf,
+            &RenderParams {
+                step: Some(step0 / 16.0),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let fixed = render(&k, "v", &cam, &tf, &RenderParams::default()).unwrap();
+        let adaptive = render(
+            &k,
+            "v",
+            &cam,
+            &tf,
+            &RenderParams {
+                integration: Integration::Adaptive(AdaptiveParams::default()),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mean = |a: &Image| {
+            a.rgba
+                .iter()
+                .zip(&reference.rgba)
+                .map(|(x, y)| (x - y).abs() as f64)
+                .sum::<f64>()
+                / a.rgba.len() as f64
+        };
+        let (ef, ea) = (
+            max_diff(&fixed, &reference),
+            max_diff(&adaptive, &reference),
+        );
+        let (nf, na) = (fixed.stats.evaluations, adaptive.stats.evaluations);
+        println!(
+            "fixed {nf} evaluations, max err {ef:.2e} mean {:.2e}; adaptive {na}, max err \
+             {ea:.2e} mean {:.2e}",
+            mean(&fixed),
+            mean(&adaptive)
+        );
+        assert!(
+            (na as f64) < 0.6 * nf as f64,
+            "adaptive {na} vs fixed {nf} evaluations"
+        );
+        // The error bound the tolerance promises (as in the test above), and a mean error of
+        // the order of fixed stepping's.
+        let c_tol = AdaptiveParams::default().c_tol;
+        assert!(
+            ea <= 3.0 * c_tol,
+            "adaptive max error {ea:.2e} vs c_tol {c_tol:e}"
+        );
+        assert!(
+            mean(&adaptive) <= 4.0 * mean(&fixed),
+            "adaptive mean error {:.2e} vs fixed {:.2e}",
+            mean(&adaptive),
+            mean(&fixed)
+        );
+    }
+}
+
+#[test]
+fn adaptive_integrates_cell_data_exactly_per_cell() {
+    // Nearest-neighbour cell data is constant per cell: adaptive mode integrates every chord
+    // with the homogeneous formula, so it matches a very fine fixed-step reference (which
+    // converges to the same integral) far better than default fixed steps, with fewer
+    // evaluations (one per cell crossed, < 2 per cell spacing), and ends rays where T
+    // reaches the early-termination threshold like the reference.
+    let gen = generated(5, vec![[2; 3], [2; 3]]);
+    let h = with_field(&gen, &gaussian);
+    let k = kd(&h);
+    let cam = oblique(48);
+    let tf = ramp_tf();
+    let step0 = 0.5 * h.level(0).spacing[0];
+    for et in [1.0, 0.99] {
+        let base = RenderParams {
+            early_termination: et,
+            ..Default::default()
+        };
+        let reference = render(
+            &k,
+            "c",
+            &cam,
+            &tf,
+            &RenderParams {
+                step: Some(step0 / 32.0),
+                ..base
+            },
+        )
+        .unwrap();
+        let fixed = render(&k, "c", &cam, &tf, &base).unwrap();
+        let adaptive = render(
+            &k,
+            "c",
+            &cam,
+            &tf,
+            &RenderParams {
+                integration: Integration::Adaptive(AdaptiveParams::default()),
+                ..base
+            },
+        )
+        .unwrap();
+        let (ef, ea) = (
+            max_diff(&fixed, &reference),
+            max_diff(&adaptive, &reference),
+        );
+        let (nf, na) = (fixed.stats.evaluations, adaptive.stats.evaluations);
+        println!("early termination {et}: fixed {nf} evaluations, max err {ef:.2e}; adaptive {na}, {ea:.2e}");
+        assert!(na < nf, "adaptive {na} vs fixed {nf} evaluations");
+        assert!(ea < 0.5 * ef, "adaptive error {ea:.2e} vs fixed {ef:.2e}");
+        assert!(ea < 2e-3, "adaptive error {ea:.2e}");
+    }
+}
+
 fn in_pool<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
         .num_threads(n)

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::sample::{BlockCtx, Classifier, Probe};
-use super::transfer::{Coef, StepTable};
+use super::transfer::{exp_neg, Coef, StepTable};
 use super::AdaptiveParams;
 
 /// Accumulated intensity I (premultiplied colour) and transparency T of a ray, front to back:
@@ -35,6 +35,57 @@ impl RayState {
     #[inline]
     pub fn done(&self) -> bool {
         1.0 - self.t >= self.stop_alpha
+    }
+
+    /// [`composite`](Self::composite) for a piece whose absorption would take the ray past
+    /// the early-termination opacity: only the front part up to where T reaches
+    /// 1 − stop_alpha is composited, assuming the piece homogeneous (exact for the cells of
+    /// [`cells_exact`]): its emission up to transparency T' is b·(1 − T')/(1 − T) (eq. 3.9,
+    /// 3.10). So the ray ends where its transparency crosses the threshold (3.4.3), not at
+    /// the end of whatever interval crosses it: with intervals of several Δ_l (4.3) the
+    /// latter would add up to the whole opacity of the last interval beyond the point a
+    /// fine fixed step stops at.
+    #[inline]
+    pub fn composite_clipped(&mut self, b: [f64; 3], transparency: f64) {
+        let after = self.t * transparency;
+        if self.stop_alpha >= 1.0 || 1.0 - after < self.stop_alpha || transparency >= 1.0 {
+            self.composite(b, transparency);
+            return;
+        }
+        let target = self.stop_transparency().min(self.t);
+        // The fraction of the piece's opacity 1 − T that lies in front of the stop.
+        let f = (1.0 - target / self.t) / (1.0 - transparency);
+        let f = if f.is_finite() {
+            f.clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        for (c, e) in self.c.iter_mut().zip(b) {
+            *c += self.t * f * e;
+        }
+        self.t = target;
+        if self.f32 {
+            self.c = self.c.map(|x| x as f32 as f64);
+        }
+    }
+
+    /// The largest transparency (representable in the accumulator's precision) at which
+    /// [`done`](Self::done) holds, for stop_alpha < 1.
+    fn stop_transparency(&self) -> f64 {
+        let round = |t: f64| if self.f32 { t as f32 as f64 } else { t };
+        let mut t = round(1.0 - self.stop_alpha);
+        // Rounding may leave 1 − t a hair below stop_alpha: step down an ulp or two.
+        for _ in 0..4 {
+            if 1.0 - t >= self.stop_alpha || t <= 0.0 {
+                break;
+            }
+            t = if self.f32 {
+                f64::from(f32::from_bits((t as f32).to_bits() - 1))
+            } else {
+                f64::from_bits(t.to_bits() - 1)
+            };
+        }
+        t.max(0.0)
     }
 }
 
@@ -101,8 +152,43 @@ pub(crate) fn fixed(
     *ray = r;
 }
 
+/// Cell data in adaptive mode: nearest-neighbour sampling (5.5.1) makes the classified
+/// integrand constant inside every cell, so the emission–absorption integral over a cell's
+/// chord is the homogeneous formula b = (η/κ)(1 − e^{−κℓ}), T = e^{−κℓ} (eq. 3.9, 3.10)
+/// exactly. Walking the chords of the segment cell by cell (one evaluation each) therefore
+/// integrates the field as rendered without quadrature error, whatever c_tol asks.
+///
+/// Why not the trapezoid/Simpson bisection of 4.3 here: the scheme assumes a C0 integrand
+/// (4.3: "applicable to integrands that are only C0-continuous"), and every cell face is a
+/// jump. An interval containing a jump has |T(I) − S(I)| (eq. 4.5) proportional to the jump
+/// times h, so bisection only halves it (γ = 1 in eq. 4.6, not the 3 of smooth data) and the
+/// extrapolation e_extr = e_loc²/e_loc(P(I)) (eq. 4.7) keeps flagging it: the refinement
+/// spends two evaluations per bisection down to the depth limit at every face and still
+/// never integrates the jump exactly. An oblique ray crosses at most √3 cells per spacing h,
+/// fewer than the 2 samples per h of the default fixed step Δ_0 = h/2.
+pub(crate) fn cells_exact(
+    probe: &Probe,
+    (t0, t1): (f64, f64),
+    ray: &mut RayState,
+    n_out: &mut Counts,
+) {
+    let mut r = *ray;
+    let mut k = 0;
+    probe.cell_chords((t0, t1), |len, c| {
+        k += 1;
+        let (e, tr) = c.homogeneous(len);
+        r.composite_clipped(e, tr);
+        !r.done()
+    });
+    n_out.evaluations += k;
+    n_out.intervals += k;
+    *ray = r;
+}
+
 /// One interval of the adaptive scheme: its ends, its three samples (front end `l`, middle
-/// `m`, back end `r`), the block it lies in, and the local error of its parent.
+/// `m`, back end `r`), the segment its front end lies in, the local error of its parent, and
+/// what its rules give (computed once when the interval is made: later passes only reweight
+/// them).
 #[derive(Clone, Copy, Debug)]
 struct Interval {
     sl: f64,
@@ -110,31 +196,68 @@ struct Interval {
     fl: Coef,
     fm: Coef,
     fr: Coef,
-    /// Index into [`AdaptiveRay::blocks`].
-    blk: u32,
-    /// Local error of P(I); `None` on the initial discretisation.
+    /// Index into [`AdaptiveRay::segs`] of the segment holding `sl`.
+    seg: u32,
+    /// Weighted local error of P(I); `None` on the initial discretisation.
     parent: Option<f64>,
     /// Bisections from the initial interval.
     depth: u32,
+    /// Simpson emission (eq. 4.12) and opacity 1 − T_S, and the trapezoid ones (eq. 4.11).
+    simp: [f64; 4],
+    trap: [f64; 4],
+    /// Simpson transparency e^{−h/6 (κ_l + 4κ_m + κ_r)}.
+    t_simp: f64,
+    /// Unweighted max over the channels of |T(I) − S(I)| (eq. 4.5).
+    diff: f64,
+    /// Transparency-weighted local error of the current pass (eq. 4.13).
     eloc: f64,
 }
 
-/// Trapezoid and Simpson estimates of the interval's emission b (eq. 4.11, 4.12, the
-/// interval oriented with s_l nearest to the viewpoint), and its Simpson transparency
-/// e^{−h/6 (κ_l + 4κ_m + κ_r)} (the trapezoid one is e^{−h/4 (κ_l + 2κ_m + κ_r)}).
+impl Interval {
+    fn new(
+        (sl, sr): (f64, f64),
+        [fl, fm, fr]: [Coef; 3],
+        seg: u32,
+        parent: Option<f64>,
+        depth: u32,
+    ) -> Interval {
+        let (trap, simp, t_simp) = rules(sr - sl, &fl, &fm, &fr);
+        let diff = (0..4)
+            .map(|ch| (trap[ch] - simp[ch]).abs())
+            .fold(0.0, f64::max);
+        Interval {
+            sl,
+            sr,
+            fl,
+            fm,
+            fr,
+            seg,
+            parent,
+            depth,
+            simp,
+            trap,
+            t_simp,
+            diff,
+            eloc: 0.0,
+        }
+    }
+}
+
+/// Trapezoid and Simpson estimates of an interval's emission b (eq. 4.11, 4.12, the
+/// interval of length `h` oriented with s_l nearest to the viewpoint), and its Simpson
+/// transparency e^{−h/6 (κ_l + 4κ_m + κ_r)} (the trapezoid one is e^{−h/4 (κ_l + 2κ_m + κ_r)}).
 /// Channel 3 of the estimates is the opacity 1 − T, so the error control also sees errors
 /// in the alpha of the image.
 #[inline]
-fn rules(iv: &Interval) -> ([f64; 4], [f64; 4], f64) {
-    let h = iv.sr - iv.sl;
-    let (kl, km, kr) = (iv.fl.kappa, iv.fm.kappa, iv.fr.kappa);
-    let att_m = (-h / 4.0 * (kl + km)).exp();
-    let t_trap = (-h / 4.0 * (kl + 2.0 * km + kr)).exp();
-    let t_simp = (-h / 6.0 * (kl + 4.0 * km + kr)).exp();
+fn rules(h: f64, fl: &Coef, fm: &Coef, fr: &Coef) -> ([f64; 4], [f64; 4], f64) {
+    let (kl, km, kr) = (fl.kappa, fm.kappa, fr.kappa);
+    let att_m = exp_neg(h / 4.0 * (kl + km));
+    let t_trap = exp_neg(h / 4.0 * (kl + 2.0 * km + kr));
+    let t_simp = exp_neg(h / 6.0 * (kl + 4.0 * km + kr));
     let mut tr = [0.0; 4];
     let mut si = [0.0; 4];
     for ch in 0..3 {
-        let (ql, qm, qr) = (iv.fl.q[ch], iv.fm.q[ch], iv.fr.q[ch]);
+        let (ql, qm, qr) = (fl.q[ch], fm.q[ch], fr.q[ch]);
         tr[ch] = h / 4.0 * (ql + 2.0 * qm * att_m + qr * t_trap);
         si[ch] = h / 6.0 * (ql + 4.0 * qm * att_m + qr * t_simp);
     }
@@ -143,26 +266,56 @@ fn rules(iv: &Interval) -> ([f64; 4], [f64; 4], f64) {
     (tr, si, t_simp)
 }
 
+/// A block segment of the ray: [t1 of the previous one, t1] inside the block `probe` views
+/// (set up once per segment, 5.5.3), at search depth `depth`.
+#[derive(Clone, Copy)]
+struct Seg<'a> {
+    t1: f64,
+    depth: usize,
+    probe: Probe<'a>,
+}
+
+/// The interval of the initial discretisation still open at the end of the last segment.
+#[derive(Clone, Copy, Debug)]
+struct Open {
+    sl: f64,
+    fl: Coef,
+    /// Nominal length `initial_step`·Δ_l of the level it started in.
+    len: f64,
+    /// Δ_l of that level.
+    step: f64,
+    seg: u32,
+}
+
 /// The adaptive scheme of 4.3.2 for one ray, reused from ray to ray (scratch only).
 ///
 /// The integration domain Ω is the whole ray, as in 4.3.1, not each block segment: the
 /// stopping criterion e_glob ≤ c_tol·|S(G)| (eq. 4.10) then bounds the error relative to the
 /// pixel, whereas a per-segment criterion would demand relative accuracy c_tol even from
-/// faint segments and multiply the work. The blocks still define the samples: every
-/// interval lies in one block segment and samples that block at its level (5.5.3).
+/// faint segments and multiply the work. Every sample is read from the block segment that
+/// holds it, at that block's level (5.5.3), but an interval of the initial discretisation G
+/// does not restart at every block face: the kd decomposition (5.2) cuts a level into many
+/// blocks, and with at least one interval (3 samples) per block segment the short segments
+/// alone would cost more than fixed stepping. An interval runs on into the next segment
+/// where the integrand stays C0 there, i.e. the segments meet at the same search depth of
+/// the canonical vertex values (5.3), and the next block is not finer (its own, shorter
+/// intervals start at its face so that its detail is resolved from the start, as k·Δ_l of
+/// 5.5.2 asks).
 #[derive(Default)]
-pub(crate) struct AdaptiveRay {
-    blocks: Vec<BlockCtx>,
+pub(crate) struct AdaptiveRay<'a> {
+    segs: Vec<Seg<'a>>,
     cur: Vec<Interval>,
     next: Vec<Interval>,
+    open: Option<Open>,
     /// Simpson transparency of the initial intervals so far (for early ray termination).
     t_est: f64,
 }
 
-impl AdaptiveRay {
+impl<'a> AdaptiveRay<'a> {
     pub fn clear(&mut self) {
-        self.blocks.clear();
+        self.segs.clear();
         self.cur.clear();
+        self.open = None;
         self.t_est = 1.0;
     }
 
@@ -172,73 +325,143 @@ impl AdaptiveRay {
         self.t_est
     }
 
-    /// Appends the initial discretisation of segment [t0, t1] of block `b`: intervals of
-    /// length ≈ `initial_step`·Δ_l, 2 evaluations each plus the shared front end.
+    /// The classified sample at ray parameter `t`, read from the first segment from index
+    /// `from` on that reaches `t` (so an interval's back end on a block face is read from the
+    /// block the interval lies in).
+    fn sample(&self, from: u32, t: f64) -> Coef {
+        let segs = &self.segs[(from as usize).min(self.segs.len())..];
+        let s = segs
+            .iter()
+            .find(|s| s.t1 >= t)
+            .or(segs.last())
+            .or(self.segs.last());
+        match s {
+            Some(s) => s.probe.coef(s.probe.at(t)),
+            None => Coef::default(),
+        }
+    }
+
+    /// Closes the open interval at `sr` (its middle and back end are sampled).
+    fn close(&mut self, sr: f64, n_out: &mut Counts) {
+        let Some(op) = self.open.take() else {
+            return;
+        };
+        if sr <= op.sl {
+            return;
+        }
+        let fm = self.sample(op.seg, 0.5 * (op.sl + sr));
+        let fr = self.sample(op.seg, sr);
+        n_out.evaluations += 2;
+        let iv = Interval::new((op.sl, sr), [op.fl, fm, fr], op.seg, None, 0);
+        self.t_est *= iv.t_simp;
+        self.cur.push(iv);
+    }
+
+    /// Appends segment [t0, t1] of block `b` (level step Δ_l = `step`) and the intervals of
+    /// the initial discretisation G that end in it: length `initial_step`·Δ_l each, two
+    /// evaluations (middle and back end; the front end is the previous interval's back end,
+    /// shared where the integrand is continuous). Stops once the estimated transparency
+    /// reaches `1 − stop_alpha`: nothing behind would be composited (early ray
+    /// termination, 3.4.3).
     #[allow(clippy::too_many_arguments)]
     pub fn push_segment(
         &mut self,
-        cls: &Classifier,
+        cls: &'a Classifier,
         b: BlockCtx,
         (o, d): (DVec3, DVec3),
         (t0, t1): (f64, f64),
         step: f64,
         p: &AdaptiveParams,
+        stop_alpha: f64,
         n_out: &mut Counts,
     ) {
-        let blk = self.blocks.len() as u32;
-        self.blocks.push(b);
-        let probe = cls.probe(&b, o, d);
-        let mut eval = |t: f64| {
-            n_out.evaluations += 1;
-            probe.coef(probe.at(t))
-        };
-        let n0 = ((t1 - t0) / (step * p.initial_step)).ceil().max(1.0) as usize;
-        let h0 = (t1 - t0) / n0 as f64;
-        let mut fl = eval(t0);
-        for i in 0..n0 {
-            let sl = t0 + i as f64 * h0;
-            let sr = if i + 1 == n0 { t1 } else { sl + h0 };
-            let fm = eval(0.5 * (sl + sr));
-            let fr = eval(sr);
-            let iv = Interval {
-                sl,
-                sr,
-                fl,
-                fm,
-                fr,
-                blk,
-                parent: None,
-                depth: 0,
-                eloc: 0.0,
+        if 1.0 - self.t_est >= stop_alpha {
+            return;
+        }
+        let prev = self.segs.last().copied();
+        let seg = self.segs.len() as u32;
+        self.segs.push(Seg {
+            t1,
+            depth: b.depth,
+            probe: cls.probe(&b, o, d),
+        });
+        // Continuous across the face: the segments meet (up to rounding) at the same search
+        // depth, so the canonical vertex values make both blocks' interpolants agree there.
+        let continuous = prev
+            .is_some_and(|q| q.depth == b.depth && (q.t1 - t0).abs() <= 1e-12 * (1.0 + t0.abs()));
+        let keep = continuous && self.open.is_some_and(|op| step >= op.step);
+        let mut fl = None;
+        if !keep {
+            if let Some(q) = prev {
+                self.close(q.t1, n_out);
+                if continuous {
+                    fl = self.cur.last().map(|iv| iv.fr);
+                }
+            }
+            if 1.0 - self.t_est >= stop_alpha {
+                return;
+            }
+            let fl = match fl {
+                Some(f) => f,
+                None => {
+                    n_out.evaluations += 1;
+                    self.sample(seg, t0)
+                }
             };
-            self.t_est *= rules(&iv).2;
+            self.open = Some(Open {
+                sl: t0,
+                fl,
+                len: step * p.initial_step,
+                step,
+                seg,
+            });
+        }
+        // Full intervals that end inside this segment; the rest stays open.
+        while let Some(op) = self.open {
+            let sr = op.sl + op.len;
+            // A remainder below 1/1000 of an interval is not worth an interval of its own.
+            if sr > t1 - 1e-3 * op.len {
+                break;
+            }
+            let fm = self.sample(op.seg, 0.5 * (op.sl + sr));
+            let fr = self.sample(op.seg, sr);
+            n_out.evaluations += 2;
+            let iv = Interval::new((op.sl, sr), [op.fl, fm, fr], op.seg, None, 0);
+            self.t_est *= iv.t_simp;
             self.cur.push(iv);
-            fl = fr;
+            // Intervals that start here take this level's length.
+            self.open = Some(Open {
+                sl: sr,
+                fl: fr,
+                len: step * p.initial_step,
+                step,
+                seg: self.segs.len() as u32 - 1,
+            });
+            if 1.0 - self.t_est >= stop_alpha {
+                self.open = None;
+                return;
+            }
         }
     }
 
-    /// Refines the gathered intervals and composites S(G) into `ray`. Each iteration
-    /// traverses the intervals front to back, weighting each local error |T(I) − S(I)| by
-    /// the transparency accumulated in front of it (eq. 4.13), takes m_extr = max e_extr with
-    /// the extrapolated error e_extr = e_loc²/e_loc(P(I)) (eq. 4.7, 4.8; e_loc/8 on the
-    /// initial intervals, γ = 3 for the trapezoid rule), and stops when the global estimate
-    /// |S(P(G)) − S(G)| (eq. 4.9; the first iteration compares with the trapezoid sum T(G))
-    /// is at most c_tol·|S(G)| (eq. 4.10). Otherwise it bisects every interval with
-    /// e_loc ≥ m_extr, each at most `max_refinements` times; a bisection costs two
-    /// evaluations (the midpoints of the halves). The passes and the interval count are
+    /// Closes the initial discretisation, refines it and composites S(G) into `ray`. Each
+    /// iteration traverses the intervals front to back, weighting each local error
+    /// |T(I) − S(I)| by the transparency accumulated in front of it (eq. 4.13), takes
+    /// m_extr = max e_extr with the extrapolated error e_extr = e_loc²/e_loc(P(I)) (eq. 4.7,
+    /// 4.8; e_loc/8 on the initial intervals, γ = 3 for the trapezoid rule), and stops when
+    /// the global estimate |S(P(G)) − S(G)| (eq. 4.9; the first iteration compares with the
+    /// trapezoid sum T(G)) is at most c_tol·|S(G)| (eq. 4.10). Otherwise it bisects every
+    /// interval with e_loc ≥ m_extr, each at most `max_refinements` times; a bisection costs
+    /// two evaluations (the midpoints of the halves). The passes and the interval count are
     /// bounded as well, so no input makes a ray's work or memory unbounded.
-    pub fn finish(
-        &mut self,
-        cls: &Classifier,
-        (o, d): (DVec3, DVec3),
-        p: &AdaptiveParams,
-        ray: &mut RayState,
-        n_out: &mut Counts,
-    ) {
+    pub fn finish(&mut self, p: &AdaptiveParams, ray: &mut RayState, n_out: &mut Counts) {
+        if let Some(q) = self.segs.last().copied() {
+            self.close(q.t1, n_out);
+        }
         let mut prev: Option<[f64; 4]> = None;
-        // Bounds on the work for integrands the estimate never accepts (jumps): every pass
-        // deepens some interval by one level, so 2·max_refinements + 2 passes let all reach
-        // the limit, and at most 64 times the initial intervals are kept.
+        // Bounds on the work for integrands the estimate never accepts: every pass deepens
+        // some interval by one level, so 2·max_refinements + 2 passes let all reach the
+        // limit, and at most 64 times the initial intervals are kept.
         let budget = self.cur.len().saturating_mul(64);
         let max_passes = 2 * p.max_refinements as usize + 2;
         let mut passes = 0;
@@ -247,23 +470,28 @@ impl AdaptiveRay {
             let mut w = ray.t;
             let (mut s_g, mut t_g) = ([0.0; 4], [0.0; 4]);
             let (mut m_extr, mut max_eloc): (f64, f64) = (0.0, 0.0);
-            for iv in self.cur.iter_mut() {
-                let (tr, si, t_simp) = rules(iv);
-                let mut e: f64 = 0.0;
+            let mut end = self.cur.len();
+            for (i, iv) in self.cur.iter_mut().enumerate() {
                 for ch in 0..4 {
-                    e = e.max((tr[ch] - si[ch]).abs());
-                    s_g[ch] += w * si[ch];
-                    t_g[ch] += w * tr[ch];
+                    s_g[ch] += w * iv.simp[ch];
+                    t_g[ch] += w * iv.trap[ch];
                 }
-                iv.eloc = w * e;
+                iv.eloc = w * iv.diff;
                 max_eloc = max_eloc.max(iv.eloc);
                 let extr = match iv.parent {
                     Some(pe) if pe > 0.0 => iv.eloc * iv.eloc / pe,
                     _ => iv.eloc / 8.0,
                 };
                 m_extr = m_extr.max(extr);
-                w *= t_simp;
+                w *= iv.t_simp;
+                // The composite below stops here (early ray termination): what lies
+                // behind is neither composited nor worth refining.
+                if 1.0 - w >= ray.stop_alpha {
+                    end = i + 1;
+                    break;
+                }
             }
+            self.cur.truncate(end);
             let reference = prev.unwrap_or(t_g);
             let e_glob = (0..4)
                 .map(|ch| (reference[ch] - s_g[ch]).abs())
@@ -273,45 +501,46 @@ impl AdaptiveRay {
                 break;
             }
             prev = Some(s_g);
-            // e_extr can exceed every e_loc where errors grow under bisection (a jump of cell
-            // data): the largest error is always refined so that the iteration progresses.
+            // e_extr can exceed every e_loc where errors grow under bisection: the largest
+            // error is always refined so that the iteration progresses.
             let threshold = m_extr.min(max_eloc);
-            self.next.clear();
+            let mut next = std::mem::take(&mut self.next);
+            next.clear();
             let mut refined = false;
             for iv in &self.cur {
                 if iv.eloc >= threshold && iv.eloc > 0.0 && iv.depth < p.max_refinements {
                     refined = true;
-                    let probe = cls.probe(&self.blocks[iv.blk as usize], o, d);
                     let sm = 0.5 * (iv.sl + iv.sr);
-                    let fa = probe.coef(probe.at(0.5 * (iv.sl + sm)));
-                    let fb = probe.coef(probe.at(0.5 * (sm + iv.sr)));
+                    let fa = self.sample(iv.seg, 0.5 * (iv.sl + sm));
+                    let fb = self.sample(iv.seg, 0.5 * (sm + iv.sr));
                     n_out.evaluations += 2;
-                    let child = |sl, sr, fl, fm, fr| Interval {
-                        sl,
-                        sr,
-                        fl,
-                        fm,
-                        fr,
-                        blk: iv.blk,
-                        parent: Some(iv.eloc),
-                        depth: iv.depth + 1,
-                        eloc: 0.0,
-                    };
-                    self.next.push(child(iv.sl, sm, iv.fl, fa, iv.fm));
-                    self.next.push(child(sm, iv.sr, iv.fm, fb, iv.fr));
+                    let (pe, dp) = (Some(iv.eloc), iv.depth + 1);
+                    next.push(Interval::new(
+                        (iv.sl, sm),
+                        [iv.fl, fa, iv.fm],
+                        iv.seg,
+                        pe,
+                        dp,
+                    ));
+                    // The right half starts at sm: in the first segment reaching it.
+                    let rs = self.segs[iv.seg as usize..]
+                        .iter()
+                        .position(|s| s.t1 > sm)
+                        .map_or(iv.seg, |k| iv.seg + k as u32);
+                    next.push(Interval::new((sm, iv.sr), [iv.fm, fb, iv.fr], rs, pe, dp));
                 } else {
-                    self.next.push(*iv);
+                    next.push(*iv);
                 }
             }
+            std::mem::swap(&mut self.cur, &mut next);
+            self.next = next;
             if !refined {
                 break;
             }
-            std::mem::swap(&mut self.cur, &mut self.next);
         }
         for iv in &self.cur {
-            let (_, si, t_simp) = rules(iv);
             n_out.intervals += 1;
-            ray.composite([si[0], si[1], si[2]], t_simp);
+            ray.composite_clipped([iv.simp[0], iv.simp[1], iv.simp[2]], iv.t_simp);
             if ray.done() {
                 return;
             }

@@ -20,7 +20,8 @@
 //! * **Adaptive integration.** [`Integration::Adaptive`] replaces fixed steps by the
 //!   trapezoid/Simpson scheme with transparency-weighted local errors (4.3, eq. 4.1–4.13),
 //!   with the stopping criterion (eq. 4.10) on the whole ray so that it bounds the error
-//!   relative to the pixel.
+//!   relative to the pixel, from a coarse initial discretisation that does not restart at
+//!   every kd block; cell data, piecewise constant, is integrated exactly cell by cell.
 //! * **Vertex data.** Trilinear with the canonical (dependent dangling node) values of 5.3 —
 //!   the interpolant of [`crate::interp::Sampler`] — computed before the rays start for the
 //!   vertices where levels or patches meet, so a ray sample costs a lookup in its block. They
@@ -68,22 +69,31 @@ pub enum Integration {
     /// of length Δ_l but the last, which takes the rest (so full steps read their colour and
     /// eq. 5.2 opacity from per-level tables).
     Fixed,
-    /// Error-controlled trapezoid/Simpson bisection (4.3) over the whole ray, each interval
-    /// inside one block segment. Suited to vertex data (C0, as 4.3 assumes); on nearest-
-    /// neighbour cell data the jumps at every cell face keep the error estimate high, and
-    /// fixed steps are cheaper for the same accuracy.
+    /// Error-controlled trapezoid/Simpson bisection (4.3) over the whole ray for vertex data
+    /// (C0 trilinear, the integrand 4.3 is designed for): a coarse initial discretisation of
+    /// `initial_step`·Δ_l intervals that run on across blocks where the interpolant is
+    /// continuous, refined only where the transparency-weighted error (eq. 4.13) asks. Cell
+    /// data (nearest neighbour, a jump at every cell face) is integrated exactly instead,
+    /// one evaluation per cell crossed with the homogeneous formula, since bisection cannot
+    /// resolve jumps. Either way the ray ends exactly where T reaches the early-termination
+    /// threshold.
     Adaptive(AdaptiveParams),
 }
 
 /// Parameters of the adaptive integration of 4.3.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AdaptiveParams {
-    /// Relative precision c_tol of the stopping criterion e_glob ≤ c_tol·|S(G)| (eq. 4.10).
+    /// Relative precision c_tol of the stopping criterion e_glob ≤ c_tol·|S(G)| (eq. 4.10). The
+    /// default 3·10⁻³ (the thesis measured at 10⁻², 4.3.3) keeps the image error of the
+    /// bench's hierarchies (`examples/bench_render.rs`) at or below that of default fixed
+    /// steps; 10⁻² saves more evaluations at up to twice fixed stepping's mean error.
     pub c_tol: f64,
     /// Length of the initial intervals in units of the block's step Δ_l (> 0). Each interval
-    /// costs two evaluations, so 4 starts with half the evaluations of fixed stepping.
+    /// costs two evaluations, so 6 starts with a third of the evaluations of fixed stepping
+    /// and leaves the rest to the refinement. Much coarser initial grids miss thin features
+    /// whose samples all fall in zero-opacity regions (the limitation 4.3.3 reports).
     pub initial_step: f64,
-    /// Most bisections of an initial interval (≤ 30): bounds the work on jumps, where the
+    /// Most bisections of an initial interval (≤ 30): bounds the work where the
     /// trapezoid–Simpson difference does not vanish under refinement.
     pub max_refinements: u32,
 }
@@ -91,8 +101,8 @@ pub struct AdaptiveParams {
 impl Default for AdaptiveParams {
     fn default() -> Self {
         AdaptiveParams {
-            c_tol: 1e-3,
-            initial_step: 4.0,
+            c_tol: 3e-3,
+            initial_step: 6.0,
             max_refinements: 6,
         }
     }
@@ -380,6 +390,7 @@ fn render_frame(
         max_level,
         domain: (dlo, dhi),
         params: p,
+        cell_data: fld.centering == Centering::Cell,
         bg_premult: [bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]],
         stops,
     };
@@ -484,9 +495,9 @@ fn validate(p: &RenderParams) -> Result<RenderParams, Error> {
 
 /// Per-thread scratch: reused buffers, never part of a result.
 #[derive(Default)]
-struct Scratch {
+struct Scratch<'a> {
     stack: Vec<(u32, f64, f64)>,
-    adaptive: AdaptiveRay,
+    adaptive: AdaptiveRay<'a>,
 }
 
 /// What every ray of a frame shares.
@@ -498,13 +509,20 @@ struct Ctx<'a> {
     max_level: usize,
     domain: (DVec3, DVec3),
     params: RenderParams,
+    /// Cell-centred field (nearest neighbour, piecewise constant along a ray).
+    cell_data: bool,
     bg_premult: [f64; 4],
     /// Per pixel, where opaque geometry ends the ray (see [`render_with_stops`]).
     stops: Option<&'a [[f64; 3]]>,
 }
 
 impl Ctx<'_> {
-    fn tile(&self, sc: &mut Scratch, x0: usize, y0: usize) -> (Vec<[f32; 4]>, RenderStats) {
+    fn tile<'s>(
+        &'s self,
+        sc: &mut Scratch<'s>,
+        x0: usize,
+        y0: usize,
+    ) -> (Vec<[f32; 4]>, RenderStats) {
         let ts = self.params.tile;
         let (x1, y1) = (
             (x0 + ts).min(self.frame.width),
@@ -520,7 +538,13 @@ impl Ctx<'_> {
         (out, st)
     }
 
-    fn pixel(&self, sc: &mut Scratch, x: usize, y: usize, st: &mut RenderStats) -> [f32; 4] {
+    fn pixel<'s>(
+        &'s self,
+        sc: &mut Scratch<'s>,
+        x: usize,
+        y: usize,
+        st: &mut RenderStats,
+    ) -> [f32; 4] {
         let (o, d) = self.frame.ray(x, y);
         let (a, mut b) = traverse::slab(o, d, self.domain.0, self.domain.1);
         let a = a.max(0.0);
@@ -573,6 +597,17 @@ impl Ctx<'_> {
                         );
                         !ray.done()
                     }
+                    Integration::Adaptive(_) if self.cell_data => {
+                        // Piecewise constant: each cell's chord integrated exactly (see
+                        // integrate::cells_exact for why not the bisection of 4.3).
+                        integrate::cells_exact(
+                            &self.cls.probe(&bc, o, d),
+                            (seg.t0, seg.t1),
+                            &mut ray,
+                            &mut n,
+                        );
+                        !ray.done()
+                    }
                     Integration::Adaptive(ap) => {
                         adaptive.push_segment(
                             &self.cls,
@@ -581,6 +616,7 @@ impl Ctx<'_> {
                             (seg.t0, seg.t1),
                             step.len,
                             &ap,
+                            p.early_termination,
                             &mut n,
                         );
                         1.0 - adaptive.transparency() < p.early_termination
@@ -588,7 +624,7 @@ impl Ctx<'_> {
                 }
             });
             if let Integration::Adaptive(ap) = p.integration {
-                adaptive.finish(&self.cls, (o, d), &ap, &mut ray, &mut n);
+                adaptive.finish(&ap, &mut ray, &mut n);
             }
             st.evaluations += n.evaluations;
             st.intervals += n.intervals;

@@ -116,7 +116,7 @@ pub(crate) struct VertexTable<'a> {
 impl VertexTable<'_> {
     /// The canonical values over the vertex box of `patch` at search depth `depth` (empty if
     /// the frame's cut does not render it).
-    fn values(&self, patch: usize, depth: usize) -> &[f64] {
+    pub(crate) fn values(&self, patch: usize, depth: usize) -> &[f64] {
         let slot = usize::from(depth != self.max_level);
         self.slots.get(patch).and_then(|s| s[slot]).unwrap_or(&[])
     }
@@ -274,6 +274,82 @@ impl<'a> Probe<'a> {
         }
     }
 
+    /// Whether the block holds cell data (nearest neighbour: constant inside each cell).
+    pub fn is_cell(&self) -> bool {
+        matches!(self.data, Data::CellF32(_) | Data::CellF64(_))
+    }
+
+    /// Cell data: calls `f(ℓ, coef)` for the chord of length ℓ (ray parameter units) and
+    /// the coefficients of every cell the ray crosses in [t0, t1], front to back, until `f`
+    /// returns false: a 3-D DDA (the cell boundaries are the integer planes of the block's
+    /// lattice, x(t) = x0 + t·dx). Chords of zero length (a ray through an edge or corner)
+    /// are skipped. Each boundary crossing is recomputed from the cell index, so rounding
+    /// does not accumulate; a crossing that would leave the block (rounding at its faces)
+    /// ends that axis, and at most one call per cell of each axis is made, so the walk is
+    /// bounded whatever the input. Does nothing for vertex data.
+    pub fn cell_chords(&self, (t0, t1): (f64, f64), mut f: impl FnMut(f64, Coef) -> bool) {
+        if !self.is_cell() {
+            return;
+        }
+        let (x0, dx) = (self.x0.to_array(), self.dx.to_array());
+        let xs = self.at(t0).to_array();
+        let mut c = [0i64; 3];
+        let mut next = [f64::INFINITY; 3];
+        let mut up = [false; 3];
+        for a in 0..3 {
+            // floor by truncation (no libm call): x in (−1, 0) truncates to 0, clamped anyway.
+            let tr = xs[a] as i64;
+            let mut ca = tr - i64::from((tr as f64) > xs[a]);
+            // On a boundary plane, a ray going down starts in the lower cell.
+            if dx[a] < 0.0 && ca as f64 == xs[a] {
+                ca -= 1;
+            }
+            c[a] = ca.clamp(0, self.last[a]);
+            up[a] = dx[a] > 0.0;
+            next[a] = crossing(c[a], up[a], x0[a], dx[a]);
+        }
+        let mut t = t0;
+        let mut left = self.last.iter().map(|&l| l + 2).sum::<i64>();
+        while left > 0 {
+            left -= 1;
+            let a = if next[0] <= next[1] && next[0] <= next[2] {
+                0
+            } else if next[1] <= next[2] {
+                1
+            } else {
+                2
+            };
+            let te = next[a].min(t1);
+            if te > t {
+                if !f(te - t, self.tables.coef(self.value_at_cell(c))) {
+                    return;
+                }
+                t = te;
+            }
+            // Also ends the walk when t1 is NaN (te < t1 fails).
+            if te >= t1 || t1.is_nan() {
+                return;
+            }
+            let ca = c[a] + if up[a] { 1 } else { -1 };
+            if (0..=self.last[a]).contains(&ca) {
+                c[a] = ca;
+                next[a] = crossing(ca, up[a], x0[a], dx[a]);
+            } else {
+                next[a] = f64::INFINITY;
+            }
+        }
+    }
+
+    /// The sample of cell offset `c` of cell data (NaN where the array lacks it).
+    #[inline(always)]
+    fn value_at_cell(&self, c: [i64; 3]) -> f64 {
+        match self.data {
+            Data::CellF32(d) => d.get(self.index(c)).map_or(f64::NAN, |&v| f64::from(v)),
+            Data::CellF64(d) => d.get(self.index(c)).map_or(f64::NAN, |&v| v),
+            Data::Vertex(..) => f64::NAN,
+        }
+    }
+
     /// Emission and absorption per unit length at lattice position `x`.
     #[inline(always)]
     pub fn coef(&self, x: DVec3) -> Coef {
@@ -345,6 +421,17 @@ impl<'a> Classifier<'a> {
             tables: &self.tables,
         }
     }
+}
+
+/// Ray parameter where the ray x0 + t·dx leaves cell `c` on one axis: the plane c + 1 going
+/// up, c going down; never for a ray parallel to the axis.
+#[inline(always)]
+fn crossing(c: i64, up: bool, x0: f64, dx: f64) -> f64 {
+    if dx == 0.0 {
+        return f64::INFINITY;
+    }
+    let plane = if up { c + 1 } else { c } as f64;
+    (plane - x0) / dx
 }
 
 /// The trilinear interpolant of corner values `v` (corner bit a = upper side on axis a) at

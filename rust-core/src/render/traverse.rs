@@ -10,7 +10,7 @@ use crate::decompose::{Block, KdNode, KdTree};
 /// rendered with its own level's cells. One decision per node and frame, never per ray,
 /// so all rays see the same cut and there are no per-pixel level seams.
 pub(crate) struct Cut {
-    descend: Vec<bool>,
+    pub(crate) descend: Vec<bool>,
     /// Refined blocks rendered at their own level because of `lod_pixels` (not `max_level`).
     pub lod_blocks: u64,
 }
