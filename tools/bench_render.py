@@ -8,7 +8,7 @@ opacity unit distance = domain diagonal / 20; trilinear interpolation) and a 512
 the routes
 
   samrvis fixed       vtkSAMRVolumeMapper.RenderImage, fixed steps (default sample distance)
-  samrvis adaptive    the same with Adaptive on (default tolerance 1e-3)
+  samrvis adaptive    the same with Adaptive on (default tolerance 3e-3)
   samrvis LOD 1 px    the same as fixed with LODPixelThreshold 1
   reference           samrvis fixed with SampleDistance = 1/4 of the default
                       (the full-resolution reference image)

@@ -50,7 +50,7 @@ public:
   ///@{
   /**
    * Adaptive trapezoid/Simpson integration (thesis 4.3) with relative Tolerance, instead of
-   * fixed steps. Default off, tolerance 1e-3.
+   * fixed steps. Default off, tolerance 3e-3 (the core's default, samr::render::AdaptiveParams).
    */
   vtkSetMacro(Adaptive, bool);
   vtkGetMacro(Adaptive, bool);
@@ -113,7 +113,7 @@ protected:
 
   double SampleDistance = -1.0;
   bool Adaptive = false;
-  double Tolerance = 1e-3;
+  double Tolerance = 3e-3;
   double LODPixelThreshold = 0.0;
   int MaxLevel = -1;
   double EarlyTerminationThreshold = 0.99;

@@ -523,7 +523,7 @@ def main(argv=None):
     p.add_argument("--smooth", action="store_true",
                    help="cell data: trilinear through the vertex resampling (default: nearest per cell)")
     p.add_argument("--adaptive", action="store_true", help="adaptive trapezoid/Simpson integration")
-    p.add_argument("--tolerance", type=float, default=1e-3, help="adaptive integration tolerance")
+    p.add_argument("--tolerance", type=float, default=3e-3, help="adaptive integration tolerance")
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.set_defaults(run=cmd_render)
