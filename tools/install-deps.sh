@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Debian bookworm packages samrvis builds and tests with (DESIGN.md "Build facts").
+# libvulkan1 + mesa-vulkan-drivers give the lavapipe Vulkan adapter the GPU raycaster tests
+# (cargo feature `gpu`) use on machines without a GPU.
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
-pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri)
+pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
+      libvulkan1 mesa-vulkan-drivers)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

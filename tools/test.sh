@@ -7,5 +7,8 @@ bash tools/build.sh
 export CARGO_TARGET_DIR="$PWD/build/cargo"
 cargo fmt --all -- --check
 cargo clippy --release --locked --workspace --all-targets -- -D warnings
+cargo clippy --release --locked -p samr --all-targets --features gpu -- -D warnings
 cargo test --release --locked --workspace
+# GPU raycaster (feature `gpu`) against the CPU one; needs a Vulkan adapter (lavapipe).
+cargo test --release --locked -p samr --features gpu --test gpu
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build --output-on-failure

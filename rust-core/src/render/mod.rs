@@ -41,9 +41,16 @@
 //! Output: [`Image::rgba`] holds premultiplied RGBA as f32, row 0 at the top, composited over
 //! [`RenderParams::background`]; [`Image::to_rgba8`] gives straight-alpha 8-bit pixels. Parallel
 //! rays start in the plane through the eye, perspective rays at the eye: nothing behind it is
-//! drawn. There is no depth output and no GPU path.
+//! drawn. There is no depth output.
+//!
+//! GPU: with the cargo feature `gpu`, [`gpu::GpuRenderer`] renders the same frames with wgpu
+//! (5.5.1–5.5.2): the blocks of the cut uploaded once, one compute invocation per pixel
+//! walking the kd tree front to back — fixed steps only (no adaptive integration, no stop
+//! points). Tested against this CPU path on lavapipe (Mesa's software Vulkan).
 
 mod camera;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 mod integrate;
 mod sample;
 mod transfer;

@@ -1,0 +1,574 @@
+//! GPU raycasting of SAMR hierarchies (thesis 5.5.1–5.5.2) through wgpu compute shaders —
+//! the same frames as the CPU raycaster [`super::render`] (fixed integration), in f32.
+//!
+//! Design (simple and faithful rather than fast):
+//! * **Data.** Every block of the frame's kd cut (leaf blocks, and refined blocks the LOD cut
+//!   renders with their own cells, 5.5.4) is uploaded once into one storage buffer of f32
+//!   samples: for cell data the block's cells (nearest neighbour, 5.5.1), for vertex data the
+//!   block's vertex box from the CPU path's canonical vertex tables (5.3, the dependent
+//!   dangling node values of [`super::RenderCache`]), sampled trilinearly. Per block a small
+//!   record holds its world box, its level's step Δ_l = Δ_0·h_l/h_0 (5.5.2), its lattice
+//!   origin, extent and offset. The upload is kept while hierarchy, field, level cut and
+//!   search depth stay the same, so interactive frames only upload the camera and the block
+//!   records.
+//! * **Order.** Each ray walks the kd tree of the frame's cut front to back on the GPU, as the
+//!   CPU path's ray walk does (5.5.3: at a split the half holding the ray's start first, halves
+//!   the ray does not reach in its interval skipped), with a stack of (node, t_min, t_max)
+//!   entries. (A per-frame front-to-back block list from [`KdTree::visibility_order`] walked
+//!   in full by every pixel costs the blocks of the frame per ray, not the blocks the ray
+//!   hits: 19–37 s for a 512² frame of 5734 kd nodes on lavapipe.)
+//! * **Rays.** One invocation per pixel generates the ray of [`super::Camera`], clips it to
+//!   the domain, and per block hit: slab intersection with the block box clipped to the kd
+//!   region's interval, ⌈len/Δ_l⌉ midpoint steps of Δ_l (the last one takes the rest),
+//!   opacity 1 − e^{−κΔ} = 1 − (1 − α_0)^{Δ/u}
+//!   (eq. 5.2), front-to-back compositing (eq. 3.12, 3.13) and early ray termination (3.4.3).
+//!   The transfer function is classified exactly per sample (RGBA interpolated, κ from α),
+//!   which the CPU tables approximate to 10⁻⁶.
+//! * **Deterministic.** A pixel depends on its ray only; no atomics, no reductions.
+//!
+//! Differences from the CPU path: f32 arithmetic throughout (the CPU accumulates in f64 by
+//! default), so pixels agree to ~10⁻³ rather than bit for bit; only
+//! [`Integration::Fixed`] is supported (adaptive integration is an error); there are no
+//! stop points; [`RenderStats`] only counts `lod_blocks`. Opacity α_0 is capped at
+//! 1 − 2⁻²⁴ (f32), not 1 − 10⁻¹². GPU failures (no adapter, validation, out of memory)
+//! are reported as [`Error::InvalidArgument`] with a message starting "GPU" or "no GPU".
+//!
+//! Speed: on lavapipe (Mesa's Vulkan on the CPU) a frame is about 10× slower than the
+//! multi-threaded CPU raycaster, whose per-level step tables and scalar f64 loops suit a CPU
+//! better than 8-wide SIMD lanes that diverge along the kd walk; the GPU path is meant for
+//! machines with a GPU.
+
+use std::sync::mpsc;
+use std::sync::{Arc, Weak};
+
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+use super::sample::VertexCache;
+use super::{traverse, validate, Camera, Image, Integration, RenderParams, RenderStats};
+use super::{Classification, TransferFunction, MAX_STEPS_PER_RAY};
+use crate::decompose::{KdNode, KdTree};
+use crate::model::{Centering, Hierarchy};
+use crate::Error;
+
+/// Words of the shader's `Params` uniform (WGSL layout, 16-byte vec3 alignment).
+const PARAM_WORDS: usize = 36;
+/// Words of one shader `Block` record.
+const BLOCK_WORDS: usize = 20;
+/// Pixels per workgroup edge (the shader's `@workgroup_size(8, 8, 1)`).
+const WG: u32 = 8;
+/// Absent node or block (the shader's `NONE`).
+const NONE: u32 = u32::MAX;
+/// Entries of the shader's kd walk stack (`STACK`).
+const STACK: usize = 128;
+
+fn gpu_err(what: &str, e: impl std::fmt::Display) -> Error {
+    Error::InvalidArgument(format!("GPU {what}: {e}"))
+}
+
+/// A wgpu device with the raycasting pipeline and the blocks uploaded for the last frame.
+pub struct GpuRenderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    info: wgpu::AdapterInfo,
+    vertices: VertexCache,
+    scene: Option<Scene>,
+}
+
+/// The uploaded samples of one (hierarchy, field, cut, depth).
+struct Scene {
+    hierarchy: Weak<Hierarchy>,
+    field: String,
+    max_level: usize,
+    descend: Vec<bool>,
+    /// (level, cell box) and sample offset per block record.
+    blocks: Vec<(crate::decompose::Block, u32)>,
+    samples: wgpu::Buffer,
+    /// The kd nodes of the cut as the shader walks them.
+    nodes: wgpu::Buffer,
+}
+
+impl GpuRenderer {
+    /// Opens the first adapter wgpu offers (Vulkan; `WGPU_BACKEND` etc. are honoured) and
+    /// compiles the shader. Fails with a clear message when there is no adapter.
+    pub fn new() -> Result<Self, Error> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| {
+            Error::InvalidArgument(format!(
+                "no GPU adapter found ({e}); install a Vulkan driver (on Debian without a GPU: \
+                 libvulkan1 and mesa-vulkan-drivers for lavapipe)"
+            ))
+        })?;
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("samr raycaster"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| gpu_err("device request failed", e))?;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("gpu.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("gpu.wgsl").into()),
+        });
+        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let ro = wgpu::BufferBindingType::Storage { read_only: true };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("raycast bindings"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, ro),
+                entry(2, ro),
+                entry(3, ro),
+                entry(4, ro),
+                entry(5, wgpu::BufferBindingType::Storage { read_only: false }),
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("raycast"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("raycast"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(gpu_err("shader or pipeline creation failed", e));
+        }
+        Ok(GpuRenderer {
+            device,
+            queue,
+            pipeline,
+            layout,
+            info,
+            vertices: VertexCache::default(),
+            scene: None,
+        })
+    }
+
+    /// Name, backend and device type of the adapter (lavapipe reports type Cpu).
+    pub fn adapter_info(&self) -> String {
+        let i = &self.info;
+        format!("{} ({:?}, {:?})", i.name, i.backend, i.device_type)
+    }
+
+    /// Renders `field` of `kd`'s hierarchy as [`super::render`] does with fixed integration.
+    pub fn render(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+    ) -> Result<Image, Error> {
+        let frame = camera.frame()?;
+        let h = kd.hierarchy();
+        let fld = h.field(field)?;
+        let p = validate(params)?;
+        if p.integration != Integration::Fixed {
+            return Err(Error::InvalidArgument(
+                "the GPU raycaster supports fixed integration only".into(),
+            ));
+        }
+        let max_level = p.max_level.min(h.finest_level());
+        // Steps per level exactly as the CPU path computes them (5.5.2).
+        let min_h = |l: usize| {
+            h.level(l)
+                .spacing
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        };
+        let step0 = p.step.unwrap_or(0.5 * min_h(0));
+        let steps: Vec<f64> = (0..h.num_levels())
+            .map(|l| step0 * min_h(l) / min_h(0))
+            .collect();
+        let (dlo, dhi) = h.domain_bounds();
+        let (dlo, dhi) = (DVec3::from(dlo), DVec3::from(dhi));
+        let per_ray = (dhi - dlo).length() / steps[max_level];
+        if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
+            return Err(Error::InvalidArgument(format!(
+                "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
+                 (at most {MAX_STEPS_PER_RAY:e})"
+            )));
+        }
+        let limits = self.device.limits();
+        let max_binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let out_bytes = (frame.width * frame.height * 16) as u64;
+        if out_bytes > max_binding {
+            return Err(Error::InvalidArgument(format!(
+                "image {}×{} needs {out_bytes} bytes, more than the GPU's storage binding limit \
+                 {max_binding}",
+                frame.width, frame.height
+            )));
+        }
+
+        let cut = traverse::lod_cut(kd, &frame, max_level, p.lod_pixels);
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let uploaded = self.upload(kd, field, &cut, max_level, max_binding);
+        let failed = pollster::block_on(scope.pop()).or(pollster::block_on(oom.pop()));
+        if let Some(e) = failed {
+            self.scene = None;
+            return Err(gpu_err("upload failed", e));
+        }
+        uploaded?;
+        let Some(scene) = self.scene.as_ref() else {
+            return Err(gpu_err("upload", "no scene"));
+        };
+
+        // Block records (the steps may change from frame to frame).
+        let origin = DVec3::from(h.origin());
+        let mut recs: Vec<u32> = Vec::with_capacity(scene.blocks.len().max(1) * BLOCK_WORDS);
+        for (b, off) in &scene.blocks {
+            let (lo, hi) = h.box_bounds(b.level, &b.cells);
+            let lo = DVec3::from(lo) - origin;
+            let hi = DVec3::from(hi) - origin;
+            let inv = DVec3::from(h.level(b.level).spacing).recip();
+            let org = b.cells.lo.map(|x| x as f64);
+            let last = [0, 1, 2].map(|a| (b.cells.hi[a] - b.cells.lo[a]) as u32);
+            let f = |x: f64| (x as f32).to_bits();
+            recs.extend([f(lo.x), f(lo.y), f(lo.z), f(steps[b.level])]);
+            recs.extend([f(hi.x), f(hi.y), f(hi.z), *off]);
+            recs.extend([f(inv.x), f(inv.y), f(inv.z), b.level as u32]);
+            recs.extend([f(org[0]), f(org[1]), f(org[2]), 0]);
+            recs.extend([last[0], last[1], last[2], 0]);
+        }
+        if recs.is_empty() {
+            recs.resize(BLOCK_WORDS, 0);
+        }
+        let root = kd.root().unwrap_or(NONE);
+
+        // Transfer function: the user's RGBA table as f32, classified exactly per sample
+        // (3.4.1; the CPU path's resampled tables agree with it to 10⁻⁶). On lavapipe the
+        // logarithm and exponential per sample cost less than reading per-level step tables
+        // (1.7 s against 3.1 s for a 512² frame): storage reads are the expensive part there.
+        let (vmin, vmax) = tf.range();
+        let tfw: Vec<f32> = tf
+            .table()
+            .iter()
+            .flat_map(|e| e.map(|x| x as f32))
+            .collect();
+
+        let bg = p.background;
+        let eye = frame.eye - origin;
+        let (lo, hi) = (dlo - origin, dhi - origin);
+        let f = |x: f64| (x as f32).to_bits();
+        let v3 = |v: DVec3| [f(v.x), f(v.y), f(v.z)];
+        let flags = u32::from(fld.centering == Centering::Vertex)
+            | (u32::from(p.classification == Classification::Pre) << 1)
+            | (u32::from(!p.opacity_correction) << 2);
+        let mut pw: Vec<u32> = Vec::with_capacity(PARAM_WORDS);
+        pw.extend(v3(eye));
+        pw.push(u32::from(frame.perspective));
+        pw.extend(v3(frame.fwd));
+        pw.push(f(frame.half_h));
+        pw.extend(v3(frame.right));
+        pw.push(f(frame.aspect));
+        pw.extend(v3(frame.up));
+        pw.push(f(p.early_termination));
+        pw.extend(v3(lo));
+        pw.push(root);
+        pw.extend(v3(hi));
+        pw.push(frame.width as u32);
+        pw.extend([bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]].map(f));
+        pw.extend([
+            frame.height as u32,
+            tf.table().len() as u32,
+            f(vmin),
+            f(vmax),
+        ]);
+        pw.extend([
+            f(1.0 / tf.unit_distance()),
+            f(step0),
+            flags,
+            (1.0f32 - f32::EPSILON / 2.0).to_bits(),
+        ]);
+
+        debug_assert_eq!(pw.len(), PARAM_WORDS);
+
+        let dev = &self.device;
+        let oom = dev.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
+        let init = |label, contents: &[u8], usage| {
+            dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        let params_buf = init(
+            "params",
+            bytemuck::cast_slice(&pw),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let blocks_buf = init("blocks", bytemuck::cast_slice(&recs), storage);
+        let tf_buf = init("transfer function", bytemuck::cast_slice(&tfw), storage);
+        let out_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("image"),
+            size: out_bytes,
+            usage: storage | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let read_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: out_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        fn bind(i: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry {
+                binding: i,
+                resource: b.as_entire_binding(),
+            }
+        }
+        let group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("raycast"),
+            layout: &self.layout,
+            entries: &[
+                bind(0, &params_buf),
+                bind(1, &blocks_buf),
+                bind(2, &scene.nodes),
+                bind(3, &scene.samples),
+                bind(4, &tf_buf),
+                bind(5, &out_buf),
+            ],
+        });
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("raycast"),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("raycast"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &group, &[]);
+            pass.dispatch_workgroups(
+                (frame.width as u32).div_ceil(WG),
+                (frame.height as u32).div_ceil(WG),
+                1,
+            );
+        }
+        enc.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, out_bytes);
+        self.queue.submit([enc.finish()]);
+        let failed = pollster::block_on(scope.pop()).or(pollster::block_on(oom.pop()));
+        if let Some(e) = failed {
+            return Err(gpu_err("dispatch failed", e));
+        }
+        let (tx, rx) = mpsc::channel();
+        read_buf.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        dev.poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| gpu_err("wait failed", e))?;
+        rx.recv()
+            .map_err(|e| gpu_err("readback", e))?
+            .map_err(|e| gpu_err("readback", e))?;
+        let rgba: Vec<f32> = {
+            let view = read_buf
+                .get_mapped_range(..)
+                .map_err(|e| gpu_err("readback", e))?;
+            view.chunks_exact(4)
+                .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+                .collect()
+        };
+        read_buf.unmap();
+        Ok(Image {
+            width: frame.width,
+            height: frame.height,
+            rgba,
+            stats: RenderStats {
+                lod_blocks: cut.lod_blocks,
+                ..Default::default()
+            },
+        })
+    }
+
+    /// Uploads the samples of the blocks `cut` renders unless the last frame's are the same.
+    fn upload(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        cut: &traverse::Cut,
+        max_level: usize,
+        max_binding: u64,
+    ) -> Result<(), Error> {
+        let h = kd.hierarchy();
+        if let Some(s) = &self.scene {
+            if Weak::ptr_eq(&s.hierarchy, &Arc::downgrade(h))
+                && s.field == field
+                && s.max_level == max_level
+                && s.descend == cut.descend
+            {
+                return Ok(());
+            }
+        }
+        self.scene = None;
+        let fld = h.field(field)?;
+        let vertex = fld.centering == Centering::Vertex;
+        let needed = traverse::rendered_patches(kd, cut, max_level);
+        let table = if vertex {
+            self.vertices.fill(kd, field, &needed)?;
+            Some(self.vertices.table(field, max_level, &needed))
+        } else {
+            None
+        };
+        let nodes = kd.nodes();
+        let mut node_block = vec![u32::MAX; nodes.len()];
+        let mut blocks = Vec::new();
+        let mut samples: Vec<f32> = Vec::new();
+        let max_floats = (max_binding / 4).min(u64::from(u32::MAX)) as usize;
+        let mut stack: Vec<u32> = kd.root().into_iter().collect();
+        while let Some(id) = stack.pop() {
+            let (b, depth) = match nodes[id as usize] {
+                KdNode::Leaf(b) => (b, max_level),
+                KdNode::Refined { block, child } => {
+                    if cut.descend[id as usize] {
+                        stack.push(child);
+                        continue;
+                    }
+                    (block, block.level)
+                }
+                KdNode::Split { lower, upper, .. } => {
+                    stack.extend(lower.into_iter().chain(upper));
+                    continue;
+                }
+            };
+            let pc = h.patch(b.patch).cells;
+            let grow = i64::from(vertex);
+            let shape = [0, 1].map(|a| pc.hi[a] - pc.lo[a] + 1 + grow);
+            let idx = |c: [i64; 3]| {
+                ((c[0] - pc.lo[0]) + shape[0] * ((c[1] - pc.lo[1]) + shape[1] * (c[2] - pc.lo[2])))
+                    as usize
+            };
+            let n: i64 = (0..3)
+                .map(|a| b.cells.hi[a] - b.cells.lo[a] + 1 + grow)
+                .product();
+            if samples.len() + n as usize > max_floats {
+                return Err(Error::InvalidArgument(format!(
+                    "the rendered blocks need more than {max_floats} samples, the GPU's \
+                     storage binding limit"
+                )));
+            }
+            node_block[id as usize] = blocks.len() as u32;
+            blocks.push((b, samples.len() as u32));
+            let (lo, hi) = (b.cells.lo, b.cells.hi.map(|x| x + grow));
+            let data = &fld.data[b.patch];
+            let vals = table.as_ref().map(|t| t.values(b.patch, depth));
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        let i = idx([x, y, z]);
+                        let v = match vals {
+                            Some(v) => v.get(i).copied().unwrap_or(f64::NAN),
+                            None if i < data.len() => data.get(i),
+                            None => f64::NAN,
+                        };
+                        samples.push(v as f32);
+                    }
+                }
+            }
+        }
+        if samples.is_empty() {
+            samples.push(0.0);
+        }
+        // The cut's kd tree for the shader's front-to-back walk (5.5.3): descended refined
+        // nodes forward to their child, the others are blocks.
+        let hf = h.level(h.finest_level()).spacing;
+        let opt = |c: Option<u32>| c.unwrap_or(NONE);
+        let mut words: Vec<u32> = Vec::with_capacity(4 * nodes.len().max(1));
+        for (id, n) in nodes.iter().enumerate() {
+            words.extend(match *n {
+                KdNode::Refined { child, .. } if cut.descend[id] => [1, child, 0, 0],
+                KdNode::Leaf(_) | KdNode::Refined { .. } => [0, node_block[id], 0, 0],
+                KdNode::Split {
+                    axis,
+                    plane,
+                    lower,
+                    upper,
+                } => [
+                    2 | (u32::from(axis) << 2),
+                    opt(lower),
+                    opt(upper),
+                    ((plane as f64 * hf[axis as usize]) as f32).to_bits(),
+                ],
+            });
+        }
+        if words.is_empty() {
+            words.resize(4, 0);
+        }
+        // The walk pops one entry and pushes at most two, so it needs depth + 1 entries.
+        let mut deepest = 0;
+        let mut stack: Vec<(u32, usize)> = kd.root().map(|r| (r, 0)).into_iter().collect();
+        while let Some((id, dep)) = stack.pop() {
+            deepest = deepest.max(dep);
+            match nodes[id as usize] {
+                KdNode::Refined { child, .. } if cut.descend[id as usize] => {
+                    stack.push((child, dep + 1))
+                }
+                KdNode::Split { lower, upper, .. } => {
+                    stack.extend(lower.into_iter().chain(upper).map(|c| (c, dep + 1)))
+                }
+                _ => {}
+            }
+        }
+        if deepest + 1 > STACK {
+            return Err(Error::InvalidArgument(format!(
+                "the kd tree is {deepest} nodes deep; the GPU raycaster walks at most {}",
+                STACK - 1
+            )));
+        }
+        let node_buf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("kd nodes"),
+                contents: bytemuck::cast_slice(&words),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        let buf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("samples"),
+                contents: bytemuck::cast_slice(&samples),
+                usage: wgpu::BufferUsages::STORAGE,
+            });
+        self.scene = Some(Scene {
+            hierarchy: Arc::downgrade(h),
+            field: field.to_string(),
+            max_level,
+            descend: cut.descend.clone(),
+            blocks,
+            samples: buf,
+            nodes: node_buf,
+        });
+        Ok(())
+    }
+}
