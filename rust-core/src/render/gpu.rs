@@ -46,7 +46,7 @@ use wgpu::util::DeviceExt;
 
 use super::sample::VertexCache;
 use super::{traverse, validate, Camera, Image, Integration, RenderParams, RenderStats};
-use super::{Classification, TransferFunction, MAX_STEPS_PER_RAY};
+use super::{Classification, TransferFunction};
 use crate::decompose::{KdNode, KdTree};
 use crate::model::{Centering, Hierarchy};
 use crate::Error;
@@ -196,26 +196,9 @@ impl GpuRenderer {
         }
         let max_level = p.max_level.min(h.finest_level());
         // Steps per level exactly as the CPU path computes them (5.5.2).
-        let min_h = |l: usize| {
-            h.level(l)
-                .spacing
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min)
-        };
-        let step0 = p.step.unwrap_or(0.5 * min_h(0));
-        let steps: Vec<f64> = (0..h.num_levels())
-            .map(|l| step0 * min_h(l) / min_h(0))
-            .collect();
+        let steps = super::level_steps(h, p.step, max_level)?;
         let (dlo, dhi) = h.domain_bounds();
         let (dlo, dhi) = (DVec3::from(dlo), DVec3::from(dhi));
-        let per_ray = (dhi - dlo).length() / steps[max_level];
-        if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
-            return Err(Error::InvalidArgument(format!(
-                "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
-                 (at most {MAX_STEPS_PER_RAY:e})"
-            )));
-        }
         let limits = self.device.limits();
         let max_binding = limits
             .max_storage_buffer_binding_size
@@ -306,7 +289,7 @@ impl GpuRenderer {
         ]);
         pw.extend([
             f(1.0 / tf.unit_distance()),
-            f(step0),
+            f(steps[0]),
             flags,
             (1.0f32 - f32::EPSILON / 2.0).to_bits(),
         ]);

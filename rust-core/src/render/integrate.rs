@@ -349,12 +349,19 @@ impl<'a> AdaptiveRay<'a> {
         if sr <= op.sl {
             return;
         }
+        self.push_initial(&op, sr, n_out);
+    }
+
+    /// Ends the open interval `op` at `sr` (two evaluations: middle and back end) and appends
+    /// it to the initial discretisation; returns its back-end sample.
+    fn push_initial(&mut self, op: &Open, sr: f64, n_out: &mut Counts) -> Coef {
         let fm = self.sample(op.seg, 0.5 * (op.sl + sr));
         let fr = self.sample(op.seg, sr);
         n_out.evaluations += 2;
         let iv = Interval::new((op.sl, sr), [op.fl, fm, fr], op.seg, None, 0);
         self.t_est *= iv.t_simp;
         self.cur.push(iv);
+        fr
     }
 
     /// Appends segment [t0, t1] of block `b` (level step Δ_l = `step`) and the intervals of
@@ -423,12 +430,7 @@ impl<'a> AdaptiveRay<'a> {
             if sr > t1 - 1e-3 * op.len {
                 break;
             }
-            let fm = self.sample(op.seg, 0.5 * (op.sl + sr));
-            let fr = self.sample(op.seg, sr);
-            n_out.evaluations += 2;
-            let iv = Interval::new((op.sl, sr), [op.fl, fm, fr], op.seg, None, 0);
-            self.t_est *= iv.t_simp;
-            self.cur.push(iv);
+            let fr = self.push_initial(&op, sr, n_out);
             // Intervals that start here take this level's length.
             self.open = Some(Open {
                 sl: sr,

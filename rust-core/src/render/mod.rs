@@ -326,6 +326,44 @@ impl RenderCache {
     }
 }
 
+/// The step Δ_l of every level (5.5.2): `step` (default half the root spacing) on level 0,
+/// scaled by the levels' spacings, so Δ_l = Δ_0 / r^l for ratio r. Fails where the step
+/// would make a ray through the domain take more than `MAX_STEPS_PER_RAY` samples at
+/// `max_level` (a step from input must not make the work unbounded).
+pub(crate) fn level_steps(
+    h: &crate::model::Hierarchy,
+    step: Option<f64>,
+    max_level: usize,
+) -> Result<Vec<f64>, Error> {
+    let min_h = |l: usize| {
+        h.level(l)
+            .spacing
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    };
+    let step0 = step.unwrap_or(0.5 * min_h(0));
+    // Level 0 keeps `step0` itself (step0 · h/h may round an ulp away).
+    let steps: Vec<f64> = (0..h.num_levels())
+        .map(|l| {
+            if l == 0 {
+                step0
+            } else {
+                step0 * min_h(l) / min_h(0)
+            }
+        })
+        .collect();
+    let (dlo, dhi) = h.domain_bounds();
+    let per_ray = (DVec3::from(dhi) - DVec3::from(dlo)).length() / steps[max_level];
+    if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
+        return Err(Error::InvalidArgument(format!(
+            "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
+             (at most {MAX_STEPS_PER_RAY:e})"
+        )));
+    }
+    Ok(steps)
+}
+
 /// One frame, the work of [`RenderCache::render_with_stops`].
 #[allow(clippy::too_many_arguments)]
 fn render_frame(
@@ -353,27 +391,9 @@ fn render_frame(
     let fld = h.field(field)?;
     let p = validate(params)?;
     let max_level = params.max_level.min(h.finest_level());
-    let min_h = |l: usize| {
-        h.level(l)
-            .spacing
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-    };
-    let step0 = params.step.unwrap_or(0.5 * min_h(0));
-    let steps: Vec<f64> = (0..h.num_levels())
-        .map(|l| step0 * min_h(l) / min_h(0))
-        .collect();
+    let steps = level_steps(h, params.step, max_level)?;
     let (dlo, dhi) = h.domain_bounds();
     let (dlo, dhi) = (DVec3::from(dlo), DVec3::from(dhi));
-    // A step from input must not make a ray take an unbounded number of samples.
-    let per_ray = (dhi - dlo).length() / steps[max_level];
-    if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
-        return Err(Error::InvalidArgument(format!(
-            "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
-             (at most {MAX_STEPS_PER_RAY:e})"
-        )));
-    }
     if !progress(0.0) {
         return Err(Error::Aborted);
     }
