@@ -242,6 +242,39 @@ fn vertex_surfaces_are_watertight_and_t_vertex_free() {
     }
 }
 
+/// The split-cell reduction keeps the surface watertight, never adds triangles and removes
+/// some on every generated hierarchy (their surfaces cross level boundaries).
+#[test]
+fn reduction_removes_triangles_and_keeps_the_surface_closed() {
+    for (i, h) in hierarchies().iter().enumerate() {
+        let kd = KdTree::build(h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = isovalues(h, "vertex", 3);
+        let run = |reduce| {
+            let m = contour_with_progress(
+                &kd,
+                "vertex",
+                &isos,
+                IsoMode::Faces,
+                h.finest_level(),
+                reduce,
+                &mut |_| true,
+            )
+            .unwrap();
+            check_mesh(&m, lo, hi, false, &format!("h{i} reduce {reduce}"))
+        };
+        let (reduced, full) = (run(true), run(false));
+        assert_eq!(reduced.open, full.open, "h{i}: the boundary is unchanged");
+        assert!(
+            reduced.triangles < full.triangles,
+            "h{i}: {} reduced vs {} unreduced",
+            reduced.triangles,
+            full.triangles
+        );
+        eprintln!("h{i}: {} → {} triangles", full.triangles, reduced.triangles);
+    }
+}
+
 #[test]
 fn smooth_surfaces_are_watertight_and_t_vertex_free() {
     for (i, h) in hierarchies().iter().enumerate() {
