@@ -275,17 +275,26 @@ impl Trilinear<'_> {
                 pos: self.pos.at(apex_key),
                 val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
             };
-            // Every value the split cell uses is a sample of a leaf touching it, or a mean of
-            // such samples: skip it, before any face walk, when no isovalue lies within the
-            // leaves' ranges (most split cells; they cost far more than regular ones).
-            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+            // Every value the split cell uses is one of its corners' values, a sample of a
+            // finer leaf touching it (the only level-l lattice points on the cell's closure
+            // are its corners; every other lattice point on it is a corner of a finer leaf
+            // there, and takes the finest leaf's sample), or a mean of those (face centres,
+            // the apex). Skip the cell, before any face walk, when no isovalue lies within
+            // that range (most split cells; they cost far more than regular ones).
+            let (mut vmin, mut vmax) = corners
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
+                    (m.0.min(c.val), m.1.max(c.val))
+                });
             let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
             let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
-            kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, _| {
-                let r = self.node_ranges.get(id as usize).copied();
-                let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-                vmin = vmin.min(a);
-                vmax = vmax.max(b);
+            kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, b| {
+                if b.level > l {
+                    let r = self.node_ranges.get(id as usize).copied();
+                    let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                    vmin = vmin.min(a);
+                    vmax = vmax.max(b);
+                }
             });
             if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
                 continue;
