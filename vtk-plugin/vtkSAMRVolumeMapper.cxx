@@ -331,6 +331,7 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     r.adaptive = self->GetAdaptive();
     r.tolerance = self->GetTolerance();
     r.pre_classification = self->GetPreClassification();
+    r.gpu = self->GetUseGPU();
     r.stop_points = std::move(stops);
     // The property's interpolation type decides how cell data is sampled: nearest (VTK's
     // default) per cell, linear through the C0 vertex resampling, kept across frames.
@@ -356,6 +357,13 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
       return false;
     }
     self->LastEvaluations = out.evaluations;
+    self->LastFrameOnGPU = out.on_gpu;
+    if (self->GetUseGPU() && !out.on_gpu)
+    {
+      vtkWarningWithObjectMacro(self,
+        << "UseGPU is on, but this frame was rendered on the CPU (no GPU adapter, adaptive "
+           "integration, or opaque geometry to intermix)");
+    }
   }
   catch (const std::exception& e)
   {
@@ -379,4 +387,5 @@ void vtkSAMRVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MaxLevel: " << this->MaxLevel << "\n";
   os << indent << "EarlyTerminationThreshold: " << this->EarlyTerminationThreshold << "\n";
   os << indent << "PreClassification: " << (this->PreClassification ? "On" : "Off") << "\n";
+  os << indent << "UseGPU: " << (this->UseGPU ? "On" : "Off") << "\n";
 }

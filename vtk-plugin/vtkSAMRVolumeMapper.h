@@ -89,6 +89,19 @@ public:
   vtkBooleanMacro(PreClassification, bool);
   ///@}
 
+  ///@{
+  /**
+   * Render on the GPU through wgpu (thesis 5.5.1–5.5.2; default off). Used for fixed steps
+   * without opaque geometry to intermix (RenderImage, or a scene with volumes only); frames
+   * with adaptive integration or a depth buffer to honour, and machines without a GPU
+   * adapter, render on the CPU (with a warning). GetLastFrameOnGPU() tells which ran.
+   */
+  vtkSetMacro(UseGPU, bool);
+  vtkGetMacro(UseGPU, bool);
+  vtkBooleanMacro(UseGPU, bool);
+  vtkGetMacro(LastFrameOnGPU, bool);
+  ///@}
+
   /**
    * Renders the volume as `camera` sees it into `output` (width × height, 4-component
    * unsigned char RGBA, straight alpha over a transparent background) without a window.
@@ -118,6 +131,8 @@ protected:
   int MaxLevel = -1;
   double EarlyTerminationThreshold = 0.99;
   bool PreClassification = false;
+  bool UseGPU = false;
+  bool LastFrameOnGPU = false;
   vtkTypeUInt64 LastEvaluations = 0;
 
 private:

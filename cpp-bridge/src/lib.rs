@@ -89,6 +89,9 @@ mod ffi {
         /// Empty, or per pixel (rows top to bottom) the world point x, y, z where an opaque
         /// surface stops the ray (NaN where none): intermixing with geometry.
         stop_points: Vec<f64>,
+        /// Render on the GPU (wgpu) where it can: fixed steps and no stop points; otherwise,
+        /// and where no adapter is found, on the CPU.
+        gpu: bool,
     }
 
     /// A volume-rendered frame: premultiplied RGBA floats, rows top to bottom.
@@ -96,9 +99,12 @@ mod ffi {
         rgba: Vec<f32>,
         width: usize,
         height: usize,
-        /// Field evaluations and rays that hit the domain (for benchmarks).
+        /// Field evaluations and rays that hit the domain (for benchmarks; the GPU path
+        /// counts none).
         evaluations: u64,
         rays: u64,
+        /// Whether the frame was rendered on the GPU.
+        on_gpu: bool,
     }
 
     /// A height-field triangle mesh as flat arrays.
@@ -220,6 +226,9 @@ pub struct SamrHierarchy {
     /// The core's per-hierarchy frame cache (vertex tables), kept with the hierarchy so that
     /// a mapper's repeated frames reuse it; behind a mutex because cxx hands out `&self`.
     render_cache: std::sync::Mutex<samr::render::RenderCache>,
+    /// The GPU renderer (device and uploaded blocks), made on the first GPU frame; `Err` keeps
+    /// the reason no adapter was found, so later frames do not search again.
+    gpu: std::sync::Mutex<Option<Result<samr::render::gpu::GpuRenderer, String>>>,
 }
 
 /// Runs `f`, turning a panic into an error so it never unwinds into C++.
@@ -357,6 +366,7 @@ impl SamrHierarchy {
             hierarchy,
             kd,
             render_cache: Default::default(),
+            gpu: Default::default(),
         }
     }
 
@@ -571,6 +581,29 @@ impl SamrHierarchy {
                         .collect::<Vec<_>>(),
                 )
             };
+            if r.gpu && stops.is_none() && matches!(params.integration, Integration::Fixed) {
+                let mut slot = self.gpu.lock().unwrap_or_else(|p| {
+                    let mut g = p.into_inner();
+                    *g = None;
+                    g
+                });
+                let gpu = slot.get_or_insert_with(|| {
+                    samr::render::gpu::GpuRenderer::new().map_err(|e| e.to_string())
+                });
+                if let Ok(g) = gpu {
+                    let img = g
+                        .render(&self.kd, field, &camera, &tf, &params)
+                        .map_err(err)?;
+                    return Ok(ffi::RenderResult {
+                        width: img.width,
+                        height: img.height,
+                        evaluations: img.stats.evaluations,
+                        rays: img.stats.rays,
+                        rgba: img.rgba,
+                        on_gpu: true,
+                    });
+                }
+            }
             // A panic during an earlier frame poisons the lock; the cache only holds results,
             // so a fresh one is as good.
             let mut cache = self.render_cache.lock().unwrap_or_else(|poisoned| {
@@ -595,6 +628,7 @@ impl SamrHierarchy {
                 evaluations: img.stats.evaluations,
                 rays: img.stats.rays,
                 rgba: img.rgba,
+                on_gpu: false,
             })
         })
     }

@@ -178,6 +178,13 @@ def test_render_smooth_differs_from_nearest(tmp_path):
     assert pictures[0] != pictures[1]
 
 
+def test_render_on_the_gpu(tmp_path):
+    png = tmp_path / "g.png"
+    r = run("render", EMBEDDED, "--array", "Temperature", "--size", "48", "48", "--gpu", "-o", str(png))
+    assert r.returncode == 0, r.stderr
+    assert "on the GPU" in r.stdout and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 def test_render_errors(tmp_path):
     png = tmp_path / "r.png"
     r = run("render", EMBEDDED, "--array", "nope", "-o", str(png))

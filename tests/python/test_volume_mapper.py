@@ -209,3 +209,31 @@ def test_interpolation_type_selects_nearest_or_resampled_linear():
     point_vol.SetMapper(point_mapper)
     point_vol.SetProperty(vol.GetProperty())
     assert image(point_mapper, point_vol) == linear
+
+
+def test_gpu_frames_match_the_cpu():
+    """UseGPU renders through wgpu (lavapipe on machines without a GPU): the same image as the
+    CPU raycaster up to f32 rounding, and the mapper says where the frame ran."""
+    name, rel, make_reader, arrays = DATASETS[2]  # Chombo
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+    ren, _ = scene(vol)
+    cam = ren.GetActiveCamera()
+    cam.Azimuth(30)
+
+    def image():
+        img = vtkImageData()
+        assert mapper.RenderImage(cam, vol, SIZE, SIZE, img) == 1
+        arr = img.GetPointData().GetScalars()
+        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
+
+    cpu = image()
+    assert not mapper.GetLastFrameOnGPU()
+    mapper.UseGPUOn()
+    gpu = image()
+    assert mapper.GetLastFrameOnGPU(), "no GPU adapter (install libvulkan1 mesa-vulkan-drivers)"
+    worst = max(max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(cpu, gpu))
+    assert worst <= 3, f"GPU and CPU images differ by {worst}/255"
+    assert sum(1 for p in gpu if p[3] > 0) > 0.05 * len(gpu)

@@ -344,6 +344,7 @@ def cmd_render(args):
     mapper.SetSampleDistance(args.sample_distance)
     mapper.SetAdaptive(args.adaptive)
     mapper.SetTolerance(args.tolerance)
+    mapper.SetUseGPU(args.gpu)
     lo, hi = args.range if args.range else _array_range(amr, args.array)
     colour = vtk.vtkColorTransferFunction()
     opacity = vtk.vtkPiecewiseFunction()
@@ -394,7 +395,8 @@ def cmd_render(args):
     writer.Write()
     if writer.GetErrorCode() != 0 or not os.path.isfile(args.output):
         raise CliError(f"{args.output}: could not write the picture")
-    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {mapper.GetLastEvaluations()} samples")
+    where = "on the GPU" if mapper.GetLastFrameOnGPU() else f"{mapper.GetLastEvaluations()} samples"
+    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {where}")
     return 0
 
 
@@ -522,6 +524,8 @@ def main(argv=None):
     p.add_argument("--sample-distance", type=float, default=-1.0, help="level-0 step (default: auto)")
     p.add_argument("--smooth", action="store_true",
                    help="cell data: trilinear through the vertex resampling (default: nearest per cell)")
+    p.add_argument("--gpu", action="store_true",
+                   help="render on the GPU (wgpu; fixed steps only, else the CPU renders)")
     p.add_argument("--adaptive", action="store_true", help="adaptive trapezoid/Simpson integration")
     p.add_argument("--tolerance", type=float, default=3e-3, help="adaptive integration tolerance")
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
