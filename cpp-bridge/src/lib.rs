@@ -226,9 +226,6 @@ pub struct SamrHierarchy {
     /// The core's per-hierarchy frame cache (vertex tables), kept with the hierarchy so that
     /// a mapper's repeated frames reuse it; behind a mutex because cxx hands out `&self`.
     render_cache: std::sync::Mutex<samr::render::RenderCache>,
-    /// The GPU renderer (device and uploaded blocks), made on the first GPU frame; `Err` keeps
-    /// the reason no adapter was found, so later frames do not search again.
-    gpu: std::sync::Mutex<Option<Result<samr::render::gpu::GpuRenderer, String>>>,
 }
 
 /// Runs `f`, turning a panic into an error so it never unwinds into C++.
@@ -366,7 +363,6 @@ impl SamrHierarchy {
             hierarchy,
             kd,
             render_cache: Default::default(),
-            gpu: Default::default(),
         }
     }
 
@@ -581,29 +577,6 @@ impl SamrHierarchy {
                         .collect::<Vec<_>>(),
                 )
             };
-            if r.gpu && stops.is_none() && matches!(params.integration, Integration::Fixed) {
-                let mut slot = self.gpu.lock().unwrap_or_else(|p| {
-                    let mut g = p.into_inner();
-                    *g = None;
-                    g
-                });
-                let gpu = slot.get_or_insert_with(|| {
-                    samr::render::gpu::GpuRenderer::new().map_err(|e| e.to_string())
-                });
-                if let Ok(g) = gpu {
-                    let img = g
-                        .render(&self.kd, field, &camera, &tf, &params)
-                        .map_err(err)?;
-                    return Ok(ffi::RenderResult {
-                        width: img.width,
-                        height: img.height,
-                        evaluations: img.stats.evaluations,
-                        rays: img.stats.rays,
-                        rgba: img.rgba,
-                        on_gpu: true,
-                    });
-                }
-            }
             // A panic during an earlier frame poisons the lock; the cache only holds results,
             // so a fresh one is as good.
             let mut cache = self.render_cache.lock().unwrap_or_else(|poisoned| {
@@ -611,24 +584,38 @@ impl SamrHierarchy {
                 *c = Default::default();
                 c
             });
-            let img = cache
-                .render_with_stops(
+            let mut report = |f| progress.as_mut().report(f);
+            let (img, on_gpu) = if r.gpu {
+                cache.render_preferring_gpu(
                     &self.kd,
                     field,
                     &camera,
                     &tf,
                     &params,
                     stops.as_deref(),
-                    &mut |f| progress.as_mut().report(f),
+                    &mut report,
                 )
-                .map_err(err)?;
+            } else {
+                cache
+                    .render_with_stops(
+                        &self.kd,
+                        field,
+                        &camera,
+                        &tf,
+                        &params,
+                        stops.as_deref(),
+                        &mut report,
+                    )
+                    .map(|img| (img, false))
+            }
+            .map_err(err)?;
             Ok(ffi::RenderResult {
                 width: img.width,
                 height: img.height,
                 evaluations: img.stats.evaluations,
                 rays: img.stats.rays,
                 rgba: img.rgba,
-                on_gpu: false,
+                on_gpu,
             })
         })
     }

@@ -282,6 +282,10 @@ pub fn render_with_stops(
 #[derive(Default)]
 pub struct RenderCache {
     vertices: VertexCache,
+    /// The GPU renderer, made on the first frame that asks for it; `Err` keeps why no
+    /// adapter was found, so later frames do not search again.
+    #[cfg(feature = "gpu")]
+    gpu: Option<Result<gpu::GpuRenderer, String>>,
 }
 
 impl RenderCache {
@@ -299,6 +303,32 @@ impl RenderCache {
         params: &RenderParams,
     ) -> Result<Image, Error> {
         self.render_with_stops(kd, field, camera, tf, params, None, &mut |_| true)
+    }
+
+    /// [`RenderCache::render_with_stops`] on the GPU where it can ([`gpu::GpuRenderer`]: fixed
+    /// steps, no stop points, an adapter found), else on the CPU; also says which ran.
+    #[cfg(feature = "gpu")]
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_preferring_gpu(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+        stops: Option<&[[f64; 3]]>,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<(Image, bool), Error> {
+        if stops.is_none() && params.integration == Integration::Fixed {
+            let slot = self
+                .gpu
+                .get_or_insert_with(|| gpu::GpuRenderer::new().map_err(|e| e.to_string()));
+            if let Ok(g) = slot {
+                return Ok((g.render(kd, field, camera, tf, params)?, true));
+            }
+        }
+        let img = self.render_with_stops(kd, field, camera, tf, params, stops, progress)?;
+        Ok((img, false))
     }
 
     /// [`render_with_stops`] through this cache.
