@@ -13,9 +13,12 @@ use std::time::Instant;
 use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::render::gpu::GpuRenderer;
-use samr::render::{Camera, Image, RenderCache, RenderParams, TransferFunction};
+use samr::render::{Image, RenderCache, RenderParams};
 use samr::synth::{generate, SynthParams};
 use samr::Error;
+
+#[path = "common/view.rs"]
+mod view;
 
 const SIZE: usize = 512;
 
@@ -71,13 +74,7 @@ fn main() -> Result<(), Error> {
             h.num_patches(),
             kd.nodes().len()
         );
-        let (lo, hi) = h.domain_bounds();
-        let c = [0, 1, 2].map(|a| 0.5 * (lo[a] + hi[a]));
-        let diag = (0..3).map(|a| (hi[a] - lo[a]).powi(2)).sum::<f64>().sqrt();
-        let dir = [1.0, 0.7, 0.6];
-        let n = (dir.iter().map(|x| x * x).sum::<f64>()).sqrt();
-        let eye = [0, 1, 2].map(|a| c[a] + 2.2 * diag * dir[a] / n);
-        let cam = Camera::perspective(eye, c, [0.0, 0.0, 1.0], 30.0, SIZE, SIZE);
+        let (cam, diag) = view::view(&h, SIZE, SIZE);
         // SAMR_BENCH_STEP scales the default level-0 step (half the level-0 spacing).
         let scale: f64 = std::env::var("SAMR_BENCH_STEP")
             .ok()
@@ -89,19 +86,7 @@ fn main() -> Result<(), Error> {
         };
         let mut cache = RenderCache::new();
         for field in ["cell", "vertex"] {
-            let (vmin, vmax) = h.field(field)?.range();
-            let tf = TransferFunction::new(
-                vmin,
-                vmax + 1e-9 * (1.0 + vmax.abs()),
-                vec![
-                    [0.0, 0.0, 0.0, 0.0],
-                    [0.1, 0.3, 0.9, 0.05],
-                    [0.3, 0.9, 0.3, 0.2],
-                    [1.0, 0.8, 0.1, 0.4],
-                    [1.0, 0.2, 0.1, 0.8],
-                ],
-            )?
-            .with_unit_distance(0.05 * diag)?;
+            let tf = view::transfer(h.field(field)?.range(), diag)?;
             let s = Instant::now();
             gpu.render(&kd, field, &cam, &tf, &p)?;
             let first = s.elapsed().as_secs_f64();
