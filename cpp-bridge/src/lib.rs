@@ -584,31 +584,18 @@ impl SamrHierarchy {
                 *c = Default::default();
                 c
             });
-            let mut report = |f| progress.as_mut().report(f);
-            let (img, on_gpu) = if r.gpu {
-                cache.render_preferring_gpu(
+            let (img, on_gpu) = cache
+                .render_preferring_gpu(
+                    r.gpu,
                     &self.kd,
                     field,
                     &camera,
                     &tf,
                     &params,
                     stops.as_deref(),
-                    &mut report,
+                    &mut |f| progress.as_mut().report(f),
                 )
-            } else {
-                cache
-                    .render_with_stops(
-                        &self.kd,
-                        field,
-                        &camera,
-                        &tf,
-                        &params,
-                        stops.as_deref(),
-                        &mut report,
-                    )
-                    .map(|img| (img, false))
-            }
-            .map_err(err)?;
+                .map_err(err)?;
             Ok(ffi::RenderResult {
                 width: img.width,
                 height: img.height,

@@ -10,13 +10,13 @@
 
 use std::time::Instant;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::render::gpu::GpuRenderer;
 use samr::render::{Image, RenderCache, RenderParams};
-use samr::synth::{generate, SynthParams};
 use samr::Error;
 
+#[path = "common/cases.rs"]
+mod cases;
 #[path = "common/view.rs"]
 mod view;
 
@@ -52,20 +52,10 @@ fn main() -> Result<(), Error> {
         rayon::current_num_threads()
     );
     for (name, levels) in [
-        ("generated 32³ ×4 levels", 3),
-        ("generated 32³ ×6 levels", 5),
+        ("generated 32³ ×4 levels", 4),
+        ("generated 32³ ×6 levels", 6),
     ] {
-        let h = generate(&SynthParams {
-            seed: 7,
-            root_cells: [32; 3],
-            ratios: vec![[2; 3]; levels],
-            spheres: 4,
-            cluster: ClusterParams {
-                efficiency: 0.8,
-                min_extent: 4,
-            },
-            band: 0.03,
-        })?;
+        let h = cases::render_case(levels)?;
         let kd = KdTree::build(&h)?;
         let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
         println!(

@@ -26,13 +26,14 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::render::{AdaptiveParams, Camera, Integration, RenderCache, RenderParams};
-use samr::synth::{analytic, generate, SynthParams};
+use samr::synth::analytic;
 use samr::Error;
 
+#[path = "common/cases.rs"]
+mod cases;
 #[path = "common/view.rs"]
 mod view;
 
@@ -78,25 +79,14 @@ fn main() -> Result<(), Error> {
             .all(|w| case.contains(w) || frame_words.contains(w))
     };
     let mut cases: Vec<(String, Arc<Hierarchy>)> = Vec::new();
-    for (name, root, levels) in [
-        ("generated 32³ ×4 levels", 32, 3),
-        ("generated 32³ ×6 levels", 32, 5),
+    for (name, levels) in [
+        ("generated 32³ ×4 levels", 4),
+        ("generated 32³ ×6 levels", 6),
     ] {
         if !may_want(name) {
             continue;
         }
-        let h = generate(&SynthParams {
-            seed: 7,
-            root_cells: [root; 3],
-            ratios: vec![[2; 3]; levels],
-            spheres: 4,
-            cluster: ClusterParams {
-                efficiency: 0.8,
-                min_extent: 4,
-            },
-            band: 0.03,
-        })?;
-        cases.push((name.to_string(), h));
+        cases.push((name.to_string(), cases::render_case(levels)?));
     }
     let dir = std::env::args()
         .nth(1)

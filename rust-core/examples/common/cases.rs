@@ -94,6 +94,11 @@ fn synth(
     }
 }
 
+/// The raycaster benchmarks' generated hierarchy: 32³ root cells and `levels` (4 or 6).
+pub fn render_case(levels: usize) -> Result<Arc<Hierarchy>, Error> {
+    generate(&synth(7, [32; 3], levels, 0.8, 0.03))
+}
+
 /// 3 levels, ~2·10⁵ cells, as the shared AMReX advection plotfiles.
 pub fn amrex_like() -> Result<Arc<Hierarchy>, Error> {
     generate(&synth(3, [32, 32, 16], 3, 0.7, 0.05))

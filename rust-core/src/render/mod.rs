@@ -305,12 +305,14 @@ impl RenderCache {
         self.render_with_stops(kd, field, camera, tf, params, None, &mut |_| true)
     }
 
-    /// [`RenderCache::render_with_stops`] on the GPU where it can ([`gpu::GpuRenderer`]: fixed
-    /// steps, no stop points, an adapter found), else on the CPU; also says which ran.
+    /// [`RenderCache::render_with_stops`], with `use_gpu` on the GPU where it can
+    /// ([`gpu::GpuRenderer`]: fixed steps, no stop points, an adapter found), else on the CPU;
+    /// also says which ran.
     #[cfg(feature = "gpu")]
     #[allow(clippy::too_many_arguments)]
     pub fn render_preferring_gpu(
         &mut self,
+        use_gpu: bool,
         kd: &KdTree,
         field: &str,
         camera: &Camera,
@@ -319,7 +321,7 @@ impl RenderCache {
         stops: Option<&[[f64; 3]]>,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<(Image, bool), Error> {
-        if stops.is_none() && params.integration == Integration::Fixed {
+        if use_gpu && stops.is_none() && params.integration == Integration::Fixed {
             let slot = self
                 .gpu
                 .get_or_insert_with(|| gpu::GpuRenderer::new().map_err(|e| e.to_string()));
