@@ -104,6 +104,12 @@ pub(super) struct PolyScratch {
     next: Vec<usize>,
     seen: Vec<bool>,
     lp: Vec<usize>,
+    /// The cell's vertex keys and values relative to the isovalue; one loop's points and
+    /// the faces each lies on.
+    keys: Vec<[i64; 3]>,
+    g: Vec<f64>,
+    loop_pts: Vec<SP>,
+    loop_faces: Vec<u32>,
     tri: Triangulator,
 }
 
@@ -135,8 +141,10 @@ pub(super) fn polyhedron(
     if v.iter().any(|x| !x.val.is_finite()) {
         return;
     }
-    let keys: Vec<[i64; 3]> = v.iter().map(|x| x.key).collect();
-    let mut g = vec![0.0; v.len()];
+    sc.keys.clear();
+    sc.keys.extend(v.iter().map(|x| x.key));
+    sc.g.clear();
+    sc.g.resize(v.len(), 0.0);
     let quads: u32 = faces
         .iter()
         .enumerate()
@@ -145,7 +153,7 @@ pub(super) fn polyhedron(
     for (ii, &iso) in isos.iter().enumerate() {
         let mut inside = 0u32;
         for (i, x) in v.iter().enumerate() {
-            g[i] = x.val - iso;
+            sc.g[i] = x.val - iso;
             inside |= ((x.val >= iso) as u32) << i;
         }
         if inside == 0 || inside == (1 << v.len()) - 1 {
@@ -176,7 +184,7 @@ pub(super) fn polyhedron(
             match n {
                 2 => link(cr[0], cr[1]),
                 4 => {
-                    if decide(f, &keys, &g) {
+                    if decide(f, &sc.keys, &sc.g) {
                         // f0, f2 joined: the crossings around f1 and around f3 pair up.
                         link(cr[0], cr[1]);
                         link(cr[2], cr[3]);
@@ -204,8 +212,12 @@ pub(super) fn polyhedron(
                 sc.lp.push(c);
                 c = sc.next[c];
             }
-            let pts: Vec<SP> = sc.lp.iter().map(|&i| sc.pts[i]).collect();
-            let on: Vec<u32> = sc.lp.iter().map(|&i| sc.faces[i]).collect();
+            let mut pts = std::mem::take(&mut sc.loop_pts);
+            let mut on = std::mem::take(&mut sc.loop_faces);
+            pts.clear();
+            pts.extend(sc.lp.iter().map(|&i| sc.pts[i]));
+            on.clear();
+            on.extend(sc.lp.iter().map(|&i| sc.faces[i]));
             // Triangles with an area that face along the gradient at their centroid (a loop
             // over an ambiguous face is far from planar, and some of its triangulations fold).
             let centroid = |t: [usize; 3]| {
@@ -232,6 +244,8 @@ pub(super) fn polyhedron(
                 g: unit(grad(centroid(t))),
             }));
             sc.tri.out = tris;
+            sc.loop_pts = pts;
+            sc.loop_faces = on;
         }
     }
 }
