@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use super::canonical::{canonical, dependent_or_leaf, octant_cell, vertex_box, Around};
 use crate::decompose::{Block, KdTree, Locator};
-use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, Samples};
 use crate::Error;
 
 /// Resamples cell field `field` of `kd`'s hierarchy to the vertices: a new hierarchy with the
@@ -54,13 +54,6 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         )));
     }
     let finest = h.finest_level();
-    // Every block of the kd decomposition (leaves and refined ones) lies in one patch.
-    let mut blocks_of: Vec<Vec<IndexBox>> = vec![Vec::new(); h.num_patches()];
-    for (_, _, b) in kd.blocks(finest) {
-        if let Some(v) = blocks_of.get_mut(b.patch) {
-            v.push(b.cells);
-        }
-    }
     let rs = Resampler {
         kd,
         field: f,
@@ -76,7 +69,7 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         let level: Vec<Vec<f64>> = lv
             .patches
             .par_iter()
-            .map(|&pid| rs.patch_values(pid, &blocks_of[pid], done))
+            .map(|&pid| rs.patch_values(pid, done))
             .collect();
         for (&pid, v) in lv.patches.iter().zip(level) {
             values[pid] = v;
@@ -125,20 +118,26 @@ impl Resampler<'_> {
         self.field.data[patch].get(cells.linear_index(c))
     }
 
-    /// All vertex values of patch `pid`, x fastest. `blocks` are its kd blocks: a vertex
-    /// strictly inside one has the block's 8 cells around it, all on the patch's level and
-    /// either all leaves or all covered, so eq. 5.1 applies with the patch's own cells and no
-    /// classification is needed. `done` holds the values of all patches of coarser levels.
-    fn patch_values(&self, pid: usize, blocks: &[IndexBox], done: &[Vec<f64>]) -> Vec<f64> {
-        let p = self.kd.hierarchy().patch(pid);
+    /// All vertex values of patch `pid`, x fastest. A vertex whose 8 cells all lie in the
+    /// patch and are all leaves or all covered has them on the patch's level (not dangling,
+    /// and the finest leaf level around it is the patch's, or it is only read at the patch's
+    /// own depth), so eq. 5.1 applies with the patch's own cells and no classification is
+    /// needed: the average in octant order, the same sum the general path forms. Vertices
+    /// between two kd blocks of the patch (a split inside it) qualify too. `done` holds the
+    /// values of all patches of coarser levels.
+    fn patch_values(&self, pid: usize, done: &[Vec<f64>]) -> Vec<f64> {
+        let h = self.kd.hierarchy();
+        let p = h.patch(pid);
         let (l, cells) = (p.level, p.cells);
         let vb = vertex_box(&cells);
-        let mut fast = vec![false; vb.num_cells() as usize];
-        for b in blocks {
-            for v in IndexBox::new(b.lo.map(|x| x + 1), b.hi).cells() {
-                fast[vb.linear_index(v)] = true;
+        let covered = h.covered_mask(pid);
+        let uniform = |v: [i64; 3]| {
+            if (0..3).any(|a| v[a] <= cells.lo[a] || v[a] > cells.hi[a]) {
+                return false;
             }
-        }
+            let first = covered[cells.linear_index(octant_cell(v, 0))];
+            (1..8).all(|oct| covered[cells.linear_index(octant_cell(v, oct))] == first)
+        };
         let shape = vb.shape();
         let plane = (shape[0] * shape[1]) as usize;
         let mut out = vec![0.0; vb.num_cells() as usize];
@@ -160,7 +159,7 @@ impl Resampler<'_> {
                         vb.lo[1] + n / shape[0],
                         vb.lo[2] + k as i64,
                     ];
-                    *slot = if fast[vb.linear_index(v)] {
+                    *slot = if uniform(v) {
                         let mut sum = 0.0;
                         for oct in 0..8 {
                             sum += self.cell_sample(pid, octant_cell(v, oct));
