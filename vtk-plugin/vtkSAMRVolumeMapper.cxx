@@ -358,6 +358,16 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     }
     self->LastEvaluations = out.evaluations;
     self->LastFrameOnGPU = out.on_gpu;
+    const samrcxx::MemoryUse own = (*in.Hierarchy)->memory_use(name);
+    self->LastHierarchyBytes = own.field_bytes;
+    self->LastAccelerationBytes = own.kd_bytes + own.cache_bytes;
+    self->LastResampledBytes = 0;
+    if (source != &**in.Hierarchy)
+    {
+      const samrcxx::MemoryUse resampled = source->memory_use(name);
+      self->LastAccelerationBytes += resampled.kd_bytes + resampled.cache_bytes;
+      self->LastResampledBytes = resampled.field_bytes;
+    }
     if (self->GetUseGPU() && !out.on_gpu)
     {
       vtkWarningWithObjectMacro(self,

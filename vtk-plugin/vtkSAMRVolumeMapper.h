@@ -114,6 +114,16 @@ public:
    */
   vtkGetMacro(LastEvaluations, vtkTypeUInt64);
 
+  /**
+   * Memory after the last frame, in bytes (benchmarks): the rendered array's samples as
+   * converted from the input; the acceleration structures kept across frames (kd trees and
+   * the vertex tables of the render cache); and, for cell data rendered with linear
+   * interpolation, the samples of the cached C0 vertex resampling (0 otherwise).
+   */
+  vtkGetMacro(LastHierarchyBytes, vtkTypeUInt64);
+  vtkGetMacro(LastAccelerationBytes, vtkTypeUInt64);
+  vtkGetMacro(LastResampledBytes, vtkTypeUInt64);
+
   void Render(vtkRenderer* ren, vtkVolume* vol) override;
   double* GetBounds() override;
   using vtkAbstractVolumeMapper::GetBounds;
@@ -134,6 +144,9 @@ protected:
   bool UseGPU = false;
   bool LastFrameOnGPU = false;
   vtkTypeUInt64 LastEvaluations = 0;
+  vtkTypeUInt64 LastHierarchyBytes = 0;
+  vtkTypeUInt64 LastAccelerationBytes = 0;
+  vtkTypeUInt64 LastResampledBytes = 0;
 
 private:
   vtkSAMRVolumeMapper(const vtkSAMRVolumeMapper&) = delete;

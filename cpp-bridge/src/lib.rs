@@ -107,6 +107,16 @@ mod ffi {
         on_gpu: bool,
     }
 
+    /// Bytes held for one field of a hierarchy (for benchmarks).
+    struct MemoryUse {
+        /// The field's samples over all patches.
+        field_bytes: u64,
+        /// The kd tree.
+        kd_bytes: u64,
+        /// The render cache (vertex tables of all fields rendered so far).
+        cache_bytes: u64,
+    }
+
     /// A height-field triangle mesh as flat arrays.
     struct HeightResult {
         /// x, y, z per point.
@@ -158,6 +168,8 @@ mod ffi {
 
         /// Human-readable summary: levels, patches, ratios, fields, kd leaf blocks per patch.
         fn summary(self: &SamrHierarchy) -> Result<String>;
+        /// The bytes of `field`'s samples, the kd tree and the render cache.
+        fn memory_use(self: &SamrHierarchy, field: &str) -> Result<MemoryUse>;
         /// The kd-tree blocks up to `max_level` (< 0: all levels); `leaves_only` drops refined
         /// blocks (a refined block at `max_level` counts as a leaf of the cut tree).
         fn kd_blocks(self: &SamrHierarchy, max_level: i32, leaves_only: bool) -> Result<BlockList>;
@@ -364,6 +376,27 @@ impl SamrHierarchy {
             kd,
             render_cache: Default::default(),
         }
+    }
+
+    /// The render cache, locked. A panic during an earlier frame poisons the lock; the cache
+    /// only holds results, so a fresh one is as good.
+    fn render_cache(&self) -> std::sync::MutexGuard<'_, samr::render::RenderCache> {
+        self.render_cache.lock().unwrap_or_else(|poisoned| {
+            let mut c = poisoned.into_inner();
+            *c = Default::default();
+            c
+        })
+    }
+
+    fn memory_use(&self, field: &str) -> Result<ffi::MemoryUse, String> {
+        guarded("memory_use", || {
+            let f = self.hierarchy.field(field).map_err(|e| e.to_string())?;
+            Ok(ffi::MemoryUse {
+                field_bytes: f.bytes() as u64,
+                kd_bytes: self.kd.heap_bytes() as u64,
+                cache_bytes: self.render_cache().heap_bytes() as u64,
+            })
+        })
     }
 
     fn summary(&self) -> Result<String, String> {
@@ -577,13 +610,7 @@ impl SamrHierarchy {
                         .collect::<Vec<_>>(),
                 )
             };
-            // A panic during an earlier frame poisons the lock; the cache only holds results,
-            // so a fresh one is as good.
-            let mut cache = self.render_cache.lock().unwrap_or_else(|poisoned| {
-                let mut c = poisoned.into_inner();
-                *c = Default::default();
-                c
-            });
+            let mut cache = self.render_cache();
             let (img, on_gpu) = cache
                 .render_preferring_gpu(
                     r.gpu,

@@ -195,9 +195,18 @@ def test_interpolation_type_selects_nearest_or_resampled_linear():
         return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
 
     nearest = image(mapper, vol)
+    field_bytes = mapper.GetLastHierarchyBytes()
+    assert field_bytes > 0 and mapper.GetLastResampledBytes() == 0
+    nearest_accel = mapper.GetLastAccelerationBytes()
+    assert 0 < nearest_accel < field_bytes
     vol.GetProperty().SetInterpolationTypeToLinear()
     linear = image(mapper, vol)
     assert nearest != linear
+    # The resampling has one value per vertex (more than per cell), as f64; its vertex
+    # tables are its own samples, so the acceleration structures only gain its kd tree.
+    assert mapper.GetLastHierarchyBytes() == field_bytes
+    assert mapper.GetLastResampledBytes() > field_bytes
+    assert nearest_accel < mapper.GetLastAccelerationBytes() <= 2 * nearest_accel
 
     c2p = samrvis.vtkSAMRCellToPoint()
     c2p.SetInputConnection(reader.GetOutputPort())

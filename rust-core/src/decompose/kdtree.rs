@@ -100,6 +100,11 @@ impl KdTree {
     pub fn root(&self) -> Option<u32> {
         self.root
     }
+    /// Bytes of the tree itself (nodes and level scales; the hierarchy it refers to not
+    /// counted).
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of_val(self.nodes.as_slice()) + std::mem::size_of_val(self.scale.as_slice())
+    }
     /// Finest-lattice scale of level `l`.
     pub fn scale(&self, l: usize) -> [i64; 3] {
         self.scale[l]

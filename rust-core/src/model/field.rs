@@ -28,6 +28,13 @@ impl Samples {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+    /// Bytes the samples occupy (4 or 8 per sample).
+    pub fn bytes(&self) -> usize {
+        match self {
+            Samples::F32(v) => std::mem::size_of_val(v.as_slice()),
+            Samples::F64(v) => std::mem::size_of_val(v.as_slice()),
+        }
+    }
     /// Sample `i` widened to f64 (exact for both precisions).
     #[inline]
     pub fn get(&self, i: usize) -> f64 {
@@ -67,6 +74,11 @@ pub struct Field {
 }
 
 impl Field {
+    /// Bytes of the samples over all patches.
+    pub fn bytes(&self) -> usize {
+        self.data.iter().map(Samples::bytes).sum()
+    }
+
     /// Smallest and largest sample over all patches.
     pub fn range(&self) -> (f64, f64) {
         let mut r = (f64::INFINITY, f64::NEG_INFINITY);

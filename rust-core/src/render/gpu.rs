@@ -420,7 +420,7 @@ impl GpuRenderer {
         let needed = traverse::rendered_patches(kd, cut, max_level);
         let table = if vertex {
             self.vertices.fill(kd, field, &needed)?;
-            Some(self.vertices.table(field, max_level, &needed))
+            Some(self.vertices.table(fld, max_level, &needed))
         } else {
             None
         };

@@ -293,6 +293,11 @@ impl RenderCache {
         RenderCache::default()
     }
 
+    /// Bytes of the vertex tables held (the GPU's device buffers not counted).
+    pub fn heap_bytes(&self) -> usize {
+        self.vertices.heap_bytes()
+    }
+
     /// [`render`] through this cache.
     pub fn render(
         &mut self,
@@ -435,7 +440,7 @@ fn render_frame(
         Centering::Vertex => {
             let needed = traverse::rendered_patches(kd, &cut, max_level);
             cache.fill(kd, field, &needed)?;
-            Some(cache.table(field, max_level, &needed))
+            Some(cache.table(fld, max_level, &needed))
         }
     };
     let tables = Tables::new(tf, &steps[..=max_level]);

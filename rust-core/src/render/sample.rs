@@ -51,7 +51,16 @@ pub(crate) struct Classifier<'a> {
 #[derive(Default)]
 pub(crate) struct VertexCache {
     hierarchy: Weak<Hierarchy>,
-    fields: HashMap<String, HashMap<(usize, usize), Vec<f64>>>,
+    fields: HashMap<String, HashMap<(usize, usize), Canonical>>,
+}
+
+/// The canonical values of one (patch, depth) pair.
+enum Canonical {
+    /// Equal, bit for bit, to the patch's own f64 samples, which are read instead of a copy:
+    /// so it is wherever the field is already C0 across levels and patches, as the output of
+    /// the cell → vertex resampling (5.3.0.2) is at full depth.
+    Samples,
+    Own(Vec<f64>),
 }
 
 impl VertexCache {
@@ -76,28 +85,54 @@ impl VertexCache {
             .collect();
         missing.sort_unstable();
         missing.dedup();
-        let filled: Vec<Vec<f64>> = missing
+        let filled: Vec<Canonical> = missing
             .par_iter()
-            .map(|&(p, d)| canonical_values(kd, fld, p, d))
+            .map(|&(p, d)| {
+                let values = canonical_values(kd, fld, p, d);
+                match &fld.data[p] {
+                    Samples::F64(own) if same_bits(own, &values) => Canonical::Samples,
+                    _ => Canonical::Own(values),
+                }
+            })
             .collect();
         have.extend(missing.into_iter().zip(filled));
         Ok(())
     }
 
+    /// Bytes of the tables held.
+    pub fn heap_bytes(&self) -> usize {
+        let table = |c: &Canonical| match c {
+            Canonical::Samples => 0,
+            Canonical::Own(v) => std::mem::size_of_val(v.as_slice()),
+        };
+        self.fields
+            .values()
+            .flat_map(|m| m.values())
+            .map(table)
+            .sum()
+    }
+
     /// The frame's view of `field`'s tables for the pairs in `needed` (filled before).
-    pub fn table(
-        &self,
-        field: &str,
+    pub fn table<'a>(
+        &'a self,
+        field: &'a Field,
         max_level: usize,
         needed: &[(usize, usize)],
-    ) -> VertexTable<'_> {
+    ) -> VertexTable<'a> {
         let mut slots: Vec<[Option<&[f64]>; 2]> = Vec::new();
-        if let Some(have) = self.fields.get(field) {
+        if let Some(have) = self.fields.get(&field.name) {
             for &(p, d) in needed {
                 if slots.len() <= p {
                     slots.resize(p + 1, [None; 2]);
                 }
-                slots[p][usize::from(d != max_level)] = have.get(&(p, d)).map(Vec::as_slice);
+                slots[p][usize::from(d != max_level)] = match have.get(&(p, d)) {
+                    Some(Canonical::Own(v)) => Some(v.as_slice()),
+                    Some(Canonical::Samples) => match field.data.get(p) {
+                        Some(Samples::F64(v)) => Some(v.as_slice()),
+                        _ => None,
+                    },
+                    None => None,
+                };
             }
         }
         VertexTable { max_level, slots }
@@ -120,6 +155,11 @@ impl VertexTable<'_> {
         let slot = usize::from(depth != self.max_level);
         self.slots.get(patch).and_then(|s| s[slot]).unwrap_or(&[])
     }
+}
+
+/// Whether `a` and `b` hold the same values bit for bit (NaN included).
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// The vertex samples of `patch`, with the canonical value wherever it can differ: on the
@@ -519,7 +559,7 @@ mod tests {
                 .collect();
             let mut cache = VertexCache::default();
             cache.fill(&kd, "v", &all).unwrap();
-            let t = cache.table("v", max_level, &all);
+            let t = cache.table(h.field("v").unwrap(), max_level, &all);
             for pid in 0..h.num_patches() {
                 let p = h.patch(pid);
                 if p.level > max_level {
@@ -561,5 +601,34 @@ mod tests {
             }
         }
         assert!(checked > 1000);
+    }
+
+    /// The cell → vertex resampling is C0 already: at full depth its canonical values are its
+    /// samples bit for bit, so the cache keeps no copies and reads the samples themselves.
+    #[test]
+    fn resampled_fields_are_read_without_copies() {
+        for h in crate::synth::test_set().unwrap() {
+            let kd = KdTree::build(&h).unwrap();
+            let rh = crate::interp::cell_to_vertex(&kd, "cell").unwrap();
+            let rkd = KdTree::build(&rh).unwrap();
+            let f = rh.field("cell").unwrap();
+            let max_level = rh.finest_level();
+            let all: Vec<(usize, usize)> = (0..rh.num_patches()).map(|p| (p, max_level)).collect();
+            let mut cache = VertexCache::default();
+            cache.fill(&rkd, "cell", &all).unwrap();
+            assert_eq!(cache.heap_bytes(), 0);
+            let t = cache.table(f, max_level, &all);
+            for (p, samples) in f.data.iter().enumerate() {
+                let Samples::F64(own) = samples else {
+                    panic!("resampled samples are f64")
+                };
+                assert_eq!(t.values(p, max_level), own.as_slice());
+            }
+            // The vertex field of the test set is not C0 across patches: copies are kept.
+            let mut other = VertexCache::default();
+            let all: Vec<(usize, usize)> = (0..h.num_patches()).map(|p| (p, max_level)).collect();
+            other.fill(&kd, "vertex", &all).unwrap();
+            assert!(other.heap_bytes() > 0);
+        }
     }
 }
