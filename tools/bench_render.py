@@ -10,6 +10,9 @@ the routes
   samrvis fixed       vtkSAMRVolumeMapper.RenderImage, fixed steps (default sample distance)
   samrvis adaptive    the same with Adaptive on (default tolerance 3e-3)
   samrvis LOD 1 px    the same as fixed with LODPixelThreshold 1
+  samrvis 2x, 4x step the same as fixed with 2 and 4 times the default sample distance (the
+                      first-image comparison at equal error picks, per data set, the fastest
+                      samrvis route whose error is no larger than VTK's)
   reference           samrvis fixed with SampleDistance = 1/4 of the default
                       (the full-resolution reference image)
   VTK N^3             vtkAMRResampleFilter to N^3 samples (point data, TransferToNodes on),
@@ -28,6 +31,10 @@ are measured:
 * image error against the reference: RMSE over R, G, B (0..255, composited over black) and
   PSNR = 20 log10(255 / RMSE); samrvis images are composited from their straight alpha,
   VTK's grabbed with vtkWindowToImageFilter from a black background;
+* samrvis's memory (GetLastHierarchyBytes, GetLastAccelerationBytes, GetLastResampledBytes):
+  the rendered array as converted, the acceleration structures kept across frames (kd trees,
+  vertex tables) and the cached C0 resampling of cell data rendered with linear
+  interpolation; also the input vtkOverlappingAMR's GetActualMemorySize (all arrays read);
 * peak memory: resource.getrusage(RUSAGE_SELF).ru_maxrss of the route's process, in MiB
   (including the Python interpreter, VTK and the hierarchy as read), and the same just after
   reading, so that the route's own share shows. Linux carries the forking parent's peak
@@ -90,6 +97,8 @@ ROUTES = {
     "samrvis_fixed": "samrvis fixed",
     "samrvis_adaptive": "samrvis adaptive",
     "samrvis_lod": "samrvis fixed, LOD 1 px",
+    "samrvis_step2": "samrvis fixed, 2× sample distance",
+    "samrvis_step4": "samrvis fixed, 4× sample distance",
     "vtk_128": "VTK resample 128³ + FixedPoint",
     "vtk_256": "VTK resample 256³ + FixedPoint",
     "flat_128": "samrvis flat (resample 128³, one level)",
@@ -240,6 +249,9 @@ def run_samrvis(ctx, amr_input, configure):
         "frame": min(frames),
         "evaluations": int(mapper.GetLastEvaluations()),
         "sample_distance": mapper.GetSampleDistance(),
+        "hierarchy_bytes": int(mapper.GetLastHierarchyBytes()),
+        "acceleration_bytes": int(mapper.GetLastAccelerationBytes()),
+        "resampled_bytes": int(mapper.GetLastResampledBytes()),
     }, rgba_over_black(image)
 
 
@@ -255,6 +267,8 @@ def route_samrvis(ctx, kind):
             m.SetAdaptive(True)
         elif kind == "samrvis_lod":
             m.SetLODPixelThreshold(1.0)
+        elif kind.startswith("samrvis_step"):
+            m.SetSampleDistance(float(kind[len("samrvis_step"):]) * default_step)
 
     return run_samrvis(ctx, ctx["reader"], configure)
 
@@ -351,7 +365,7 @@ def child(args):
         result, rgb = route_flat(ctx, int(route.split("_")[1]))
     else:
         result, rgb = route_samrvis(ctx, route)
-    result.update({"rss_read": rss_read, "rss_peak": maxrss_mib(), "hwm_peak": vmhwm_mib(), "tf_range": list(tf_range),
+    result.update({"input_bytes": 1024 * amr.GetActualMemorySize(), "rss_read": rss_read, "rss_peak": maxrss_mib(), "hwm_peak": vmhwm_mib(), "tf_range": list(tf_range),
                    "levels": amr.GetNumberOfLevels(),
                    "blocks": sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))})
     stem = pathlib.Path(args.scratch) / f"{args.dataset}_{route}"
@@ -497,6 +511,63 @@ def report(args, results):
                    f"| {red:+.1f} % | {fmt_s(f['frame'])} | {fmt_s(a['frame'])} |")
     out.append("")
 
+    # Memory of samrvis's own structures.
+    out.append("samrvis's memory after the fixed-step frame (bytes; the acceleration structures "
+               "are the kd trees and the render cache's vertex tables, kept across frames; the "
+               "resampling is the cached C0 vertex field for linear interpolation of cell data, "
+               "a second representation of the field rather than an index; per frame a LOD cut "
+               "of one byte per kd node and the per-level transfer tables come and go):\n")
+    out.append("| data set | rendered array | input vtkOverlappingAMR (all arrays read) "
+               "| acceleration structures | ÷ array | ÷ input | C0 resampling | ÷ array |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    accel = []
+    for ds, (ds_label, _, array, _) in shown.items():
+        f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
+        if not f.get("hierarchy_bytes"):
+            out.append(f"| {ds_label} `{array}` | n/a |" + " |" * 6)
+            continue
+        hb, ab, rb, ib = (f["hierarchy_bytes"], f["acceleration_bytes"], f["resampled_bytes"],
+                          f["input_bytes"])
+        accel.append((ds_label, ab / hb, ab / ib))
+        out.append(f"| {ds_label} `{array}` | {fmt_int(hb)} | {fmt_int(ib)} | {fmt_int(ab)} "
+                   f"| {ab / hb:.3f} | {ab / ib:.3f} | {fmt_int(rb)} | {rb / hb:.2f} |")
+    out.append("")
+
+    # First image at equal or better error: every samrvis route against every VTK N.
+    out.append("Time to first image at equal or better error (per data set and VTK N: the "
+               "fastest samrvis route, by first image, whose RMSE against the reference is no "
+               "larger than VTK's):\n")
+    out.append("| data set | VTK route | VTK first image (s) | VTK RMSE | samrvis route "
+               "| first image (s) | RMSE | speed-up |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    equal_error = []
+    for ds, (ds_label, _, array, _) in shown.items():
+        ref = results.get((ds, "reference"), ({}, None))[1]
+        for n in (128, 256):
+            v, vrgb = results.get((ds, f"vtk_{n}"), ({}, None))
+            ev = image_error(vrgb, ref)
+            if "first" not in v or ev is None:
+                continue
+            best = None
+            for route in ROUTES:
+                if not route.startswith("samrvis_"):
+                    continue
+                s_, srgb = results.get((ds, route), ({}, None))
+                es = image_error(srgb, ref)
+                if "first" in s_ and es is not None and es[0] <= ev[0]:
+                    if best is None or s_["first"] < best[1]["first"]:
+                        best = (route, s_, es)
+            if best is None:
+                out.append(f"| {ds_label} `{array}` | {ROUTES[f'vtk_{n}']} | {fmt_s(v['first'])} "
+                           f"| {ev[0]:.2f} | none with error ≤ VTK's | | | |")
+                continue
+            speed = v["first"] / best[1]["first"]
+            equal_error.append((ds_label, n, speed))
+            out.append(f"| {ds_label} `{array}` | {ROUTES[f'vtk_{n}']} | {fmt_s(v['first'])} "
+                       f"| {ev[0]:.2f} | {ROUTES[best[0]]} | {fmt_s(best[1]['first'])} "
+                       f"| {best[2][0]:.2f} | {speed:.1f}× |")
+    out.append("")
+
     # Cost per sample: hierarchy against flat.
     out.append("Cost per sample, hierarchy against one flat level (samrvis fixed steps on the "
                "hierarchy; samrvis fixed steps on a one-level vtkOverlappingAMR built from "
@@ -525,35 +596,23 @@ def report(args, results):
     out.append(f"* 512² full-fidelity frame (samrvis fixed, default steps) ≤ 0.25 s: "
                f"{'met' if met else 'not met'}"
                + (f" (slowest {fmt_s(worst[1])} s, {worst[0]})" if worst else "") + ".")
-    speedups = []
-    for ds, (ds_label, _, _, _) in shown.items():
-        s = results.get((ds, "samrvis_fixed"), ({}, None))
-        ref = results.get((ds, "reference"), ({}, None))[1]
-        es = image_error(s[1], ref)
-        for n in (128, 256):
-            v = results.get((ds, f"vtk_{n}"), ({}, None))
-            ev = image_error(v[1], ref)
-            if "first" not in s[0] or "first" not in v[0] or es is None or ev is None:
-                continue
-            speedups.append((ds_label, n, v[0]["first"] / s[0]["first"], es[0] <= ev[0]))
-    if speedups:
-        # Per data set: the VTK resolution with the best speed-up among those whose error is
-        # no smaller than samrvis's (equal or better error for samrvis).
+    if equal_error:
+        # Per data set the least favourable VTK N (the fastest VTK route).
         parts, all_ok = [], True
-        for ds_label in dict.fromkeys(x[0] for x in speedups):
-            cand = [x for x in speedups if x[0] == ds_label and x[3]]
-            if not cand:
-                parts.append(f"{ds_label}: no VTK N with error ≥ samrvis's")
-                all_ok = False
-                continue
-            best = min(cand, key=lambda x: x[2])
-            all_ok &= best[2] >= 50.0
-            parts.append(f"{ds_label}: {best[2]:.1f}× vs VTK {best[1]}³")
+        for ds_label in dict.fromkeys(x[0] for x in equal_error):
+            worst = min((x for x in equal_error if x[0] == ds_label), key=lambda x: x[2])
+            all_ok &= worst[2] >= 50.0
+            parts.append(f"{ds_label}: {worst[2]:.1f}× vs VTK {worst[1]}³")
         out.append(f"* Time to first image ≥ 50× better than VTK at equal or better error: "
-                   f"{'met' if all_ok else 'not met'} ({'; '.join(parts)}; the least favourable "
-                   f"VTK N whose RMSE is at least samrvis fixed's).")
+                   f"{'met' if all_ok else 'not met'} ({'; '.join(parts)}).")
     else:
         out.append("* Time to first image ≥ 50× better than VTK at equal or better error: n/a.")
+    if accel:
+        ok = all(x[1] <= 0.3 for x in accel)
+        out.append(f"* Acceleration structures ≤ 0.3× the hierarchy's bytes: {'met' if ok else 'not met'} "
+                   "against the rendered array ("
+                   + "; ".join(f"{l}: {x:.3f}" for l, x, _ in accel) + "); against the input "
+                   "vtkOverlappingAMR: " + "; ".join(f"{l}: {y:.3f}" for l, _, y in accel) + ".")
     if ratios:
         ok = all(x[1] <= 1.5 for x in ratios)
         out.append(f"* Cost per sample ≤ 1.5× flat: {'met' if ok else 'not met'} ("

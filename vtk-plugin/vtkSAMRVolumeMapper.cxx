@@ -371,8 +371,8 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     if (self->GetUseGPU() && !out.on_gpu)
     {
       vtkWarningWithObjectMacro(self,
-        << "UseGPU is on, but this frame was rendered on the CPU (no GPU adapter, adaptive "
-           "integration, or opaque geometry to intermix)");
+        << "UseGPU is on, but this frame was rendered on the CPU (no GPU adapter, or "
+           "adaptive integration)");
     }
   }
   catch (const std::exception& e)

@@ -91,10 +91,10 @@ public:
 
   ///@{
   /**
-   * Render on the GPU through wgpu (thesis 5.5.1–5.5.2; default off). Used for fixed steps
-   * without opaque geometry to intermix (RenderImage, or a scene with volumes only); frames
-   * with adaptive integration or a depth buffer to honour, and machines without a GPU
-   * adapter, render on the CPU (with a warning). GetLastFrameOnGPU() tells which ran.
+   * Render on the GPU through wgpu (thesis 5.5.1–5.5.2; default off). Used for fixed steps,
+   * in RenderImage and in scenes (rays stop at the opaque geometry of the depth buffer as on
+   * the CPU); frames with adaptive integration, and machines without a GPU adapter, render
+   * on the CPU (with a warning). GetLastFrameOnGPU() tells which ran.
    */
   vtkSetMacro(UseGPU, bool);
   vtkGetMacro(UseGPU, bool);

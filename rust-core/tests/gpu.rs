@@ -12,7 +12,8 @@ use samr::decompose::KdTree;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::render::gpu::GpuRenderer;
 use samr::render::{
-    render, Camera, Classification, Image, Integration, RenderParams, TransferFunction,
+    render, render_with_stops, Camera, Classification, Image, Integration, RenderParams,
+    TransferFunction,
 };
 use samr::synth::test_set;
 
@@ -217,6 +218,71 @@ fn gpu_frames_are_deterministic_and_reuse_uploads() {
     let c = g.render(&kd, "vertex", &cam, &tf, &p).unwrap();
     assert_eq!(a.rgba, b.rgba);
     assert_eq!(b.rgba, c.rgba);
+}
+
+/// Opaque geometry (stop points, as vtkSAMRVolumeMapper reads them from the depth buffer)
+/// ends the GPU's rays where it ends the CPU's: on the left half of the image every ray stops
+/// at the depth of the domain's centre, the right half has no geometry.
+#[test]
+fn gpu_rays_stop_at_opaque_geometry_like_the_cpu() {
+    let mut g = gpu();
+    let (w, hgt) = (40, 36);
+    let stops: Vec<[f64; 3]> = (0..w * hgt)
+        .map(|i| {
+            if i % w < w / 2 {
+                [0.5; 3]
+            } else {
+                [f64::NAN; 3]
+            }
+        })
+        .collect();
+    for h in &test_set().unwrap()[..3] {
+        let kd = KdTree::build(h).unwrap();
+        for field in ["cell", "vertex"] {
+            let (vmin, vmax) = h.field(field).unwrap().range();
+            let tf = ramp_tf(vmin, vmax);
+            let cam =
+                Camera::perspective([1.8, 1.5, -0.7], [0.5; 3], [0.0, 0.0, 1.0], 40.0, w, hgt);
+            let p = RenderParams::default();
+            let cpu =
+                render_with_stops(&kd, field, &cam, &tf, &p, Some(&stops), &mut |_| true).unwrap();
+            let img = g
+                .render_with_stops(&kd, field, &cam, &tf, &p, Some(&stops))
+                .unwrap();
+            let (rmse, max) = diff(&cpu, &img);
+            assert!(
+                rmse <= RMSE_MAX && max <= DIFF_MAX,
+                "{field}: RMSE {rmse:.3}/255, max {max}/255"
+            );
+            // The stops change the left half and only it.
+            let open = g.render(&kd, field, &cam, &tf, &p).unwrap();
+            let alpha = |im: &Image, x: usize, y: usize| im.rgba[4 * (y * w + x) + 3];
+            let (mut less, mut same) = (0, true);
+            for y in 0..hgt {
+                for x in 0..w {
+                    if x < w / 2 {
+                        less += usize::from(alpha(&img, x, y) + 0.02 < alpha(&open, x, y));
+                    } else {
+                        same &= alpha(&img, x, y) == alpha(&open, x, y);
+                    }
+                }
+            }
+            assert!(same, "{field}: pixels without geometry changed");
+            assert!(
+                less > w * hgt / 8,
+                "{field}: only {less} pixels lost opacity"
+            );
+        }
+    }
+    // A stop list of the wrong size is an error, not a crash.
+    let h = &test_set().unwrap()[0];
+    let kd = KdTree::build(h).unwrap();
+    let cam = Camera::perspective([1.8, 1.5, 1.7], [0.5; 3], [0.0, 0.0, 1.0], 40.0, 8, 8);
+    let tf = ramp_tf(0.0, 2.0);
+    let p = RenderParams::default();
+    assert!(g
+        .render_with_stops(&kd, "cell", &cam, &tf, &p, Some(&stops))
+        .is_err());
 }
 
 #[test]

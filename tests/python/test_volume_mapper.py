@@ -108,12 +108,14 @@ def test_every_dataset_renders_in_a_scene(d):
     assert off < 0.03 * len(pixels), f"{name}: {off} pixels differ between windowless and scene"
 
 
-def test_opaque_geometry_occludes_and_intermixes():
+@pytest.mark.parametrize("use_gpu", [False, True], ids=["cpu", "gpu"])
+def test_opaque_geometry_occludes_and_intermixes(use_gpu):
     name, rel, make_reader, arrays = DATASETS[2]  # Chombo: a cube [0, 8]^3
     path = DATA_DIR / rel
     if not path.exists():
         pytest.skip(f"data set {path} is missing")
     vol, mapper, b = volume_for(make_reader(path), arrays[0])
+    mapper.SetUseGPU(use_gpu)
     ren, win = scene(vol)
     ren.ResetCamera()
     cam = ren.GetActiveCamera()
@@ -142,6 +144,8 @@ def test_opaque_geometry_occludes_and_intermixes():
     ren.AddActor(front)
     ren.ResetCameraClippingRange()
     covered = grab(win)
+    # With geometry in the depth buffer the GPU path still runs (its rays stop there too).
+    assert mapper.GetLastFrameOnGPU() == use_gpu
     row = SIZE // 2
     left = [covered[row * SIZE + x] for x in range(2, SIZE // 2 - 2)]
     assert all(p[0] >= 250 and p[1] <= 3 and p[2] <= 3 for p in left), "volume leaks through"

@@ -28,8 +28,8 @@
 //!
 //! Differences from the CPU path: f32 arithmetic throughout (the CPU accumulates in f64 by
 //! default), so pixels agree to ~10⁻³ rather than bit for bit; only
-//! [`Integration::Fixed`] is supported (adaptive integration is an error); there are no
-//! stop points; [`RenderStats`] only counts `lod_blocks`. Opacity α_0 is capped at
+//! [`Integration::Fixed`] is supported (adaptive integration is an error); [`RenderStats`]
+//! only counts `lod_blocks`. Opacity α_0 is capped at
 //! 1 − 2⁻²⁴ (f32), not 1 − 10⁻¹². GPU failures (no adapter, validation, out of memory)
 //! are reported as [`Error::InvalidArgument`] with a message starting "GPU" or "no GPU".
 //!
@@ -141,6 +141,7 @@ impl GpuRenderer {
                 entry(3, ro),
                 entry(4, ro),
                 entry(5, wgpu::BufferBindingType::Storage { read_only: false }),
+                entry(6, ro),
             ],
         });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -184,6 +185,23 @@ impl GpuRenderer {
         camera: &Camera,
         tf: &TransferFunction,
         params: &RenderParams,
+    ) -> Result<Image, Error> {
+        self.render_with_stops(kd, field, camera, tf, params, None)
+    }
+
+    /// [`GpuRenderer::render`] with opaque geometry: per pixel (rows top to bottom) the
+    /// world point where a surface stops the ray, non-finite where none, as
+    /// [`super::render_with_stops`] takes them. The stop's ray parameter is computed here in
+    /// f64 with the CPU path's formula and uploaded per pixel, so both paths end each ray at
+    /// the same depth.
+    pub fn render_with_stops(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+        stops: Option<&[[f64; 3]]>,
     ) -> Result<Image, Error> {
         let frame = camera.frame()?;
         let h = kd.hierarchy();
@@ -248,6 +266,33 @@ impl GpuRenderer {
         }
         let root = kd.root().unwrap_or(NONE);
 
+        // Ray ends at opaque geometry (render_frame's rule), or one unused entry.
+        let stop_t: Vec<f32> = match stops {
+            Some(s) => {
+                if s.len() != frame.width * frame.height {
+                    return Err(Error::InvalidArgument(format!(
+                        "{} stop points for a {}×{} image",
+                        s.len(),
+                        frame.width,
+                        frame.height
+                    )));
+                }
+                (0..frame.height)
+                    .flat_map(|y| (0..frame.width).map(move |x| (x, y)))
+                    .map(|(x, y)| {
+                        let stop = DVec3::from(s[y * frame.width + x]);
+                        if stop.is_finite() {
+                            let (o, d) = frame.ray(x, y);
+                            ((stop - o).dot(d) / d.length_squared()) as f32
+                        } else {
+                            f32::INFINITY
+                        }
+                    })
+                    .collect()
+            }
+            None => vec![f32::INFINITY],
+        };
+
         // Transfer function: the user's RGBA table as f32, classified exactly per sample
         // (3.4.1; the CPU path's resampled tables agree with it to 10⁻⁶). On lavapipe the
         // logarithm and exponential per sample cost less than reading per-level step tables
@@ -266,7 +311,8 @@ impl GpuRenderer {
         let v3 = |v: DVec3| [f(v.x), f(v.y), f(v.z)];
         let flags = u32::from(fld.centering == Centering::Vertex)
             | (u32::from(p.classification == Classification::Pre) << 1)
-            | (u32::from(!p.opacity_correction) << 2);
+            | (u32::from(!p.opacity_correction) << 2)
+            | (u32::from(stops.is_some()) << 3);
         let mut pw: Vec<u32> = Vec::with_capacity(PARAM_WORDS);
         pw.extend(v3(eye));
         pw.push(u32::from(frame.perspective));
@@ -314,6 +360,7 @@ impl GpuRenderer {
         );
         let blocks_buf = init("blocks", bytemuck::cast_slice(&recs), storage);
         let tf_buf = init("transfer function", bytemuck::cast_slice(&tfw), storage);
+        let stop_buf = init("stops", bytemuck::cast_slice(&stop_t), storage);
         let out_buf = dev.create_buffer(&wgpu::BufferDescriptor {
             label: Some("image"),
             size: out_bytes,
@@ -342,6 +389,7 @@ impl GpuRenderer {
                 bind(3, &scene.samples),
                 bind(4, &tf_buf),
                 bind(5, &out_buf),
+                bind(6, &stop_buf),
             ],
         });
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {

@@ -64,6 +64,8 @@ struct Block {
 // The user's RGBA table.
 @group(0) @binding(4) var<storage, read> tf: array<vec4<f32>>;
 @group(0) @binding(5) var<storage, read_write> out_px: array<vec4<f32>>;
+// Per pixel the ray parameter where opaque geometry stops the ray (flags bit 3; +inf: none).
+@group(0) @binding(6) var<storage, read> stop_t: array<f32>;
 
 fn is_finite(v: f32) -> bool {
     return (bitcast<u32>(v) & 0x7f800000u) != 0x7f800000u;
@@ -214,7 +216,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let dom = slab(o, d, P.dom_lo, P.dom_hi);
     let ta = max(dom.x, 0.0);
-    let tb = dom.y;
+    var tb = dom.y;
+    if ((P.flags & 8u) != 0u) {
+        tb = min(tb, stop_t[gid.y * P.width + gid.x]);
+    }
     let uncorrected = (P.flags & 4u) != 0u;
     // Pre-classification matters for vertex data only (cell data is nearest neighbour).
     let pre = (P.flags & 3u) == 3u;

@@ -311,7 +311,7 @@ impl RenderCache {
     }
 
     /// [`RenderCache::render_with_stops`], with `use_gpu` on the GPU where it can
-    /// ([`gpu::GpuRenderer`]: fixed steps, no stop points, an adapter found), else on the CPU;
+    /// ([`gpu::GpuRenderer`]: fixed steps and an adapter found), else on the CPU;
     /// also says which ran.
     #[cfg(feature = "gpu")]
     #[allow(clippy::too_many_arguments)]
@@ -326,12 +326,15 @@ impl RenderCache {
         stops: Option<&[[f64; 3]]>,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<(Image, bool), Error> {
-        if use_gpu && stops.is_none() && params.integration == Integration::Fixed {
+        if use_gpu && params.integration == Integration::Fixed {
             let slot = self
                 .gpu
                 .get_or_insert_with(|| gpu::GpuRenderer::new().map_err(|e| e.to_string()));
             if let Ok(g) = slot {
-                return Ok((g.render(kd, field, camera, tf, params)?, true));
+                return Ok((
+                    g.render_with_stops(kd, field, camera, tf, params, stops)?,
+                    true,
+                ));
             }
         }
         let img = self.render_with_stops(kd, field, camera, tf, params, stops, progress)?;
