@@ -2,7 +2,7 @@
 //! sized like the shared datasets (AMReX advection: 3 levels, ~2·10⁵ cells; Enzo moving7:
 //! 8 levels with ratio 2) and one large one (~10⁴ patches on 6 levels, as bench_decompose).
 //! Reports triangles, time, triangles/s and open (boundary) edges for cell faces, vertex data
-//! and smooth (resampled) cell data.
+//! and smooth (resampled) cell data; the last two with and without triangle reduction.
 //! Run: `cargo run --release -p samr --example bench_iso [threads]` (`BENCH_ISO_CASE=amrex`,
 //! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path).
 
@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use samr::decompose::KdTree;
-use samr::iso::{contour, IsoMesh, IsoMode};
+use samr::iso::{contour_with_progress, IsoMesh, IsoMode};
 
 #[path = "common/cases.rs"]
 mod cases;
@@ -101,22 +101,40 @@ fn main() -> Result<(), samr::Error> {
                     }
                 })
                 .collect();
-            // Warm-up, then the best of 2.
-            let mut m = contour(&kd, field, &isos, mode, h.finest_level())?;
-            let mut best = f64::INFINITY;
-            for _ in 0..2 {
-                let t = Instant::now();
-                m = contour(&kd, field, &isos, mode, h.finest_level())?;
-                best = best.min(t.elapsed().as_secs_f64());
+            // The trilinear paths with and without triangle reduction (split cells and the
+            // merge across cells); cell faces have none.
+            let reductions: &[bool] = if field == "cell" && mode == IsoMode::Faces {
+                &[true]
+            } else {
+                &[true, false]
+            };
+            for &reduce in reductions {
+                let run = || {
+                    let top = h.finest_level();
+                    contour_with_progress(&kd, field, &isos, mode, top, reduce, &mut |_| true)
+                };
+                // Warm-up, then the best of 2.
+                let mut m = run()?;
+                let mut best = f64::INFINITY;
+                for _ in 0..2 {
+                    let t = Instant::now();
+                    m = run()?;
+                    best = best.min(t.elapsed().as_secs_f64());
+                }
+                let (open, over) = edge_stats(&m);
+                let label = if reduce {
+                    label.to_string()
+                } else {
+                    format!("{label}, no red.")
+                };
+                println!(
+                    "  {label:<29} 3 isovalues: {:>9} triangles {:>9} points {:>8.4} s {:>6.2} Mtri/s | open edges {open} (domain boundary), edges used > 2×: {over}",
+                    m.triangles.len(),
+                    m.points.len(),
+                    best,
+                    m.triangles.len() as f64 / best / 1e6
+                );
             }
-            let (open, over) = edge_stats(&m);
-            println!(
-                "  {label:<19} 3 isovalues: {:>9} triangles {:>9} points {:>8.4} s {:>6.2} Mtri/s | open edges {open} (domain boundary), edges used > 2×: {over}",
-                m.triangles.len(),
-                m.points.len(),
-                best,
-                m.triangles.len() as f64 / best / 1e6
-            );
         }
     }
     Ok(())

@@ -242,36 +242,46 @@ fn vertex_surfaces_are_watertight_and_t_vertex_free() {
     }
 }
 
-/// The split-cell reduction keeps the surface watertight, never adds triangles and removes
-/// some on every generated hierarchy (their surfaces cross level boundaries).
+/// The reductions — split cells, and the merge across groups of regular cells — keep the
+/// surface watertight and its boundary on the domain unchanged, never add triangles and
+/// remove some on every generated hierarchy (ratios 2 and 4, level jumps), for vertex data
+/// and for resampled cell data.
 #[test]
 fn reduction_removes_triangles_and_keeps_the_surface_closed() {
     for (i, h) in hierarchies().iter().enumerate() {
         let kd = KdTree::build(h).unwrap();
         let (lo, hi) = h.domain_bounds();
         let isos = isovalues(h, "vertex", 3);
-        let run = |reduce| {
-            let m = contour_with_progress(
-                &kd,
-                "vertex",
-                &isos,
-                IsoMode::Faces,
-                h.finest_level(),
-                reduce,
-                &mut |_| true,
-            )
-            .unwrap();
-            check_mesh(&m, lo, hi, false, &format!("h{i} reduce {reduce}"))
-        };
-        let (reduced, full) = (run(true), run(false));
-        assert_eq!(reduced.open, full.open, "h{i}: the boundary is unchanged");
-        assert!(
-            reduced.triangles < full.triangles,
-            "h{i}: {} reduced vs {} unreduced",
-            reduced.triangles,
-            full.triangles
-        );
-        eprintln!("h{i}: {} → {} triangles", full.triangles, reduced.triangles);
+        for (field, mode) in [("vertex", IsoMode::Faces), ("cell", IsoMode::Smooth)] {
+            let run = |reduce| {
+                let m = contour_with_progress(
+                    &kd,
+                    field,
+                    &isos,
+                    mode,
+                    h.finest_level(),
+                    reduce,
+                    &mut |_| true,
+                )
+                .unwrap();
+                check_mesh(&m, lo, hi, false, &format!("h{i} {field} reduce {reduce}"))
+            };
+            let (reduced, full) = (run(true), run(false));
+            assert_eq!(
+                reduced.open, full.open,
+                "h{i} {field}: the boundary is unchanged"
+            );
+            assert!(
+                reduced.triangles < full.triangles,
+                "h{i} {field}: {} reduced vs {} unreduced",
+                reduced.triangles,
+                full.triangles
+            );
+            eprintln!(
+                "h{i} {field}: {} → {} triangles",
+                full.triangles, reduced.triangles
+            );
+        }
     }
 }
 
@@ -697,5 +707,191 @@ fn samples_equal_to_the_isovalue_keep_the_surface_a_manifold() {
                 eprintln!("{what}: {st:?}");
             }
         }
+    }
+}
+
+/// One level of `n` cells of spacing `1/n[0]`, as two patches cut at `x = cut` (a block
+/// boundary and several work units), with the fields of `f` ([`with_field`]).
+fn single_level(n: [i64; 3], cut: i64, f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
+    let h = 1.0 / n[0] as f64;
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    b.add_level([h; 3], [1; 3]);
+    b.add_patch(0, IndexBox::new([0; 3], [cut - 1, n[1] - 1, n[2] - 1]))
+        .unwrap();
+    b.add_patch(
+        0,
+        IndexBox::new([cut, 0, 0], [n[0] - 1, n[1] - 1, n[2] - 1]),
+    )
+    .unwrap();
+    with_field(&b.build().unwrap(), f)
+}
+
+fn contour_v(kd: &KdTree, field: &str, isos: &[f64], reduce: bool) -> IsoMesh {
+    contour_with_progress(kd, field, isos, IsoMode::Faces, 0, reduce, &mut |_| true).unwrap()
+}
+
+/// Squared distance from `p` to triangle `t` (closest point by Voronoi regions).
+fn dist2_to_triangle(p: [f64; 3], [a, b, c]: [[f64; 3]; 3]) -> f64 {
+    let d2 = |q: [f64; 3]| dot(sub(p, q), sub(p, q));
+    let at = |o: [f64; 3], e: [f64; 3], s: f64| [0, 1, 2].map(|k| o[k] + s * e[k]);
+    let (ab, ac, ap, bp, cp) = (sub(b, a), sub(c, a), sub(p, a), sub(p, b), sub(p, c));
+    let (d1, d2_, d3, d4, d5, d6) = (
+        dot(ab, ap),
+        dot(ac, ap),
+        dot(ab, bp),
+        dot(ac, bp),
+        dot(ab, cp),
+        dot(ac, cp),
+    );
+    if d1 <= 0.0 && d2_ <= 0.0 {
+        return d2(a);
+    }
+    if d3 >= 0.0 && d4 <= d3 {
+        return d2(b);
+    }
+    if d6 >= 0.0 && d5 <= d6 {
+        return d2(c);
+    }
+    let (vc, vb, va) = (d1 * d4 - d3 * d2_, d5 * d2_ - d1 * d6, d3 * d6 - d5 * d4);
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return d2(at(a, ab, d1 / (d1 - d3)));
+    }
+    if vb <= 0.0 && d2_ >= 0.0 && d6 <= 0.0 {
+        return d2(at(a, ac, d2_ / (d2_ - d6)));
+    }
+    if va <= 0.0 && d4 >= d3 && d5 >= d6 {
+        return d2(at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
+    }
+    let (v, w) = (vb / (va + vb + vc), vc / (va + vb + vc));
+    d2([0, 1, 2].map(|k| a[k] + v * ab[k] + w * ac[k]))
+}
+
+/// Triangle area per isovalue.
+fn areas(m: &IsoMesh, isos: &[f64]) -> Vec<f64> {
+    isos.iter()
+        .map(|&iso| {
+            m.triangles
+                .iter()
+                .filter(|t| m.values[t[0] as usize] == iso)
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| m.points[i as usize]);
+                    let n = cross(sub(b, a), sub(c, a));
+                    0.5 * dot(n, n).sqrt()
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// The merge across cells (compact cubes, 5.4.3.3) on a plane: far fewer triangles than
+/// marching cubes, the same boundary, exactly planar (every triangle in the plane, facing
+/// along the gradient, together covering the same area: no overlap, no fold), only
+/// marching cubes points, and still exact under sign inversion and for any thread count.
+#[test]
+fn planar_fields_merge_across_cells() {
+    let g = [0.37, 0.61, 0.83];
+    let gl = dot(g, g).sqrt();
+    let f = |p: [f64; 3]| dot(g, p);
+    let h = single_level([21, 19, 17], 11, &f);
+    let kd = KdTree::build(&h).unwrap();
+    let (lo, hi) = h.domain_bounds();
+    let isos = [0.4123, 0.7719, 1.1357];
+    let full = contour_v(&kd, "v", &isos, false);
+    let red = contour_v(&kd, "v", &isos, true);
+    let sf = check_mesh(&full, lo, hi, false, "plane unreduced");
+    let sr = check_mesh(&red, lo, hi, false, "plane reduced");
+    assert_eq!(sr.open, sf.open, "the boundary on the domain's faces stays");
+    assert!(
+        2 * sr.triangles < sf.triangles,
+        "{} reduced vs {} marching cubes triangles",
+        sr.triangles,
+        sf.triangles
+    );
+    eprintln!("plane: {} → {} triangles", sf.triangles, sr.triangles);
+    for t in &red.triangles {
+        let [a, b, c] = t.map(|i| red.points[i as usize]);
+        let n = cross(sub(b, a), sub(c, a));
+        let cosine = dot(n, g) / (dot(n, n).sqrt() * gl);
+        assert!(cosine > 1.0 - 1e-9, "triangle off the plane: {cosine}");
+    }
+    for (p, &v) in red.points.iter().zip(&red.values) {
+        assert!((f(*p) - v).abs() < 1e-12, "point off the plane");
+    }
+    for (ar, af) in areas(&red, &isos).iter().zip(areas(&full, &isos)) {
+        assert!((ar - af).abs() <= 1e-9 * af, "area {ar} vs {af}");
+    }
+    let bits = |m: &IsoMesh| {
+        let mut v: Vec<[u64; 3]> = m.points.iter().map(|p| p.map(f64::to_bits)).collect();
+        v.sort_unstable();
+        v
+    };
+    let all = bits(&full);
+    assert!(bits(&red).iter().all(|p| all.binary_search(p).is_ok()));
+    let neg = contour_v(&kd, "nv", &isos.map(|x| -x), true);
+    assert_eq!(oriented_set(&red, false), oriented_set(&neg, true));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| contour_v(&kd, "v", &isos, true));
+    assert_eq!(one, red);
+}
+
+/// On curved surfaces the merge stops where the new triangles would leave the trilinear
+/// isosurface: every marching cubes point (an exact point of it) lies within a tenth of a
+/// cell of the reduced surface, from a gently curved sphere (radius ~10 cells, merged a lot)
+/// to a tight one (radius ~2.5 cells, merged little).
+#[test]
+fn curved_fields_merge_within_the_distance_bound() {
+    let n = 30;
+    let cell = 1.0 / n as f64;
+    for (radius, max_ratio) in [(0.3313, 0.8), (0.0831, 1.0)] {
+        let f = move |p: [f64; 3]| {
+            ((p[0] - 0.4871).powi(2) + (p[1] - 0.5123).powi(2) + (p[2] - 0.4957).powi(2)).sqrt()
+        };
+        let h = single_level([n; 3], 13, &f);
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = [radius];
+        let full = contour_v(&kd, "v", &isos, false);
+        let red = contour_v(&kd, "v", &isos, true);
+        let sf = check_mesh(&full, lo, hi, false, "sphere unreduced");
+        let sr = check_mesh(&red, lo, hi, false, "sphere reduced");
+        assert!(
+            (sr.triangles as f64) <= max_ratio * sf.triangles as f64,
+            "radius {radius}: {} → {}",
+            sf.triangles,
+            sr.triangles
+        );
+        eprintln!(
+            "sphere {radius}: {} → {} triangles",
+            sf.triangles, sr.triangles
+        );
+        let tris: Vec<[[f64; 3]; 3]> = red
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| red.points[i as usize]))
+            .collect();
+        let tol = 0.1 * cell;
+        let mut worst: f64 = 0.0;
+        for p in &full.points {
+            let d = tris
+                .iter()
+                .filter(|t| (0..3).all(|a| t.iter().any(|q| (q[a] - p[a]).abs() <= 8.0 * cell)))
+                .map(|t| dist2_to_triangle(*p, *t))
+                .fold(f64::INFINITY, f64::min)
+                .sqrt();
+            worst = worst.max(d);
+        }
+        assert!(
+            worst <= tol * (1.0 + 1e-9),
+            "radius {radius}: {worst} > {tol}"
+        );
+        eprintln!(
+            "sphere {radius}: farthest dropped point {:.3} cells",
+            worst / cell
+        );
+        let neg = contour_v(&kd, "nv", &isos.map(|x| -x), true);
+        assert_eq!(oriented_set(&red, false), oriented_set(&neg, true));
     }
 }

@@ -37,11 +37,23 @@
 //! isolines of the bilinear interpolant on it, ambiguous faces resolved by the asymptotic
 //! decider, whichever cell — cube or pyramid — contours it (`polyhedra`).
 //!
-//! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right): the surface inside a
-//! split cell is re-triangulated over its boundary on the cell's faces, without the points
-//! on the edges to the cell's centre ([`contour_with_progress`]'s `reduce`). Regular cells
-//! need none (marching cubes puts points on cube edges only). Not done: merging across cells
-//! (compact cubes proper) and any reduction of the cell-face surfaces.
+//! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right; [`contour_with_progress`]'s
+//! `reduce`), trilinear path only: the surface inside a split cell is re-triangulated over its
+//! boundary on the cell's faces, without the points on the edges to the cell's centre. Across
+//! cells (compact cubes proper): the regular cells of a work unit go in aligned groups of 2³
+//! cells, then 4³ (from the unit's low corner, so the groups do not depend on the thread
+//! count, and inside one kd block); a group without split cells has the surface of each
+//! isovalue re-triangulated over its points on the group's outer faces, dropping the
+//! crossings on the lattice edges inside the group (used by its cells only), where that is
+//! safe: the surface in the group is one piece, a disc (one boundary cycle, Euler
+//! characteristic 1), no new edge lies in a face plane of the group (a neighbour may draw it),
+//! no new triangle folds against the summed gradient or lacks an area, and every crossing
+//! dropped in the group — a point of the trilinear isosurface — lies within a tenth of the
+//! level's cell spacing of the new triangles; otherwise the group keeps its triangles. The
+//! neighbours see the same points and segments on the shared faces, so the welding and the
+//! invariants above hold as before. A plane loses about half of its marching cubes
+//! triangles; curved surfaces merge less, as the distance bound allows. Not done: any
+//! reduction of the cell-face surfaces ([`IsoMode::Faces`] on cell data).
 
 mod faces;
 mod lattice;
@@ -102,7 +114,9 @@ pub fn contour(
 /// [`contour`] with progress reports and the triangle reduction switchable: `progress(fraction
 /// done)` is called on the calling thread between parallel chunks; returning `false` stops
 /// the work with [`Error::Aborted`]. `reduce` re-triangulates the split cells of the
-/// trilinear path without their interior points (module docs; no effect on cell faces).
+/// trilinear path without their interior points and merges the surface across groups of
+/// regular cells (module docs; no effect on cell faces); `false` gives the surface of the
+/// single cells.
 pub fn contour_with_progress(
     kd: &KdTree,
     field: &str,

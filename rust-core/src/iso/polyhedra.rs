@@ -94,7 +94,7 @@ fn decide(f: &[usize], key: &[[i64; 3]], g: &[f64]) -> bool {
     join_m == (m % 2 == 0)
 }
 
-/// Reusable buffers for [`polyhedron`].
+/// Reusable buffers for [`polyhedron`] and the triangle reductions.
 #[derive(Default)]
 pub(super) struct PolyScratch {
     /// Crossing slots: the edge (lower, higher local vertex), its point, the faces it lies on.
@@ -111,6 +111,7 @@ pub(super) struct PolyScratch {
     loop_pts: Vec<SP>,
     loop_faces: Vec<u32>,
     tri: Triangulator,
+    merge: MergeScratch,
 }
 
 impl PolyScratch {
@@ -270,12 +271,144 @@ pub(super) fn reduce_split_cell(
     sc: &mut PolyScratch,
 ) {
     let interior = |k: &Key| k.a == apex || k.b == apex;
-    let idx: Vec<usize> = (0..tris.len()).filter(|&i| tris[i].ii == ii).collect();
-    if idx.len() < 2 {
+    reduce_pieces(tris, ii, &interior, lo, hi, None, sc);
+}
+
+/// Triangle reduction across the regular cells of a group (the compact cubes of 5.4.3.3,
+/// Fig. 5.15 right, which the thesis applies to the marching cubes surface in a
+/// post-processing step): `tris` is the surface of the cells of the box with doubled
+/// finest-lattice corners `lo`, `hi`, all regular leaf cells of one block. The crossings on
+/// lattice edges inside the box (not in one of its faces) are used by the group's cells only,
+/// so the surface of isovalue `ii` may be re-triangulated over its boundary on the box's
+/// faces, which the neighbours share, as for a split cell ([`reduce_split_cell`]: a disc, no
+/// new edge in a face of the box, no fold). Two more conditions keep it close to the
+/// trilinear isosurface and simple: the piece is the group's whole surface of this isovalue
+/// (so no other sheet of it in the group can touch or cross the new triangles, and no new
+/// edge can be one of another piece's), and every dropped crossing — a point of the
+/// trilinear isosurface — lies within `tol` of the new triangles. Otherwise the group keeps
+/// the marching cubes triangles. `dropped.0[dropped.1..]` are the crossings (with their
+/// isovalue) that merges of subgroups of this group dropped already: they must stay within
+/// `tol` too, and the crossings this merge drops are appended.
+pub(super) fn reduce_group(
+    tris: &mut Vec<Tri>,
+    ii: usize,
+    lo: [i64; 3],
+    hi: [i64; 3],
+    tol: f64,
+    dropped: (&mut Vec<(usize, SP)>, usize),
+    sc: &mut PolyScratch,
+) {
+    let interior = |k: &Key| !in_box_face(k, lo, hi);
+    let bound = Bound {
+        tol,
+        dropped: dropped.0,
+        from: dropped.1,
+    };
+    reduce_pieces(tris, ii, &interior, lo, hi, Some(bound), sc);
+}
+
+/// Whether the lattice edge of crossing `k` lies in a face plane of the box `lo`–`hi` (for an
+/// edge of a cell in the box: in one of the box's faces).
+#[inline]
+fn in_box_face(k: &Key, lo: [i64; 3], hi: [i64; 3]) -> bool {
+    (0..3).any(|a| (k.a[a] == lo[a] && k.b[a] == lo[a]) || (k.a[a] == hi[a] && k.b[a] == hi[a]))
+}
+
+/// The extra conditions of a group merge ([`reduce_group`]): the distance bound, and the
+/// crossings dropped in the group so far (`dropped[from..]`, with their isovalue).
+struct Bound<'a> {
+    tol: f64,
+    dropped: &'a mut Vec<(usize, SP)>,
+    from: usize,
+}
+
+/// Reusable buffers of [`reduce_pieces`] (it runs once per isovalue and group or split cell
+/// with surface: no allocation once warm).
+#[derive(Default)]
+pub(super) struct MergeScratch {
+    /// The triangles of the isovalue (indices into `tris`); their points' keys with slots;
+    /// per slot the local point id; per id the point, whether it is interior, and the first
+    /// triangle met with it.
+    idx: Vec<usize>,
+    at: Vec<(Key, usize)>,
+    tid: Vec<usize>,
+    pts: Vec<SP>,
+    inside: Vec<bool>,
+    first: Vec<usize>,
+    parent: Vec<usize>,
+    roots: Vec<usize>,
+    done: Vec<bool>,
+    drop: Vec<bool>,
+    added: Vec<Tri>,
+    /// One piece: its triangles (indices into `idx`), edges and boundary (point ids), the
+    /// boundary cycle, and its dropped points.
+    piece: Vec<usize>,
+    edges: Vec<(usize, usize)>,
+    boundary: Vec<(usize, usize)>,
+    cycle: Vec<SP>,
+    ids: Vec<usize>,
+    inner: Vec<SP>,
+    near: Vec<NearTri>,
+}
+
+/// A new triangle's vertices and its bounding box grown by the distance bound.
+type NearTri = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
+
+/// The common part of [`reduce_split_cell`] and [`reduce_group`]: the triangles of isovalue
+/// `ii` in `tris` are joined into pieces through their `interior` points (used by these
+/// triangles only), and every piece that is a disc bounded by points that are not interior is
+/// replaced by a triangulation of its boundary, without chords in a face plane of the box
+/// `lo`–`hi` and without folds against the piece's summed gradient. With a `bound`, the piece must
+/// also be all of `ii`'s triangles and its dropped points within `bound.tol` of the new
+/// triangles.
+fn reduce_pieces(
+    tris: &mut Vec<Tri>,
+    ii: usize,
+    interior: &dyn Fn(&Key) -> bool,
+    lo: [i64; 3],
+    hi: [i64; 3],
+    mut bound: Option<Bound>,
+    sc: &mut PolyScratch,
+) {
+    let ms = &mut sc.merge;
+    ms.idx.clear();
+    ms.idx.extend((0..tris.len()).filter(|&i| tris[i].ii == ii));
+    let n_idx = ms.idx.len();
+    if n_idx < 2 {
         return;
     }
-    // Pieces: triangles joined through shared interior points (union–find over idx).
-    let mut parent: Vec<usize> = (0..idx.len()).collect();
+    // Local point ids, numbered in key order (so that every order and choice below is the one
+    // the keys themselves would give, independent of the triangles' order and orientation):
+    // slot 3n + k is corner k of the n-th triangle.
+    ms.at.clear();
+    for (n, &i) in ms.idx.iter().enumerate() {
+        for (k, q) in tris[i].p.iter().enumerate() {
+            ms.at.push((q.0, 3 * n + k));
+        }
+    }
+    ms.at.sort_unstable();
+    ms.tid.clear();
+    ms.tid.resize(3 * n_idx, 0);
+    ms.pts.clear();
+    ms.inside.clear();
+    for j in 0..ms.at.len() {
+        let (key, slot) = ms.at[j];
+        if j == 0 || ms.at[j - 1].0 != key {
+            ms.pts.push(tris[ms.idx[slot / 3]].p[slot % 3]);
+            ms.inside.push(interior(&key));
+        }
+        ms.tid[slot] = ms.pts.len() - 1;
+    }
+    // No interior point: every piece would be skipped below.
+    if !ms.inside.contains(&true) {
+        return;
+    }
+    // Pieces: triangles joined through shared points (union–find over idx, a component's
+    // root its smallest index). In a split cell, pieces meet only through interior points; in
+    // a group, through any point (a cell's triangle that touches only the group's faces, e.g.
+    // one cutting off a corner of the group, belongs to the sheet of its neighbours).
+    ms.parent.clear();
+    ms.parent.extend(0..n_idx);
     fn root(p: &mut [usize], mut i: usize) -> usize {
         while p[i] != i {
             p[i] = p[p[i]];
@@ -283,19 +416,18 @@ pub(super) fn reduce_split_cell(
         }
         i
     }
-    let mut at: Vec<(Key, usize)> = Vec::new();
-    for (n, &i) in idx.iter().enumerate() {
-        for q in &tris[i].p {
-            if interior(&q.0) {
-                at.push((q.0, n));
-            }
+    ms.first.clear();
+    ms.first.resize(ms.pts.len(), usize::MAX);
+    for slot in 0..3 * n_idx {
+        let (n, p) = (slot / 3, ms.tid[slot]);
+        if !ms.inside[p] && bound.is_none() {
+            continue;
         }
-    }
-    at.sort_unstable();
-    for w in at.windows(2) {
-        if w[0].0 == w[1].0 {
-            let (a, b) = (root(&mut parent, w[0].1), root(&mut parent, w[1].1));
-            parent[a.max(b)] = a.min(b);
+        if ms.first[p] == usize::MAX {
+            ms.first[p] = n;
+        } else {
+            let (a, b) = (root(&mut ms.parent, ms.first[p]), root(&mut ms.parent, n));
+            ms.parent[a.max(b)] = a.min(b);
         }
     }
     let on_face = |p: &Key, q: &Key| {
@@ -305,77 +437,85 @@ pub(super) fn reduce_split_cell(
                 .any(|&w| p.a[a] == w && p.b[a] == w && q.a[a] == w && q.b[a] == w)
         })
     };
-    let mut drop = vec![false; tris.len()];
-    let mut added: Vec<Tri> = Vec::new();
-    let roots: Vec<usize> = (0..idx.len()).map(|n| root(&mut parent, n)).collect();
-    let mut done = vec![false; idx.len()];
-    for r0 in 0..idx.len() {
-        let r = roots[r0];
-        if done[r] {
+    ms.drop.clear();
+    ms.drop.resize(tris.len(), false);
+    ms.added.clear();
+    ms.roots.clear();
+    for n in 0..n_idx {
+        let r = root(&mut ms.parent, n);
+        ms.roots.push(r);
+    }
+    ms.done.clear();
+    ms.done.resize(n_idx, false);
+    for r0 in 0..n_idx {
+        let r = ms.roots[r0];
+        if ms.done[r] {
             continue;
         }
-        done[r] = true;
-        let piece: Vec<usize> = (0..idx.len())
-            .filter(|&n| roots[n] == r)
-            .map(|n| idx[n])
-            .collect();
-        if !piece
+        ms.done[r] = true;
+        ms.piece.clear();
+        ms.piece.extend((0..n_idx).filter(|&n| ms.roots[n] == r));
+        let (tid, inside) = (&ms.tid, &ms.inside);
+        if !ms
+            .piece
             .iter()
-            .any(|&i| tris[i].p.iter().any(|q| interior(&q.0)))
+            .any(|&n| (0..3).any(|k| inside[tid[3 * n + k]]))
         {
             continue;
         }
+        if bound.is_some() && ms.piece.len() != n_idx {
+            // A group surface of several pieces is not simple: keep it (module docs).
+            return;
+        }
         // Directed edges, and the boundary: those whose reverse is not in the piece.
-        let mut edges: Vec<(SP, SP)> = piece
-            .iter()
-            .flat_map(|&i| {
-                let p = tris[i].p;
-                (0..3).map(move |k| (p[k], p[(k + 1) % 3]))
-            })
-            .collect();
-        edges.sort_unstable_by_key(|e| (e.0 .0, e.1 .0));
-        let has = |a: &Key, b: &Key| {
+        ms.edges.clear();
+        ms.edges.extend(ms.piece.iter().flat_map(|&n| {
+            let t = [tid[3 * n], tid[3 * n + 1], tid[3 * n + 2]];
+            (0..3).map(move |k| (t[k], t[(k + 1) % 3]))
+        }));
+        let edges = &mut ms.edges;
+        edges.sort_unstable();
+        ms.boundary.clear();
+        ms.boundary.extend(
             edges
-                .binary_search_by_key(&(*a, *b), |e| (e.0 .0, e.1 .0))
-                .is_ok()
-        };
-        let boundary: Vec<(SP, SP)> = edges
-            .iter()
-            .filter(|e| !has(&e.1 .0, &e.0 .0))
-            .copied()
-            .collect();
-        if boundary.len() < 3 || boundary.iter().any(|e| interior(&e.0 .0)) {
+                .iter()
+                .filter(|e| edges.binary_search(&(e.1, e.0)).is_err())
+                .copied(),
+        );
+        let boundary = &ms.boundary;
+        if boundary.len() < 3 || boundary.iter().any(|e| inside[e.0]) {
             continue;
         }
-        let mut verts: Vec<Key> = edges.iter().map(|e| e.0 .0).collect();
-        verts.sort_unstable();
-        verts.dedup();
+        // Points: the distinct starts of the sorted edges.
+        let verts = 1 + edges.windows(2).filter(|w| w[0].0 != w[1].0).count();
         let undirected = (edges.len() + boundary.len()) / 2;
-        if verts.len() + piece.len() != undirected + 1 {
+        if verts + ms.piece.len() != undirected + 1 {
             continue; // not a disc
         }
-        // One cycle through every boundary edge (boundary is sorted by start key).
-        let mut cycle: Vec<SP> = Vec::with_capacity(boundary.len());
+        // One cycle through every boundary edge (boundary is sorted by start).
+        let cycle = &mut ms.cycle;
+        cycle.clear();
         let mut cur = boundary[0].0;
         for _ in 0..boundary.len() {
-            let k = boundary.partition_point(|e| e.0 .0 < cur.0);
+            let k = boundary.partition_point(|e| e.0 < cur);
             if k >= boundary.len()
-                || boundary[k].0 .0 != cur.0
-                || (k + 1 < boundary.len() && boundary[k + 1].0 .0 == cur.0)
+                || boundary[k].0 != cur
+                || (k + 1 < boundary.len() && boundary[k + 1].0 == cur)
             {
                 cycle.clear();
                 break;
             }
-            cycle.push(cur);
+            cycle.push(ms.pts[cur]);
             cur = boundary[k].1;
         }
-        if cycle.len() != boundary.len() || cur.0 != boundary[0].0 .0 || cycle.len() > 64 {
+        if cycle.len() != boundary.len() || cur != boundary[0].0 || cycle.len() > 64 {
             continue;
         }
-        let gsum = piece.iter().fold([0.0; 3], |a, &i| {
-            let g = tris[i].g;
+        let gsum = ms.piece.iter().fold([0.0; 3], |a, &n| {
+            let g = tris[ms.idx[n]].g;
             [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
         });
+        let cycle = &ms.cycle;
         let chord_ok = |i: usize, j: usize| !on_face(&cycle[i].0, &cycle[j].0);
         let tri_ok = |t: [usize; 3]| {
             let p = t.map(|i| cycle[i].1);
@@ -383,12 +523,59 @@ pub(super) fn reduce_split_cell(
             dot(n, n) > 0.0 && dot(n, gsum) > 0.0
         };
         let mut out = std::mem::take(&mut sc.tri.out);
-        if sc.tri.run(&cycle, &chord_ok, &tri_ok, &mut out) {
+        let mut ok = sc.tri.run(cycle, &chord_ok, &tri_ok, &mut out);
+        let mut own_dropped = 0;
+        if let (true, Some(b)) = (ok, bound.as_ref()) {
+            // The dropped points: the piece's interior points, once each, and those the
+            // subgroups dropped (the piece is all of the isovalue's surface in the group).
+            ms.ids.clear();
+            ms.ids.extend(
+                ms.piece
+                    .iter()
+                    .flat_map(|&n| [0, 1, 2].map(|k| ms.tid[3 * n + k]))
+                    .filter(|&p| ms.inside[p]),
+            );
+            ms.ids.sort_unstable();
+            ms.ids.dedup();
+            ms.inner.clear();
+            ms.inner.extend(ms.ids.iter().map(|&p| ms.pts[p]));
+            own_dropped = ms.inner.len();
+            ms.inner.extend(
+                b.dropped[b.from..]
+                    .iter()
+                    .filter(|d| d.0 == ii)
+                    .map(|d| d.1),
+            );
+            let tol2 = b.tol * b.tol;
+            // The new triangles with their vertices in key order (the same bits for the
+            // reversed triangle: sign inversion gives the same decision) and their bounding
+            // boxes grown by the bound, which rule most of them out cheaply.
+            ms.near.clear();
+            ms.near.extend(out.iter().map(|t| {
+                let mut v = t.map(|i| cycle[i]);
+                v.sort_unstable_by_key(|p| p.0);
+                let v = v.map(|p| p.1);
+                let lo = [0, 1, 2].map(|a| v[0][a].min(v[1][a]).min(v[2][a]) - b.tol);
+                let hi = [0, 1, 2].map(|a| v[0][a].max(v[1][a]).max(v[2][a]) + b.tol);
+                (v, lo, hi)
+            }));
+            ok = ms.inner.iter().all(|q| {
+                ms.near.iter().any(|(v, lo, hi)| {
+                    (0..3).all(|a| lo[a] <= q.1[a] && q.1[a] <= hi[a])
+                        && dist2_point_triangle(q.1, *v) <= tol2
+                })
+            });
+        }
+        if let (true, Some(b)) = (ok, bound.as_mut()) {
+            b.dropped
+                .extend(ms.inner[..own_dropped].iter().map(|&q| (ii, q)));
+        }
+        if ok {
             let g = unit(gsum);
-            for &i in &piece {
-                drop[i] = true;
+            for &n in &ms.piece {
+                ms.drop[ms.idx[n]] = true;
             }
-            added.extend(out.iter().map(|t| Tri {
+            ms.added.extend(out.iter().map(|t| Tri {
                 ii,
                 p: t.map(|i| cycle[i]),
                 g,
@@ -396,12 +583,59 @@ pub(super) fn reduce_split_cell(
         }
         sc.tri.out = out;
     }
+    let drop = &ms.drop;
     let mut n = 0;
     tris.retain(|_| {
         n += 1;
         !drop[n - 1]
     });
-    tris.extend(added);
+    tris.append(&mut ms.added);
+}
+
+/// The squared distance from `p` to the triangle `t` (closest point by Voronoi regions,
+/// Ericson, Real-Time Collision Detection 5.1.5).
+pub(super) fn dist2_point_triangle(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
+    let [a, b, c] = t;
+    let d2 = |q: [f64; 3]| {
+        let d = sub(p, q);
+        dot(d, d)
+    };
+    let along = |o: [f64; 3], e: [f64; 3], s: f64| [0, 1, 2].map(|k| o[k] + s * e[k]);
+    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
+    let (d1, d2_) = (dot(ab, ap), dot(ac, ap));
+    if d1 <= 0.0 && d2_ <= 0.0 {
+        return d2(a);
+    }
+    let bp = sub(p, b);
+    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return d2(b);
+    }
+    let vc = d1 * d4 - d3 * d2_;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return d2(along(a, ab, d1 / (d1 - d3)));
+    }
+    let cp = sub(p, c);
+    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return d2(c);
+    }
+    let vb = d5 * d2_ - d1 * d6;
+    if vb <= 0.0 && d2_ >= 0.0 && d6 <= 0.0 {
+        return d2(along(a, ac, d2_ / (d2_ - d6)));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return d2(along(b, sub(c, b), w));
+    }
+    let den = va + vb + vc;
+    if den == 0.0 || !den.is_finite() {
+        // A triangle without area (never passed in): the nearest vertex.
+        return d2(a).min(d2(b)).min(d2(c));
+    }
+    let (v, w) = (vb / den, vc / den);
+    d2([0, 1, 2].map(|k| a[k] + v * ab[k] + w * ac[k]))
 }
 
 /// Whether a triangle has an area (its edges are not parallel in floating point).
@@ -485,6 +719,9 @@ pub(super) fn unit(v: [f64; 3]) -> [f64; 3] {
 pub(super) struct Triangulator {
     cost: Vec<f64>,
     split: Vec<usize>,
+    /// The canonical walk and the reconstruction stack (reused: it runs once per loop).
+    walk: Vec<usize>,
+    stack: Vec<(usize, usize)>,
     pub out: Vec<[usize; 3]>,
 }
 
@@ -507,15 +744,31 @@ impl Triangulator {
         let m = (0..n).min_by_key(|&i| pts[i].0).unwrap_or(0);
         let forward = pts[(m + 1) % n].0 < pts[(m + n - 1) % n].0;
         // s[k]: index into pts of the k-th vertex of the canonical walk.
-        let s: Vec<usize> = (0..n)
-            .map(|k| {
-                if forward {
-                    (m + k) % n
-                } else {
-                    (m + n - k) % n
-                }
-            })
-            .collect();
+        let mut s = std::mem::take(&mut self.walk);
+        s.clear();
+        s.extend((0..n).map(|k| {
+            if forward {
+                (m + k) % n
+            } else {
+                (m + n - k) % n
+            }
+        }));
+        let ok = self.run_walk(pts, &s, forward, chord_ok, tri_ok, out);
+        self.walk = s;
+        ok
+    }
+
+    /// [`Triangulator::run`] on the canonical walk `s` (`forward`: in `pts`' direction).
+    fn run_walk(
+        &mut self,
+        pts: &[SP],
+        s: &[usize],
+        forward: bool,
+        chord_ok: &dyn Fn(usize, usize) -> bool,
+        tri_ok: &dyn Fn([usize; 3]) -> bool,
+        out: &mut Vec<[usize; 3]>,
+    ) -> bool {
+        let n = s.len();
         let orient = |t: [usize; 3]| {
             let t = t.map(|k| s[k]);
             if forward {
@@ -571,7 +824,9 @@ impl Triangulator {
         if self.split[n - 1] == usize::MAX {
             return false;
         }
-        let mut stack = vec![(0, n - 1)];
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
+        stack.push((0, n - 1));
         while let Some((i, j)) = stack.pop() {
             if j <= i + 1 {
                 continue;
@@ -581,6 +836,7 @@ impl Triangulator {
             stack.push((k, j));
             stack.push((i, k));
         }
+        self.stack = stack;
         true
     }
 }
@@ -813,6 +1069,152 @@ mod reduction_tests {
                 tris.len()
             );
             assert!(n_before > tris.len());
+        }
+    }
+}
+
+#[cfg(test)]
+mod group_tests {
+    use super::*;
+
+    /// The marching cubes triangles of the `n`³ unit cubes (doubled keys, cube size 2) of
+    /// field `f` at isovalue 0.
+    fn cubes(n: i64, f: &dyn Fn([f64; 3]) -> f64, sc: &mut PolyScratch) -> Vec<Tri> {
+        let mut tris = Vec::new();
+        for z in 0..n {
+            for y in 0..n {
+                for x in 0..n {
+                    let c: [TV; 8] = std::array::from_fn(|k| {
+                        let key = [0, 1, 2].map(|a| 2 * ([x, y, z][a] + ((k >> a) & 1) as i64));
+                        let pos = key.map(|v| v as f64 * 0.5);
+                        TV {
+                            key,
+                            pos,
+                            val: f(pos),
+                        }
+                    });
+                    let grad = |p| trilinear_gradient(&c, p);
+                    polyhedron(&c, &CUBE_FACES, &[0.0], &grad, sc, &mut tris);
+                }
+            }
+        }
+        tris
+    }
+
+    fn boundary(tris: &[Tri]) -> Vec<(Key, Key)> {
+        let e: Vec<(Key, Key)> = tris
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t.p[k].0, t.p[(k + 1) % 3].0)))
+            .collect();
+        let mut b: Vec<(Key, Key)> = e
+            .iter()
+            .filter(|x| !e.contains(&(x.1, x.0)))
+            .copied()
+            .collect();
+        b.sort_unstable();
+        b
+    }
+
+    /// A plane through a 2³ and a 4³ group: the merged surface keeps the boundary on the
+    /// group's faces, loses every crossing inside, and has `n − 2` triangles for `n`
+    /// boundary points; all its triangles lie in the plane and face along the gradient.
+    #[test]
+    fn a_plane_merges_over_its_boundary() {
+        for n in [2, 4] {
+            // No sample on the isovalue (its crossings would sit a millionth off the plane).
+            for (c, sign) in [(1.37, 1.0), (0.93, -1.0), (2.21, 1.0)] {
+                let g = [0.9, 0.5, 0.3].map(|x| x * sign);
+                let f = |p: [f64; 3]| g[0] * p[0] + g[1] * p[1] + g[2] * p[2] - sign * c;
+                let mut sc = PolyScratch::default();
+                let mut tris = cubes(n, &f, &mut sc);
+                let before = boundary(&tris);
+                let n_before = tris.len();
+                let (lo, hi) = ([0; 3], [2 * n; 3]);
+                let mut dropped = Vec::new();
+                reduce_group(&mut tris, 0, lo, hi, 1e-9, (&mut dropped, 0), &mut sc);
+                assert_eq!(boundary(&tris), before, "n {n} c {c}");
+                assert!(tris
+                    .iter()
+                    .all(|t| t.p.iter().all(|q| in_box_face(&q.0, lo, hi))));
+                assert_eq!(
+                    tris.len() + 2,
+                    before.len(),
+                    "n {n} c {c}: {n_before} before"
+                );
+                assert!(!dropped.is_empty() && tris.len() < n_before);
+                for t in &tris {
+                    let p = t.p.map(|q| q.1);
+                    let nrm = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+                    let cosine = dot(nrm, g) / (dot(nrm, nrm) * dot(g, g)).sqrt();
+                    assert!(cosine > 1.0 - 1e-9, "n {n} c {c}: {cosine}");
+                }
+            }
+        }
+    }
+
+    /// A curved surface merges only as far as the distance bound allows: with a bound of 0
+    /// nothing changes; with a generous one it merges, and every dropped crossing lies
+    /// within it of the new triangles.
+    #[test]
+    fn a_curved_surface_respects_the_bound() {
+        let f = |p: [f64; 3]| {
+            ((p[0] + 0.3).powi(2) + (p[1] + 0.2).powi(2) + (p[2] + 0.1).powi(2)).sqrt() - 2.1
+        };
+        let mut sc = PolyScratch::default();
+        let orig = cubes(2, &f, &mut sc);
+        let (lo, hi) = ([0; 3], [4; 3]);
+        let mut dropped = Vec::new();
+        // The chords over the group miss the sphere (radius 2.1 cells) by more than 0.2 cells.
+        for tol in [0.0, 0.2] {
+            let mut tris = orig.clone();
+            reduce_group(&mut tris, 0, lo, hi, tol, (&mut dropped, 0), &mut sc);
+            assert_eq!(tris.len(), orig.len(), "tol {tol}");
+            assert!(dropped.is_empty());
+        }
+        for tol in [0.6, 2.0] {
+            let mut tris = orig.clone();
+            reduce_group(&mut tris, 0, lo, hi, tol, (&mut dropped, 0), &mut sc);
+            assert!(tris.len() < orig.len(), "tol {tol}");
+            for (_, q) in &dropped {
+                let d = tris
+                    .iter()
+                    .map(|t| dist2_point_triangle(q.1, t.p.map(|p| p.1)))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(d <= tol * tol, "tol {tol}: {}", d.sqrt());
+            }
+            dropped.clear();
+        }
+    }
+
+    /// The closest-point distance against a dense sampling of the triangle.
+    #[test]
+    fn point_triangle_distance() {
+        let t = [[0.0, 0.0, 0.0], [2.0, 0.5, 0.0], [0.3, 1.7, 0.4]];
+        let m = 200;
+        for p in [
+            [0.5, 0.5, 1.0],
+            [-1.0, -1.0, 0.0],
+            [3.0, 0.2, -0.5],
+            [0.1, 3.0, 0.9],
+            [1.5, 1.5, 0.2],
+            [1.0, -0.7, 0.3],
+            [-0.8, 0.9, -0.2],
+        ] {
+            let mut best = f64::INFINITY;
+            for i in 0..=m {
+                for j in 0..=m - i {
+                    let (u, v) = (i as f64 / m as f64, j as f64 / m as f64);
+                    let q = [0, 1, 2]
+                        .map(|k| t[0][k] + u * (t[1][k] - t[0][k]) + v * (t[2][k] - t[0][k]));
+                    let d = sub(p, q);
+                    best = best.min(dot(d, d));
+                }
+            }
+            let d = dist2_point_triangle(p, t);
+            assert!(
+                d <= best + 1e-12 && best.sqrt() - d.sqrt() < 0.02,
+                "{p:?}: {d} vs {best}"
+            );
         }
     }
 }

@@ -25,6 +25,9 @@
 //!   triangle plus the apex is a tetrahedron (the cells on the other side are split too and
 //!   triangulate it the same way). The split cell's surface is then re-triangulated without
 //!   the points inside the cell ([`reduce_split_cell`]).
+//! * With the same switch, the surface of aligned groups of regular cells (2³, then 4³, in
+//!   one work unit) is merged over the groups' faces where it stays close to the trilinear
+//!   isosurface ([`Trilinear::group`], [`reduce_group`]: compact cubes, Fig. 5.15 right).
 //!
 //! Every lattice vertex has one value, whichever cell uses it: the raw sample of the finest
 //! level among the leaf cells around it (from that level's lowest-id patch), i.e. dangling
@@ -47,8 +50,8 @@
 use super::lattice::{segments, triangulate, FaceLoop, FacePt, Loc, Positions, Rect};
 use super::mesh::{cross, dot, sub, LocalMesh};
 use super::polyhedra::{
-    crossing, fitted_gradient, polyhedron, reduce_split_cell, trilinear_gradient, PolyScratch, Tri,
-    CUBE_FACES, SP, TV,
+    crossing, fitted_gradient, polyhedron, reduce_group, reduce_split_cell, trilinear_gradient,
+    PolyScratch, Tri, CUBE_FACES, SP, TV,
 };
 use crate::decompose::Block;
 use crate::model::{Field, Hierarchy, IndexBox};
@@ -66,6 +69,11 @@ pub(super) struct Scratch {
     cache: WeldMap<VKey, VInfo>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
+    /// Per depth of the group hierarchy, the triangles of the current group's regular cells
+    /// ([`Trilinear::group`]), and the crossings dropped in the current top group so far (with
+    /// their isovalue).
+    stack: Vec<Vec<Tri>>,
+    dropped: Vec<(usize, SP)>,
     /// A split cell's face pieces (upper face, range in `piece_pts`, loop corners), their
     /// lattice vertices and those as cell vertices.
     pieces: Vec<(bool, usize, usize, [usize; 4])>,
@@ -73,6 +81,20 @@ pub(super) struct Scratch {
     piece_tvs: Vec<TV>,
     poly: PolyScratch,
 }
+
+/// Depth of the hierarchy of merge groups (5.4.3.3, compact cubes): groups of 2³ cells (the
+/// smallest with interior crossings to drop, on the 6 lattice edges at its centre), then of
+/// 4³ cells (whose interior planes hold more than half of its lattice edges).
+const GROUP_DEPTH: usize = 2;
+/// Cells per axis of a top merge group.
+const GROUP: i64 = 1 << GROUP_DEPTH;
+
+/// How far (in cells of the group's level, along its shortest axis) a crossing dropped by the
+/// group merge may lie from the new triangles: a tenth of a cell, about the deviation of the
+/// marching cubes surface itself from the trilinear isosurface in a cell with a curvature
+/// radius of a few cells, and invisible at the cell size (a plane, or a surface bent by
+/// less than that over the group, merges; a sphere of radius below ~5 cells does not).
+const MERGE_TOL: f64 = 0.1;
 
 /// The work unit's block with its half-open finest-lattice box.
 struct Own {
@@ -180,7 +202,10 @@ impl Trilinear<'_> {
         i
     }
 
-    /// The tetrahedra of the cells `sub` (⊆ block `b`), contoured.
+    /// The tetrahedra of the cells `sub` (⊆ block `b`), contoured. With `self.reduce`, the
+    /// cells go in aligned groups of [`GROUP`]³ (from `sub.lo`, clipped to `sub`), whose
+    /// regular cells' surface is merged hierarchically ([`Trilinear::group`]); otherwise
+    /// cell by cell.
     pub fn unit(
         &self,
         loc: &mut Loc,
@@ -203,217 +228,329 @@ impl Trilinear<'_> {
             lo: [0, 1, 2].map(|a| lo[a] * s[a]),
             hi: [0, 1, 2].map(|a| (hi[a] + 1) * s[a]),
         };
-        for ci in sub.cells() {
-            // Strictly inside the block: all neighbours are this block's cells.
-            let interior = (0..3).all(|a| ci[a] > lo[a] && ci[a] < hi[a]);
-            let mut regular = true;
-            let mut corners = [TV {
-                key: [0; 3],
-                pos: [0.0; 3],
-                val: 0.0,
-            }; 8];
-            for (k, tv) in corners.iter_mut().enumerate() {
-                let v = [0, 1, 2].map(|a| ci[a] + ((k >> a) & 1) as i64);
-                let vf = [0, 1, 2].map(|a| v[a] * s[a]);
-                // A vertex with lo < v ≤ hi is surrounded by this block's 8 cells only.
-                let inside = interior || (0..3).all(|a| v[a] > lo[a] && v[a] <= hi[a]);
-                let val = if inside {
-                    self.vertex_sample(b.patch, v)
-                } else {
-                    let info = self.cached_info(loc, &own, &mut sc.cache, vf);
-                    // The cell is octant `!k` of its corner k. A finer leaf in an octant
-                    // sharing a face (1 bit differs) or an edge (2 bits) with it touches the
-                    // cell along a face or edge: a level-l region with a finer leaf at its
-                    // corner is refined entirely, so checking at the corners finds every such
-                    // contact. Corner-only contacts (3 bits) leave the cell regular.
-                    let this = !k & 7;
-                    for (o, &lv) in info.levels.iter().enumerate() {
-                        let d = (o ^ this).count_ones();
-                        if (d == 1 || d == 2) && lv != OUTSIDE && lv > l {
-                            regular = false;
-                        }
-                    }
-                    info.val
-                };
-                let key = vf.map(|x| 2 * x);
-                *tv = TV {
-                    key,
-                    pos: self.pos.at(key),
-                    val,
-                };
-            }
-            if regular {
-                // No isovalue strictly between the corner classes: nothing in this cell.
-                let (cmin, cmax) = corners
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
-                        (m.0.min(c.val), m.1.max(c.val))
-                    });
-                if !self.isos.iter().any(|&iso| cmin < iso && cmax >= iso) {
-                    continue;
-                }
-                sc.cell_tris.clear();
-                let grad = |x| trilinear_gradient(&corners, x);
-                polyhedron(
-                    &corners,
-                    &CUBE_FACES,
-                    self.isos,
-                    &grad,
-                    &mut sc.poly,
-                    &mut sc.cell_tris,
-                );
+        if !self.reduce {
+            for ci in sub.cells() {
+                self.cell(loc, &own, ci, sc);
                 for t in sc.cell_tris.drain(..) {
                     out[t.ii].triangle(t.p, t.g, l);
                 }
+            }
+            return;
+        }
+        // Groups: fixed by the unit's box alone, so the output stays independent of the
+        // thread count, and inside one block (one level, one patch's samples).
+        let n = [0, 1, 2].map(|a| (sub.extent(a) + GROUP - 1) / GROUP);
+        let groups = IndexBox::new([0; 3], n.map(|x| x - 1));
+        if sc.stack.len() < GROUP_DEPTH {
+            sc.stack.resize_with(GROUP_DEPTH, Vec::new);
+        }
+        for g in groups.cells() {
+            let glo = [0, 1, 2].map(|a| sub.lo[a] + GROUP * g[a]);
+            let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
+            sc.dropped.clear();
+            if self.group(loc, &own, IndexBox::new(glo, ghi), GROUP_DEPTH, sc, out) {
+                for t in sc.stack[GROUP_DEPTH - 1].drain(..) {
+                    out[t.ii].triangle(t.p, t.g, l);
+                }
+            }
+        }
+    }
+
+    /// The cells of `gbox` (at most `2^depth` per axis, aligned at its `lo`), contoured, with
+    /// triangle reduction across cells (compact cubes, 5.4.3.3, Fig. 5.15 right): the eight
+    /// subgroups of half the size first, then — where all of them consist of regular cells
+    /// — the whole group, per isovalue ([`reduce_group`]: re-triangulated over its points on
+    /// the group's faces where it is a disc and stays within [`MERGE_TOL`] cells of every
+    /// crossing dropped so far in it). Returns whether every cell of `gbox` is regular; then
+    /// its triangles are left in `sc.stack[depth − 1]` (`sc.cell_tris` for a cell, depth 0)
+    /// for the enclosing group, else everything is emitted to `out` already. Split cells are
+    /// never merged across: their faces carry the finer neighbours' points (their own
+    /// reduction is [`reduce_split_cell`]).
+    fn group(
+        &self,
+        loc: &mut Loc,
+        own: &Own,
+        gbox: IndexBox,
+        depth: usize,
+        sc: &mut Scratch,
+        out: &mut [LocalMesh],
+    ) -> bool {
+        let l = own.block.level;
+        if depth == 0 {
+            let regular = self.cell(loc, own, gbox.lo, sc);
+            if !regular {
+                for t in sc.cell_tris.drain(..) {
+                    out[t.ii].triangle(t.p, t.g, l);
+                }
+            }
+            return regular;
+        }
+        let half = 1i64 << (depth - 1);
+        let mut buf = std::mem::take(&mut sc.stack[depth - 1]);
+        buf.clear();
+        let dropped_from = sc.dropped.len();
+        let mut all_regular = true;
+        let mut children = 0;
+        for o in 0..8 {
+            let clo = [0, 1, 2].map(|a| gbox.lo[a] + half * ((o >> a) & 1) as i64);
+            if (0..3).any(|a| clo[a] > gbox.hi[a]) {
                 continue;
             }
-            // Split cell: apex at the centre with the trilinear interpolant's value.
-            sc.cell_tris.clear();
-            let apex_key = [0, 1, 2].map(|a| (2 * ci[a] + 1) * s[a]);
-            let apex = TV {
-                key: apex_key,
-                pos: self.pos.at(apex_key),
-                val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
+            let chi = [0, 1, 2].map(|a| (clo[a] + half - 1).min(gbox.hi[a]));
+            children += 1;
+            if self.group(loc, own, IndexBox::new(clo, chi), depth - 1, sc, out) {
+                let tris = if depth == 1 {
+                    &mut sc.cell_tris
+                } else {
+                    &mut sc.stack[depth - 2]
+                };
+                buf.append(tris);
+            } else {
+                all_regular = false;
+            }
+        }
+        if !all_regular {
+            for t in buf.drain(..) {
+                out[t.ii].triangle(t.p, t.g, l);
+            }
+            sc.dropped.truncate(dropped_from);
+        } else if children > 1 && !buf.is_empty() {
+            let s = loc.kd().scale(l);
+            let lo_key = [0, 1, 2].map(|a| 2 * gbox.lo[a] * s[a]);
+            let hi_key = [0, 1, 2].map(|a| 2 * (gbox.hi[a] + 1) * s[a]);
+            // The level's cell spacing along its shortest axis.
+            let h = (0..3)
+                .map(|a| 2.0 * self.pos.half_h[a] * s[a] as f64)
+                .fold(f64::INFINITY, f64::min);
+            let mut dropped = std::mem::take(&mut sc.dropped);
+            for ii in 0..self.isos.len() {
+                reduce_group(
+                    &mut buf,
+                    ii,
+                    lo_key,
+                    hi_key,
+                    MERGE_TOL * h,
+                    (&mut dropped, dropped_from),
+                    &mut sc.poly,
+                );
+            }
+            sc.dropped = dropped;
+        }
+        sc.stack[depth - 1] = buf;
+        all_regular
+    }
+
+    /// The triangles of leaf cell `ci` of the unit's block into `sc.cell_tris` (a split
+    /// cell's already reduced with `self.reduce`); whether the cell is regular.
+    fn cell(&self, loc: &mut Loc, own: &Own, ci: [i64; 3], sc: &mut Scratch) -> bool {
+        sc.cell_tris.clear();
+        let kd = loc.kd();
+        let b = &own.block;
+        let l = b.level;
+        let s = kd.scale(l);
+        let (lo, hi) = (b.cells.lo, b.cells.hi);
+        // Strictly inside the block: all neighbours are this block's cells.
+        let interior = (0..3).all(|a| ci[a] > lo[a] && ci[a] < hi[a]);
+        let mut regular = true;
+        let mut corners = [TV {
+            key: [0; 3],
+            pos: [0.0; 3],
+            val: 0.0,
+        }; 8];
+        for (k, tv) in corners.iter_mut().enumerate() {
+            let v = [0, 1, 2].map(|a| ci[a] + ((k >> a) & 1) as i64);
+            let vf = [0, 1, 2].map(|a| v[a] * s[a]);
+            // A vertex with lo < v ≤ hi is surrounded by this block's 8 cells only.
+            let inside = interior || (0..3).all(|a| v[a] > lo[a] && v[a] <= hi[a]);
+            let val = if inside {
+                self.vertex_sample(b.patch, v)
+            } else {
+                let info = self.cached_info(loc, own, &mut sc.cache, vf);
+                // The cell is octant `!k` of its corner k. A finer leaf in an octant
+                // sharing a face (1 bit differs) or an edge (2 bits) with it touches the
+                // cell along a face or edge: a level-l region with a finer leaf at its
+                // corner is refined entirely, so checking at the corners finds every such
+                // contact. Corner-only contacts (3 bits) leave the cell regular.
+                let this = !k & 7;
+                for (o, &lv) in info.levels.iter().enumerate() {
+                    let d = (o ^ this).count_ones();
+                    if (d == 1 || d == 2) && lv != OUTSIDE && lv > l {
+                        regular = false;
+                    }
+                }
+                info.val
             };
-            // Every value the split cell uses is one of its corners' values, a sample of a
-            // finer leaf touching it (the only level-l lattice points on the cell's closure
-            // are its corners; every other lattice point on it is a corner of a finer leaf
-            // there, and takes the finest leaf's sample), or a mean of those (face centres,
-            // the apex). Skip the cell, before any face walk, when no isovalue lies within
-            // that range (most split cells; they cost far more than regular ones).
-            let (mut vmin, mut vmax) = corners
+            let key = vf.map(|x| 2 * x);
+            *tv = TV {
+                key,
+                pos: self.pos.at(key),
+                val,
+            };
+        }
+        if regular {
+            // No isovalue strictly between the corner classes: nothing in this cell.
+            let (cmin, cmax) = corners
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
                     (m.0.min(c.val), m.1.max(c.val))
                 });
-            let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
-            let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
-            kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, b| {
-                if b.level > l {
-                    let r = self.node_ranges.get(id as usize).copied();
-                    let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-                    vmin = vmin.min(a);
-                    vmax = vmax.max(b);
-                }
+            if !self.isos.iter().any(|&iso| cmin < iso && cmax >= iso) {
+                return true;
+            }
+            let grad = |x| trilinear_gradient(&corners, x);
+            polyhedron(
+                &corners,
+                &CUBE_FACES,
+                self.isos,
+                &grad,
+                &mut sc.poly,
+                &mut sc.cell_tris,
+            );
+            return true;
+        }
+        // Split cell: apex at the centre with the trilinear interpolant's value.
+        let apex_key = [0, 1, 2].map(|a| (2 * ci[a] + 1) * s[a]);
+        let apex = TV {
+            key: apex_key,
+            pos: self.pos.at(apex_key),
+            val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
+        };
+        // Every value the split cell uses is one of its corners' values, a sample of a
+        // finer leaf touching it (the only level-l lattice points on the cell's closure
+        // are its corners; every other lattice point on it is a corner of a finer leaf
+        // there, and takes the finest leaf's sample), or a mean of those (face centres,
+        // the apex). Skip the cell, before any face walk, when no isovalue lies within
+        // that range (most split cells; they cost far more than regular ones).
+        let (mut vmin, mut vmax) = corners
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
+                (m.0.min(c.val), m.1.max(c.val))
             });
-            if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
-                continue;
+        let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
+        let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
+        kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, b| {
+            if b.level > l {
+                let r = self.node_ranges.get(id as usize).copied();
+                let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                vmin = vmin.min(a);
+                vmax = vmax.max(b);
             }
-            // Pass 1: the pieces of the cell's faces as the other side sees them, with the
-            // value of every lattice vertex on them.
-            sc.pieces.clear();
-            sc.piece_pts.clear();
-            sc.piece_tvs.clear();
-            let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
-            for a in 0..3 {
-                let (u, v) = ((a + 1) % 3, (a + 2) % 3);
-                for up in [false, true] {
-                    let f = Rect {
-                        a,
-                        w: (ci[a] + up as i64) * s[a],
-                        lo: [ci[u] * s[u], ci[v] * s[v]],
-                        hi: [(ci[u] + 1) * s[u], (ci[v] + 1) * s[v]],
-                    };
-                    let side = if up { f.w } else { f.w - 1 };
-                    let mut segs = std::mem::take(&mut sc.segs);
-                    segments(loc, &f, side, l, &mut segs);
-                    for r in &segs {
-                        sc.lp.build(loc, r, &mut sc.buf);
-                        let start = sc.piece_pts.len();
-                        for q in &sc.lp.pts {
-                            let key = q.map(|x| 2 * x);
-                            let val = self.cached_info(loc, &own, &mut sc.cache, *q).val;
-                            vmin = vmin.min(val);
-                            vmax = vmax.max(val);
-                            sc.piece_pts.push(*q);
-                            sc.piece_tvs.push(TV {
-                                key,
-                                pos: self.pos.at(key),
-                                val,
-                            });
-                        }
-                        sc.pieces
-                            .push((up, start, sc.piece_pts.len(), sc.lp.corners));
-                    }
-                    sc.segs = segs;
-                }
-            }
-            // Every value the cell's pyramids and tetrahedra use is one of these or a mean of
-            // them (face centres, the apex): no isovalue in range, no surface (most split
-            // cells, which cost far more than regular ones to contour).
-            if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
-                continue;
-            }
-            // Pass 2: a pyramid per plain quad piece, tetrahedra over the triangulation of
-            // any other.
-            for pi in 0..sc.pieces.len() {
-                let (up, start, end, corners_at) = sc.pieces[pi];
-                let tvs = &sc.piece_tvs[start..end];
-                if end - start == 4 {
-                    // A plain quad base: one pyramid, its base contoured like the cube face
-                    // on the other side. Base walk counter-clockwise seen from outside the
-                    // cell: the loop's order (seen from +a) on the upper face, reversed on the
-                    // lower one.
-                    let v = [tvs[0], tvs[1], tvs[2], tvs[3], apex];
-                    let base: [usize; 4] = if up { [0, 1, 2, 3] } else { [0, 3, 2, 1] };
-                    let side = |j: usize| [base[(j + 1) % 4], base[j], 4];
-                    let (s0, s1, s2, s3) = (side(0), side(1), side(2), side(3));
-                    let faces: [&[usize]; 5] = [&base, &s0, &s1, &s2, &s3];
-                    let g = fitted_gradient(&v);
-                    polyhedron(
-                        &v,
-                        &faces,
-                        self.isos,
-                        &|_| g,
-                        &mut sc.poly,
-                        &mut sc.cell_tris,
-                    );
-                    continue;
-                }
-                sc.lp.pts.clear();
-                sc.lp.pts.extend_from_slice(&sc.piece_pts[start..end]);
-                sc.lp.corners = corners_at;
-                sc.tris.clear();
-                triangulate(&sc.lp, &mut sc.tris);
-                let c00 = sc.lp.pts[corners_at[0]];
-                let c11 = sc.lp.pts[corners_at[2]];
-                let centre_key = [0, 1, 2].map(|d| c00[d] + c11[d]);
-                // Bilinear at the centre: the mean of the 4 corners, the same from both sides
-                // of the face.
-                let centre = TV {
-                    key: centre_key,
-                    pos: self.pos.at(centre_key),
-                    val: corners_at.iter().map(|&k| tvs[k].val).sum::<f64>() / 4.0,
+        });
+        if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
+            return false;
+        }
+        // Pass 1: the pieces of the cell's faces as the other side sees them, with the
+        // value of every lattice vertex on them.
+        sc.pieces.clear();
+        sc.piece_pts.clear();
+        sc.piece_tvs.clear();
+        let (mut vmin, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY);
+        for a in 0..3 {
+            let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+            for up in [false, true] {
+                let f = Rect {
+                    a,
+                    w: (ci[a] + up as i64) * s[a],
+                    lo: [ci[u] * s[u], ci[v] * s[v]],
+                    hi: [(ci[u] + 1) * s[u], (ci[v] + 1) * s[v]],
                 };
-                for t in 0..sc.tris.len() {
-                    let tv = sc.tris[t].map(|p| match p {
-                        FacePt::Lattice(vf) => sc
-                            .lp
-                            .pts
-                            .iter()
-                            .position(|q| *q == vf)
-                            .map_or(centre, |k| tvs[k]),
-                        FacePt::Centre => centre,
-                    });
-                    self.tet([apex, tv[0], tv[1], tv[2]], &mut sc.cell_tris);
+                let side = if up { f.w } else { f.w - 1 };
+                let mut segs = std::mem::take(&mut sc.segs);
+                segments(loc, &f, side, l, &mut segs);
+                for r in &segs {
+                    sc.lp.build(loc, r, &mut sc.buf);
+                    let start = sc.piece_pts.len();
+                    for q in &sc.lp.pts {
+                        let key = q.map(|x| 2 * x);
+                        let val = self.cached_info(loc, own, &mut sc.cache, *q).val;
+                        vmin = vmin.min(val);
+                        vmax = vmax.max(val);
+                        sc.piece_pts.push(*q);
+                        sc.piece_tvs.push(TV {
+                            key,
+                            pos: self.pos.at(key),
+                            val,
+                        });
+                    }
+                    sc.pieces
+                        .push((up, start, sc.piece_pts.len(), sc.lp.corners));
                 }
-            }
-            let lo_key = corners[0].key;
-            let hi_key = corners[7].key;
-            for ii in (0..self.isos.len()).filter(|_| self.reduce) {
-                reduce_split_cell(
-                    &mut sc.cell_tris,
-                    ii,
-                    apex_key,
-                    lo_key,
-                    hi_key,
-                    &mut sc.poly,
-                );
-            }
-            for t in sc.cell_tris.drain(..) {
-                out[t.ii].triangle(t.p, t.g, l);
+                sc.segs = segs;
             }
         }
+        // Every value the cell's pyramids and tetrahedra use is one of these or a mean of
+        // them (face centres, the apex): no isovalue in range, no surface (most split
+        // cells, which cost far more than regular ones to contour).
+        if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
+            return false;
+        }
+        // Pass 2: a pyramid per plain quad piece, tetrahedra over the triangulation of
+        // any other.
+        for pi in 0..sc.pieces.len() {
+            let (up, start, end, corners_at) = sc.pieces[pi];
+            let tvs = &sc.piece_tvs[start..end];
+            if end - start == 4 {
+                // A plain quad base: one pyramid, its base contoured like the cube face
+                // on the other side. Base walk counter-clockwise seen from outside the
+                // cell: the loop's order (seen from +a) on the upper face, reversed on the
+                // lower one.
+                let v = [tvs[0], tvs[1], tvs[2], tvs[3], apex];
+                let base: [usize; 4] = if up { [0, 1, 2, 3] } else { [0, 3, 2, 1] };
+                let side = |j: usize| [base[(j + 1) % 4], base[j], 4];
+                let (s0, s1, s2, s3) = (side(0), side(1), side(2), side(3));
+                let faces: [&[usize]; 5] = [&base, &s0, &s1, &s2, &s3];
+                let g = fitted_gradient(&v);
+                polyhedron(
+                    &v,
+                    &faces,
+                    self.isos,
+                    &|_| g,
+                    &mut sc.poly,
+                    &mut sc.cell_tris,
+                );
+                continue;
+            }
+            sc.lp.pts.clear();
+            sc.lp.pts.extend_from_slice(&sc.piece_pts[start..end]);
+            sc.lp.corners = corners_at;
+            sc.tris.clear();
+            triangulate(&sc.lp, &mut sc.tris);
+            let c00 = sc.lp.pts[corners_at[0]];
+            let c11 = sc.lp.pts[corners_at[2]];
+            let centre_key = [0, 1, 2].map(|d| c00[d] + c11[d]);
+            // Bilinear at the centre: the mean of the 4 corners, the same from both sides
+            // of the face.
+            let centre = TV {
+                key: centre_key,
+                pos: self.pos.at(centre_key),
+                val: corners_at.iter().map(|&k| tvs[k].val).sum::<f64>() / 4.0,
+            };
+            for t in 0..sc.tris.len() {
+                let tv = sc.tris[t].map(|p| match p {
+                    FacePt::Lattice(vf) => sc
+                        .lp
+                        .pts
+                        .iter()
+                        .position(|q| *q == vf)
+                        .map_or(centre, |k| tvs[k]),
+                    FacePt::Centre => centre,
+                });
+                self.tet([apex, tv[0], tv[1], tv[2]], &mut sc.cell_tris);
+            }
+        }
+        let lo_key = corners[0].key;
+        let hi_key = corners[7].key;
+        for ii in (0..self.isos.len()).filter(|_| self.reduce) {
+            reduce_split_cell(
+                &mut sc.cell_tris,
+                ii,
+                apex_key,
+                lo_key,
+                hi_key,
+                &mut sc.poly,
+            );
+        }
+        false
     }
 
     /// Marching tetrahedra on one tetrahedron for every isovalue: `val ≥ iso` is inside.
