@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use super::canonical::{canonical, dependent_or_leaf, octant_cell, vertex_box, Around};
 use crate::decompose::{Block, KdTree, Locator};
-use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, Samples};
+use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use crate::Error;
 
 /// Resamples cell field `field` of `kd`'s hierarchy to the vertices: a new hierarchy with the
@@ -123,7 +123,10 @@ impl Resampler<'_> {
     /// and the finest leaf level around it is the patch's, or it is only read at the patch's
     /// own depth), so eq. 5.1 applies with the patch's own cells and no classification is
     /// needed: the average in octant order, the same sum the general path forms. Vertices
-    /// between two kd blocks of the patch (a split inside it) qualify too. `done` holds the
+    /// between two kd blocks of the patch (a split inside it) qualify too. So does a vertex on
+    /// the patch boundary whose 8 cells are all leaf cells of the patch's level, its own or a
+    /// sibling's (not dangling either, and that level is the finest around): the cells around
+    /// the patch are located once per patch, not once per vertex and octant. `done` holds the
     /// values of all patches of coarser levels.
     fn patch_values(&self, pid: usize, done: &[Vec<f64>]) -> Vec<f64> {
         let h = self.kd.hierarchy();
@@ -137,6 +140,33 @@ impl Resampler<'_> {
             }
             let first = covered[cells.linear_index(octant_cell(v, 0))];
             (1..8).all(|oct| covered[cells.linear_index(octant_cell(v, oct))] == first)
+        };
+        // The patch's cells and the ring of cells around it: the sample of each that is a
+        // leaf cell of level l, None where it is covered, outside the domain or in a leaf of
+        // another level. A located level-l leaf block holds whole level-l cells, so the cell
+        // is a leaf for every vertex it touches.
+        let grown = IndexBox::new(cells.lo.map(|x| x - 1), cells.hi.map(|x| x + 1));
+        let s = self.kd.scale(l);
+        let mut loc = Locator::new(self.kd, self.finest);
+        let leaves: Vec<Option<f64>> = grown
+            .cells()
+            .map(|c| {
+                if cells.contains_cell(c) {
+                    let i = cells.linear_index(c);
+                    (!covered[i]).then(|| self.field.data[pid].get(i))
+                } else {
+                    loc.locate([0, 1, 2].map(|a| c[a] * s[a]))
+                        .filter(|b| b.level == l && b.cells.contains_cell(c))
+                        .map(|b| self.cell_sample(b.patch, c))
+                }
+            })
+            .collect();
+        let same_level = |v: [i64; 3]| {
+            let mut sum = 0.0;
+            for oct in 0..8 {
+                sum += leaves[grown.linear_index(octant_cell(v, oct))]?;
+            }
+            Some(sum / 8.0)
         };
         let shape = vb.shape();
         let plane = (shape[0] * shape[1]) as usize;
@@ -165,6 +195,8 @@ impl Resampler<'_> {
                             sum += self.cell_sample(pid, octant_cell(v, oct));
                         }
                         sum / 8.0
+                    } else if let Some(value) = same_level(v) {
+                        value
                     } else {
                         self.vertex_value(sc, done, l, v)
                     };
