@@ -242,7 +242,7 @@ fn vertex_surfaces_are_watertight_and_t_vertex_free() {
     }
 }
 
-/// The reductions — split cells, and the merge across groups of regular cells — keep the
+/// The reductions — split cells, and the merge across groups of cells — keep the
 /// surface watertight and its boundary on the domain unchanged, never add triangles and
 /// remove some on every generated hierarchy (ratios 2 and 4, level jumps), for vertex data
 /// and for resampled cell data.
@@ -893,5 +893,65 @@ fn curved_fields_merge_within_the_distance_bound() {
         );
         let neg = contour_v(&kd, "nv", &isos.map(|x| -x), true);
         assert_eq!(oriented_set(&red, false), oriented_set(&neg, true));
+    }
+}
+
+/// A linear field is its own trilinear interpolant on every level, so its isosurface is a
+/// plane through the level boundaries too. The merge across groups, split cells included,
+/// keeps every triangle in that plane, the area, the welding (watertight, the same boundary
+/// on the domain) and the points (a subset of the unreduced ones, dangling nodes included),
+/// on the generated unrestricted hierarchies (ratios 2 and 4, level jumps).
+#[test]
+fn planes_through_level_boundaries_merge_and_stay_planar() {
+    let g = [0.37, 0.61, 0.83];
+    let gl = dot(g, g).sqrt();
+    for (i, shape) in hierarchies().iter().enumerate() {
+        let h = with_field(shape, &|p| dot(g, p));
+        let kd = KdTree::build(&h).unwrap();
+        let (lo, hi) = h.domain_bounds();
+        let isos = [0.4123, 0.9117];
+        let run = |reduce| {
+            contour_with_progress(
+                &kd,
+                "v",
+                &isos,
+                IsoMode::Faces,
+                h.finest_level(),
+                reduce,
+                &mut |_| true,
+            )
+            .unwrap()
+        };
+        let (full, red) = (run(false), run(true));
+        let sf = check_mesh(&full, lo, hi, false, &format!("h{i} plane unreduced"));
+        let sr = check_mesh(&red, lo, hi, false, &format!("h{i} plane reduced"));
+        assert_eq!(
+            sr.open, sf.open,
+            "h{i}: the boundary on the domain's faces stays"
+        );
+        assert!(
+            5 * sr.triangles < 3 * sf.triangles,
+            "h{i}: {} reduced vs {} unreduced triangles",
+            sr.triangles,
+            sf.triangles
+        );
+        for t in &red.triangles {
+            let [a, b, c] = t.map(|k| red.points[k as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            let cosine = dot(n, g) / (dot(n, n).sqrt() * gl);
+            assert!(
+                cosine > 1.0 - 1e-9,
+                "h{i}: triangle off the plane: {cosine}"
+            );
+        }
+        for (ar, af) in areas(&red, &isos).iter().zip(areas(&full, &isos)) {
+            assert!((ar - af).abs() <= 1e-9 * af, "h{i}: area {ar} vs {af}");
+        }
+        let mut all: Vec<[u64; 3]> = full.points.iter().map(|p| p.map(f64::to_bits)).collect();
+        all.sort_unstable();
+        assert!(red
+            .points
+            .iter()
+            .all(|p| all.binary_search(&p.map(f64::to_bits)).is_ok()));
     }
 }

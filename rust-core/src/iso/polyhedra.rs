@@ -274,11 +274,13 @@ pub(super) fn reduce_split_cell(
     reduce_pieces(tris, ii, &interior, lo, hi, None, sc);
 }
 
-/// Triangle reduction across the regular cells of a group (the compact cubes of 5.4.3.3,
+/// Triangle reduction across the cells of a group (the compact cubes of 5.4.3.3,
 /// Fig. 5.15 right, which the thesis applies to the marching cubes surface in a
 /// post-processing step): `tris` is the surface of the cells of the box with doubled
-/// finest-lattice corners `lo`, `hi`, all regular leaf cells of one block. The crossings on
-/// lattice edges inside the box (not in one of its faces) are used by the group's cells only,
+/// finest-lattice corners `lo`, `hi`, all leaf cells of one block (split cells already
+/// reduced). The crossings on lattice edges inside the box (not in one of its faces) are used
+/// by the group's cells only (a finer leaf lies outside the box, so every point a split cell
+/// shares with one is on the box's faces),
 /// so the surface of isovalue `ii` may be re-triangulated over its boundary on the box's
 /// faces, which the neighbours share, as for a split cell ([`reduce_split_cell`]: a disc, no
 /// new edge in a face of the box, no fold). Two more conditions keep it close to the
@@ -286,7 +288,7 @@ pub(super) fn reduce_split_cell(
 /// (so no other sheet of it in the group can touch or cross the new triangles, and no new
 /// edge can be one of another piece's), and every dropped crossing — a point of the
 /// trilinear isosurface — lies within `tol` of the new triangles. Otherwise the group keeps
-/// the marching cubes triangles. `dropped.0[dropped.1..]` are the crossings (with their
+/// its triangles. `dropped.0[dropped.1..]` are the crossings (with their
 /// isovalue) that merges of subgroups of this group dropped already: they must stay within
 /// `tol` too, and the crossings this merge drops are appended.
 pub(super) fn reduce_group(

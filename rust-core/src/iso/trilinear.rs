@@ -25,9 +25,10 @@
 //!   triangle plus the apex is a tetrahedron (the cells on the other side are split too and
 //!   triangulate it the same way). The split cell's surface is then re-triangulated without
 //!   the points inside the cell ([`reduce_split_cell`]).
-//! * With the same switch, the surface of aligned groups of regular cells (2³, then 4³, in
-//!   one work unit) is merged over the groups' faces where it stays close to the trilinear
-//!   isosurface ([`Trilinear::group`], [`reduce_group`]: compact cubes, Fig. 5.15 right).
+//! * With the same switch, the surface of aligned groups of cells (2³, then 4³, in one work
+//!   unit; split cells included, after their own reduction) is merged over the groups'
+//!   faces where it stays close to the trilinear isosurface ([`Trilinear::group`],
+//!   [`reduce_group`]: compact cubes, Fig. 5.15 right).
 //!
 //! Every lattice vertex has one value, whichever cell uses it: the raw sample of the finest
 //! level among the leaf cells around it (from that level's lowest-id patch), i.e. dangling
@@ -69,7 +70,7 @@ pub(super) struct Scratch {
     cache: WeldMap<VKey, VInfo>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
-    /// Per depth of the group hierarchy, the triangles of the current group's regular cells
+    /// Per depth of the group hierarchy, the triangles of the current group's cells
     /// ([`Trilinear::group`]), and the crossings dropped in the current top group so far (with
     /// their isovalue).
     stack: Vec<Vec<Tri>>,
@@ -204,8 +205,7 @@ impl Trilinear<'_> {
 
     /// The tetrahedra of the cells `sub` (⊆ block `b`), contoured. With `self.reduce`, the
     /// cells go in aligned groups of [`GROUP`]³ (from `sub.lo`, clipped to `sub`), whose
-    /// regular cells' surface is merged hierarchically ([`Trilinear::group`]); otherwise
-    /// cell by cell.
+    /// surface is merged hierarchically ([`Trilinear::group`]); otherwise cell by cell.
     pub fn unit(
         &self,
         loc: &mut Loc,
@@ -248,48 +248,33 @@ impl Trilinear<'_> {
             let glo = [0, 1, 2].map(|a| sub.lo[a] + GROUP * g[a]);
             let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
             sc.dropped.clear();
-            if self.group(loc, &own, IndexBox::new(glo, ghi), GROUP_DEPTH, sc, out) {
-                for t in sc.stack[GROUP_DEPTH - 1].drain(..) {
-                    out[t.ii].triangle(t.p, t.g, l);
-                }
+            self.group(loc, &own, IndexBox::new(glo, ghi), GROUP_DEPTH, sc);
+            for t in sc.stack[GROUP_DEPTH - 1].drain(..) {
+                out[t.ii].triangle(t.p, t.g, l);
             }
         }
     }
 
     /// The cells of `gbox` (at most `2^depth` per axis, aligned at its `lo`), contoured, with
     /// triangle reduction across cells (compact cubes, 5.4.3.3, Fig. 5.15 right): the eight
-    /// subgroups of half the size first, then — where all of them consist of regular cells
-    /// — the whole group, per isovalue ([`reduce_group`]: re-triangulated over its points on
-    /// the group's faces where it is a disc and stays within [`MERGE_TOL`] cells of every
-    /// crossing dropped so far in it). Returns whether every cell of `gbox` is regular; then
-    /// its triangles are left in `sc.stack[depth − 1]` (`sc.cell_tris` for a cell, depth 0)
-    /// for the enclosing group, else everything is emitted to `out` already. Split cells are
-    /// never merged across: their faces carry the finer neighbours' points (their own
-    /// reduction is [`reduce_split_cell`]).
-    fn group(
-        &self,
-        loc: &mut Loc,
-        own: &Own,
-        gbox: IndexBox,
-        depth: usize,
-        sc: &mut Scratch,
-        out: &mut [LocalMesh],
-    ) -> bool {
+    /// subgroups of half the size first, then the whole group, per isovalue ([`reduce_group`]:
+    /// re-triangulated over its points on the group's faces where it is a disc and stays
+    /// within [`MERGE_TOL`] cells of every crossing dropped so far in it). The triangles are
+    /// left in `sc.stack[depth − 1]` (`sc.cell_tris` for a cell, depth 0) for the enclosing
+    /// group. Split cells take part after their own reduction ([`reduce_split_cell`]): every
+    /// point they share with a finer leaf lies on a face or edge that leaf touches, which is
+    /// outside the group (its cells are this block's leaves), so on the group's faces, where
+    /// points are kept; a face or edge inside the group lies between its own cells only.
+    fn group(&self, loc: &mut Loc, own: &Own, gbox: IndexBox, depth: usize, sc: &mut Scratch) {
         let l = own.block.level;
         if depth == 0 {
-            let regular = self.cell(loc, own, gbox.lo, sc);
-            if !regular {
-                for t in sc.cell_tris.drain(..) {
-                    out[t.ii].triangle(t.p, t.g, l);
-                }
-            }
-            return regular;
+            self.cell(loc, own, gbox.lo, sc);
+            return;
         }
         let half = 1i64 << (depth - 1);
         let mut buf = std::mem::take(&mut sc.stack[depth - 1]);
         buf.clear();
         let dropped_from = sc.dropped.len();
-        let mut all_regular = true;
         let mut children = 0;
         for o in 0..8 {
             let clo = [0, 1, 2].map(|a| gbox.lo[a] + half * ((o >> a) & 1) as i64);
@@ -298,23 +283,15 @@ impl Trilinear<'_> {
             }
             let chi = [0, 1, 2].map(|a| (clo[a] + half - 1).min(gbox.hi[a]));
             children += 1;
-            if self.group(loc, own, IndexBox::new(clo, chi), depth - 1, sc, out) {
-                let tris = if depth == 1 {
-                    &mut sc.cell_tris
-                } else {
-                    &mut sc.stack[depth - 2]
-                };
-                buf.append(tris);
+            self.group(loc, own, IndexBox::new(clo, chi), depth - 1, sc);
+            let tris = if depth == 1 {
+                &mut sc.cell_tris
             } else {
-                all_regular = false;
-            }
+                &mut sc.stack[depth - 2]
+            };
+            buf.append(tris);
         }
-        if !all_regular {
-            for t in buf.drain(..) {
-                out[t.ii].triangle(t.p, t.g, l);
-            }
-            sc.dropped.truncate(dropped_from);
-        } else if children > 1 && !buf.is_empty() {
+        if children > 1 && !buf.is_empty() {
             let s = loc.kd().scale(l);
             let lo_key = [0, 1, 2].map(|a| 2 * gbox.lo[a] * s[a]);
             let hi_key = [0, 1, 2].map(|a| 2 * (gbox.hi[a] + 1) * s[a]);
@@ -337,12 +314,11 @@ impl Trilinear<'_> {
             sc.dropped = dropped;
         }
         sc.stack[depth - 1] = buf;
-        all_regular
     }
 
     /// The triangles of leaf cell `ci` of the unit's block into `sc.cell_tris` (a split
-    /// cell's already reduced with `self.reduce`); whether the cell is regular.
-    fn cell(&self, loc: &mut Loc, own: &Own, ci: [i64; 3], sc: &mut Scratch) -> bool {
+    /// cell's already reduced with `self.reduce`).
+    fn cell(&self, loc: &mut Loc, own: &Own, ci: [i64; 3], sc: &mut Scratch) {
         sc.cell_tris.clear();
         let kd = loc.kd();
         let b = &own.block;
@@ -395,7 +371,7 @@ impl Trilinear<'_> {
                     (m.0.min(c.val), m.1.max(c.val))
                 });
             if !self.isos.iter().any(|&iso| cmin < iso && cmax >= iso) {
-                return true;
+                return;
             }
             let grad = |x| trilinear_gradient(&corners, x);
             polyhedron(
@@ -406,7 +382,7 @@ impl Trilinear<'_> {
                 &mut sc.poly,
                 &mut sc.cell_tris,
             );
-            return true;
+            return;
         }
         // Split cell: apex at the centre with the trilinear interpolant's value.
         let apex_key = [0, 1, 2].map(|a| (2 * ci[a] + 1) * s[a]);
@@ -437,7 +413,7 @@ impl Trilinear<'_> {
             }
         });
         if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
-            return false;
+            return;
         }
         // Pass 1: the pieces of the cell's faces as the other side sees them, with the
         // value of every lattice vertex on them.
@@ -482,7 +458,7 @@ impl Trilinear<'_> {
         // them (face centres, the apex): no isovalue in range, no surface (most split
         // cells, which cost far more than regular ones to contour).
         if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
-            return false;
+            return;
         }
         // Pass 2: a pyramid per plain quad piece, tetrahedra over the triangulation of
         // any other.
@@ -550,7 +526,6 @@ impl Trilinear<'_> {
                 &mut sc.poly,
             );
         }
-        false
     }
 
     /// Marching tetrahedra on one tetrahedron for every isovalue: `val ≥ iso` is inside.
