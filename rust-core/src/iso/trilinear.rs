@@ -105,13 +105,14 @@ struct Own {
 }
 
 /// Marks an octant outside the domain in [`VInfo::levels`].
-const OUTSIDE: usize = usize::MAX;
+const OUTSIDE: u16 = u16::MAX;
 
 /// A lattice vertex: the levels of the 8 leaf cells around it (octant `o` holds the cell
-/// `vf − 1 + ((o >> a) & 1)` per axis) and its value.
+/// `vf − 1 + ((o >> a) & 1)` per axis) and its value. Levels as u16 (saturated below
+/// [`OUTSIDE`], far beyond any hierarchy) keep the per-thread cache of these small.
 #[derive(Clone, Copy, Debug)]
 struct VInfo {
-    levels: [usize; 8],
+    levels: [u16; 8],
     val: f64,
 }
 
@@ -166,7 +167,9 @@ impl Trilinear<'_> {
                 loc.locate(c)
             };
             if let Some(b) = found {
-                *lv = b.level;
+                *lv = u16::try_from(b.level)
+                    .unwrap_or(OUTSIDE - 1)
+                    .min(OUTSIDE - 1);
                 let better = match best {
                     None => true,
                     Some((l, p)) => b.level > l || (b.level == l && b.patch < p),
@@ -350,7 +353,7 @@ impl Trilinear<'_> {
                 let this = !k & 7;
                 for (o, &lv) in info.levels.iter().enumerate() {
                     let d = (o ^ this).count_ones();
-                    if (d == 1 || d == 2) && lv != OUTSIDE && lv > l {
+                    if (d == 1 || d == 2) && lv != OUTSIDE && usize::from(lv) > l {
                         regular = false;
                     }
                 }
