@@ -365,7 +365,9 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     if (source != &**in.Hierarchy)
     {
       const samrcxx::MemoryUse resampled = source->memory_use(name);
-      self->LastAccelerationBytes += resampled.kd_bytes + resampled.cache_bytes;
+      // The resampling's kd tree shares the input's nodes: counted once.
+      self->LastAccelerationBytes +=
+        (resampled.kd_shared ? 0 : resampled.kd_bytes) + resampled.cache_bytes;
       self->LastResampledBytes = resampled.field_bytes;
     }
     if (self->GetUseGPU() && !out.on_gpu)

@@ -113,6 +113,8 @@ mod ffi {
         field_bytes: u64,
         /// The kd tree.
         kd_bytes: u64,
+        /// Whether the kd tree's nodes are shared with another hierarchy's (a resampling).
+        kd_shared: bool,
         /// The render cache (vertex tables of all fields rendered so far).
         cache_bytes: u64,
     }
@@ -394,6 +396,7 @@ impl SamrHierarchy {
             Ok(ffi::MemoryUse {
                 field_bytes: f.bytes() as u64,
                 kd_bytes: self.kd.heap_bytes() as u64,
+                kd_shared: self.kd.is_shared(),
                 cache_bytes: self.render_cache().heap_bytes() as u64,
             })
         })
@@ -666,7 +669,7 @@ impl SamrHierarchy {
         guarded("cell_to_vertex", || {
             let hierarchy =
                 samr::interp::cell_to_vertex(&self.kd, field).map_err(|e| e.to_string())?;
-            let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
+            let kd = self.kd.shared_with(&hierarchy).map_err(|e| e.to_string())?;
             Ok(Box::new(SamrHierarchy::new(hierarchy, kd)))
         })
     }

@@ -251,3 +251,21 @@ fn vertex_classes_match_brute_force() {
         assert!(dangling > 0 && boundary > 0);
     }
 }
+
+/// The tree of the cell → vertex resampling (same levels and patches) shares the nodes of
+/// the input's tree and answers point location the same; another layout is an error.
+#[test]
+fn trees_of_one_layout_share_their_nodes() {
+    let set = hierarchies();
+    for (i, h) in set.iter().enumerate() {
+        let kd = KdTree::build(h).unwrap();
+        assert!(!kd.is_shared());
+        let rh = samr::interp::cell_to_vertex(&kd, "cell").unwrap();
+        let rkd = kd.shared_with(&rh).unwrap();
+        assert!(kd.is_shared() && rkd.is_shared());
+        assert_eq!(rkd.nodes(), KdTree::build(&rh).unwrap().nodes(), "h{i}");
+        assert!(Arc::ptr_eq(rkd.hierarchy(), &rh));
+        let other = &set[(i + 1) % set.len()];
+        assert!(kd.shared_with(other).is_err(), "h{i}: another layout");
+    }
+}

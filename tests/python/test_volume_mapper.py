@@ -207,10 +207,11 @@ def test_interpolation_type_selects_nearest_or_resampled_linear():
     linear = image(mapper, vol)
     assert nearest != linear
     # The resampling has one value per vertex (more than per cell), as f64; its vertex
-    # tables are its own samples, so the acceleration structures only gain its kd tree.
+    # tables are its own samples and its kd tree shares the input's nodes, so the
+    # acceleration structures do not grow.
     assert mapper.GetLastHierarchyBytes() == field_bytes
     assert mapper.GetLastResampledBytes() > field_bytes
-    assert nearest_accel < mapper.GetLastAccelerationBytes() <= 2 * nearest_accel
+    assert mapper.GetLastAccelerationBytes() == nearest_accel
 
     c2p = samrvis.vtkSAMRCellToPoint()
     c2p.SetInputConnection(reader.GetOutputPort())

@@ -56,7 +56,8 @@ pub enum KdNode {
 #[derive(Clone, Debug)]
 pub struct KdTree {
     hierarchy: Arc<Hierarchy>,
-    nodes: Vec<KdNode>,
+    /// Shared by the trees of hierarchies with one layout ([`KdTree::shared_with`]).
+    nodes: Arc<Vec<KdNode>>,
     root: Option<u32>,
     /// Finest-lattice scale of each level: cell index × scale = finest index.
     scale: Vec<[i64; 3]>,
@@ -77,7 +78,7 @@ impl KdTree {
         let scale = (0..h.num_levels()).map(|l| h.ratio_between(l, f)).collect();
         let mut t = KdTree {
             hierarchy: h.clone(),
-            nodes: Vec::new(),
+            nodes: Arc::new(Vec::new()),
             root: None,
             scale,
         };
@@ -89,6 +90,35 @@ impl KdTree {
         let objs = t.objects(0, &region, &l0);
         t.root = t.split_region(0, region, objs)?;
         Ok(t)
+    }
+
+    /// The tree of hierarchy `h`, which has this tree's levels and patches (spacings, ratios,
+    /// boxes, order) but other fields, such as its cell → vertex resampling: the same blocks,
+    /// so the nodes are shared, not built again. Fails if the layouts differ.
+    pub fn shared_with(&self, h: &Arc<Hierarchy>) -> Result<KdTree, Error> {
+        let mine = &self.hierarchy;
+        let same = mine.origin() == h.origin()
+            && mine.patches() == h.patches()
+            && mine.num_levels() == h.num_levels()
+            && mine
+                .levels()
+                .iter()
+                .zip(h.levels())
+                .all(|(a, b)| a.spacing == b.spacing && a.ratio == b.ratio);
+        if !same {
+            return Err(Error::InvalidArgument(
+                "shared_with: the hierarchies differ in levels or patches".into(),
+            ));
+        }
+        Ok(KdTree {
+            hierarchy: h.clone(),
+            ..self.clone()
+        })
+    }
+
+    /// Whether the nodes are shared with another tree ([`KdTree::shared_with`]).
+    pub fn is_shared(&self) -> bool {
+        Arc::strong_count(&self.nodes) > 1
     }
 
     pub fn hierarchy(&self) -> &Arc<Hierarchy> {
@@ -143,7 +173,7 @@ impl KdTree {
     fn push(&mut self, n: KdNode) -> Result<u32, Error> {
         let id = u32::try_from(self.nodes.len())
             .map_err(|_| Error::InvalidHierarchy("more than 2³² kd nodes".into()))?;
-        self.nodes.push(n);
+        Arc::make_mut(&mut self.nodes).push(n);
         Ok(id)
     }
 

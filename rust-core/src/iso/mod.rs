@@ -158,7 +158,7 @@ pub fn contour_with_progress(
         (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, reduce, progress),
         (Centering::Cell, IsoMode::Smooth) => {
             let hv = cell_to_vertex(kd, field)?;
-            let kdv = KdTree::build(&hv)?;
+            let kdv = kd.shared_with(&hv)?;
             if !progress(0.0) {
                 return Err(Error::Aborted);
             }

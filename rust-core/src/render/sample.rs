@@ -610,7 +610,7 @@ mod tests {
         for h in crate::synth::test_set().unwrap() {
             let kd = KdTree::build(&h).unwrap();
             let rh = crate::interp::cell_to_vertex(&kd, "cell").unwrap();
-            let rkd = KdTree::build(&rh).unwrap();
+            let rkd = kd.shared_with(&rh).unwrap();
             let f = rh.field("cell").unwrap();
             let max_level = rh.finest_level();
             let all: Vec<(usize, usize)> = (0..rh.num_patches()).map(|p| (p, max_level)).collect();
