@@ -85,6 +85,7 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         }
     }
     let fid = b.add_field(&f.name, Centering::Vertex);
+    b.mark_canonical(fid);
     for (pid, v) in values.into_iter().enumerate() {
         let p = h.patch(pid);
         b.set_samples(fid, p.level, index_in_level[pid], p.cells, Samples::F64(v))?;

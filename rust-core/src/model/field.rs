@@ -71,6 +71,10 @@ pub struct Field {
     pub name: String,
     pub centering: Centering,
     pub data: Vec<Samples>,
+    /// Vertex data that is C0 across patches and levels by construction: every patch's
+    /// sample at a vertex is the canonical value there (5.3) at full search depth, as the
+    /// cell → vertex resampling makes it. Set by the crate only.
+    pub(crate) canonical: bool,
 }
 
 impl Field {

@@ -156,6 +156,7 @@ type IndexSpacing = ([f64; 3], [i64; 3]);
 struct FieldInput {
     name: String,
     centering: Centering,
+    canonical: bool,
     /// Per (level, patch in level): the box the samples span (⊇ the patch box when the
     /// input carries ghost layers) and the samples.
     data: Vec<Vec<Option<(IndexBox, Samples)>>>,
@@ -198,9 +199,18 @@ impl HierarchyBuilder {
         self.fields.push(FieldInput {
             name: name.to_string(),
             centering,
+            canonical: false,
             data: Vec::new(),
         });
         self.fields.len() - 1
+    }
+
+    /// Marks vertex field `field` as canonical at full depth ([`Field`]); for the crate's own
+    /// resampling only, which guarantees it.
+    pub(crate) fn mark_canonical(&mut self, field: usize) {
+        if let Some(f) = self.fields.get_mut(field) {
+            f.canonical = f.centering == Centering::Vertex;
+        }
     }
 
     /// Sets the samples of `field` on patch `index` of `level`. `data_box` is the cell box the
@@ -322,6 +332,7 @@ fn strip_field(f: FieldInput, levels: &[Level], patches: &[Patch]) -> Result<Fie
     let FieldInput {
         name,
         centering,
+        canonical,
         mut data,
     } = f;
     let mut out = Vec::with_capacity(patches.len());
@@ -375,5 +386,6 @@ fn strip_field(f: FieldInput, levels: &[Level], patches: &[Patch]) -> Result<Fie
         name,
         centering,
         data: out,
+        canonical,
     })
 }

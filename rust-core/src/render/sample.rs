@@ -87,11 +87,15 @@ impl VertexCache {
         missing.dedup();
         let filled: Vec<Canonical> = missing
             .par_iter()
-            .map(|&(p, d)| {
-                let values = canonical_values(kd, fld, p, d);
-                match &fld.data[p] {
-                    Samples::F64(own) if same_bits(own, &values) => Canonical::Samples,
-                    _ => Canonical::Own(values),
+            .map(|&(p, d)| match &fld.data[p] {
+                // The resampling's samples are canonical at full depth by construction.
+                Samples::F64(_) if fld.canonical && d == h.finest_level() => Canonical::Samples,
+                own => {
+                    let values = canonical_values(kd, fld, p, d);
+                    match own {
+                        Samples::F64(own) if same_bits(own, &values) => Canonical::Samples,
+                        _ => Canonical::Own(values),
+                    }
                 }
             })
             .collect();
@@ -604,7 +608,8 @@ mod tests {
     }
 
     /// The cell → vertex resampling is C0 already: at full depth its canonical values are its
-    /// samples bit for bit, so the cache keeps no copies and reads the samples themselves.
+    /// samples bit for bit (what lets the cache skip computing them for a field marked
+    /// canonical), so the cache keeps no copies and reads the samples themselves.
     #[test]
     fn resampled_fields_are_read_without_copies() {
         for h in crate::synth::test_set().unwrap() {
@@ -612,7 +617,14 @@ mod tests {
             let rh = crate::interp::cell_to_vertex(&kd, "cell").unwrap();
             let rkd = kd.shared_with(&rh).unwrap();
             let f = rh.field("cell").unwrap();
+            assert!(f.canonical && !h.field("vertex").unwrap().canonical);
             let max_level = rh.finest_level();
+            for (p, samples) in f.data.iter().enumerate() {
+                let Samples::F64(own) = samples else {
+                    panic!("resampled samples are f64")
+                };
+                assert!(same_bits(own, &canonical_values(&rkd, f, p, max_level)));
+            }
             let all: Vec<(usize, usize)> = (0..rh.num_patches()).map(|p| (p, max_level)).collect();
             let mut cache = VertexCache::default();
             cache.fill(&rkd, "cell", &all).unwrap();
