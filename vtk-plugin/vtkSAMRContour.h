@@ -18,7 +18,9 @@
  * (ComputeScalars, named like the input array), point normals from the field (ComputeNormals),
  * and a cell array `level`. MaxLevel limits the levels used (-1: all). Reduction (default
  * on) re-triangulates the split cells at level boundaries of the trilinear path without
- * their interior points: fewer triangles, the same boundary, still watertight.
+ * their interior points, and merges the surface across aligned groups of cells (compact
+ * cubes, within 0.1 cell of the trilinear isosurface): fewer triangles, the same boundary,
+ * still watertight.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates
  * pipeline information. Progress is reported and AbortExecute honoured.

@@ -501,7 +501,8 @@ def main(argv=None):
     p.add_argument("--smooth", action="store_true",
                    help="cell data: contour the resampled vertex data instead of cell faces")
     p.add_argument("--no-reduction", action="store_true",
-                   help="keep the split cells' triangles at level boundaries (more triangles)")
+                   help="keep every cell's own triangles: no re-triangulation of split cells and no "
+                        "merge across cells (more triangles)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by level")
     p.set_defaults(run=cmd_contour)
