@@ -477,8 +477,10 @@ fn render_frame(
         },
     };
     // Batches let the calling thread report progress and honour abort; their size only
-    // changes how often it is asked, never a pixel.
-    let batch = 8 * rayon::current_num_threads().max(1);
+    // changes how often it is asked, never a pixel. About 16 per frame: every batch ends in
+    // a join, where the workers wait for the slowest tile and the copy below, so 64 small
+    // ones cost a 512² frame 10–30 % (examples/bench_render.rs).
+    let batch = (8 * rayon::current_num_threads().max(1)).max(tiles.len().div_ceil(16));
     for (bi, chunk) in tiles.chunks(batch).enumerate() {
         let done: Vec<(Vec<[f32; 4]>, RenderStats)> = chunk
             .par_iter()
