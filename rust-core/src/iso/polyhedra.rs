@@ -1044,19 +1044,7 @@ mod reduction_tests {
                 let g = fitted_gradient(&v);
                 polyhedron(&v, &faces, &[0.0], &|_| g, &mut sc, &mut tris);
             }
-            let boundary = |tris: &[Tri]| {
-                let e: Vec<(Key, Key)> = tris
-                    .iter()
-                    .flat_map(|t| (0..3).map(move |k| (t.p[k].0, t.p[(k + 1) % 3].0)))
-                    .collect();
-                let mut b: Vec<(Key, Key)> = e
-                    .iter()
-                    .filter(|x| !e.contains(&(x.1, x.0)))
-                    .copied()
-                    .collect();
-                b.sort_unstable();
-                b
-            };
+            let boundary = super::group_tests::boundary;
             let before = boundary(&tris);
             let n_before = tris.len();
             reduce_split_cell(&mut tris, 0, [2; 3], [0; 3], [4; 3], &mut sc);
@@ -1103,7 +1091,8 @@ mod group_tests {
         tris
     }
 
-    fn boundary(tris: &[Tri]) -> Vec<(Key, Key)> {
+    /// The directed edges used once (the boundary of a piece), sorted.
+    pub(super) fn boundary(tris: &[Tri]) -> Vec<(Key, Key)> {
         let e: Vec<(Key, Key)> = tris
             .iter()
             .flat_map(|t| (0..3).map(move |k| (t.p[k].0, t.p[(k + 1) % 3].0)))

@@ -280,13 +280,8 @@ impl GpuRenderer {
                 (0..frame.height)
                     .flat_map(|y| (0..frame.width).map(move |x| (x, y)))
                     .map(|(x, y)| {
-                        let stop = DVec3::from(s[y * frame.width + x]);
-                        if stop.is_finite() {
-                            let (o, d) = frame.ray(x, y);
-                            ((stop - o).dot(d) / d.length_squared()) as f32
-                        } else {
-                            f32::INFINITY
-                        }
+                        let (o, d) = frame.ray(x, y);
+                        super::stop_parameter(o, d, s[y * frame.width + x]) as f32
                     })
                     .collect()
             }

@@ -506,6 +506,18 @@ fn render_frame(
     Ok(img)
 }
 
+/// The ray parameter where the ray o + t·d meets the plane through opaque-geometry point
+/// `stop` orthogonal to it (the stop's depth along the ray); +∞ for a non-finite stop (no
+/// geometry on that pixel).
+pub(crate) fn stop_parameter(o: DVec3, d: DVec3, stop: [f64; 3]) -> f64 {
+    let stop = DVec3::from(stop);
+    if stop.is_finite() {
+        (stop - o).dot(d) / d.length_squared()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Most steps one ray may take at the rendered finest level.
 const MAX_STEPS_PER_RAY: f64 = 1e7;
 
@@ -617,10 +629,8 @@ impl Ctx<'_> {
         let (o, d) = self.frame.ray(x, y);
         let (a, mut b) = traverse::slab(o, d, self.domain.0, self.domain.1);
         let a = a.max(0.0);
-        if let Some(stop) = self.stops.map(|s| DVec3::from(s[y * self.frame.width + x])) {
-            if stop.is_finite() {
-                b = b.min((stop - o).dot(d) / d.length_squared());
-            }
+        if let Some(stops) = self.stops {
+            b = b.min(stop_parameter(o, d, stops[y * self.frame.width + x]));
         }
         let p = &self.params;
         let mut ray = RayState {
