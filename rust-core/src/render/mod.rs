@@ -278,7 +278,9 @@ pub fn render_with_stops(
 /// animation, several views) keeps one and renders through it, so only the first frame pays
 /// for the vertex tables (seconds on hierarchies with ~10⁴ patches). The image is the same
 /// either way. A cache used with another hierarchy drops what it holds and starts over.
-/// Memory: one f64 per vertex of every rendered (patch, depth) pair of a vertex field.
+/// Memory: one f64 per vertex of every rendered (patch, depth) pair of a vertex field, none
+/// where a patch's own f64 samples are its canonical values (the cell → vertex resampling at
+/// full depth), which are read in place.
 #[derive(Default)]
 pub struct RenderCache {
     vertices: VertexCache,
