@@ -17,6 +17,9 @@ use samr::render::{
 };
 use samr::synth::test_set;
 
+mod common;
+use common::ramp_tf;
+
 /// Agreement required between GPU (f32) and CPU (f64) frames, on premultiplied RGBA
 /// quantised to 8 bits: root-mean-square and largest difference, in units of 1/255.
 const RMSE_MAX: f64 = 0.5;
@@ -42,22 +45,6 @@ fn diff(a: &Image, b: &Image) -> (f64, f64) {
         max = max.max(d);
     }
     ((sum / a.rgba.len() as f64).sqrt(), max)
-}
-
-fn ramp_tf(vmin: f64, vmax: f64) -> TransferFunction {
-    TransferFunction::new(
-        vmin,
-        vmax,
-        vec![
-            [0.1, 0.2, 0.9, 0.0],
-            [0.2, 0.8, 0.4, 0.15],
-            [0.9, 0.7, 0.1, 0.35],
-            [1.0, 0.2, 0.1, 0.6],
-        ],
-    )
-    .unwrap()
-    .with_unit_distance(0.1)
-    .unwrap()
 }
 
 #[test]

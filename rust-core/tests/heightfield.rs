@@ -12,6 +12,9 @@ use samr::model::Hierarchy;
 use samr::slice::slice;
 use samr::synth::{analytic, Rng};
 
+mod common;
+use common::{cross, length, sub};
+
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
     samr::synth::test_set()
         .expect("generated hierarchies are valid")
@@ -46,20 +49,6 @@ fn slices(h: &Hierarchy, kd: &KdTree, rng: &mut Rng) -> Vec<(usize, f64, usize)>
     out
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
-
 /// Edge statistics of a mesh after merging exactly coincident points.
 struct Edges {
     /// Undirected edge (merged ids) → directed uses (a→b with a < b, b→a).
@@ -88,8 +77,8 @@ fn edges(m: &HeightMesh) -> Edges {
             "triangle with repeated points"
         );
         let (a, b, c) = (pts[v[0]], pts[v[1]], pts[v[2]]);
-        let w = norm(cross(sub(b, a), sub(c, a)));
-        let size = norm(sub(b, a)).max(norm(sub(c, a)));
+        let w = length(cross(sub(b, a), sub(c, a)));
+        let size = length(sub(b, a)).max(length(sub(c, a)));
         assert!(
             w > 1e-12 * size * size,
             "degenerate triangle {a:?} {b:?} {c:?}"

@@ -11,6 +11,9 @@ use samr::iso::{contour, contour_with_progress, IsoMesh, IsoMode};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::Error;
 
+mod common;
+use common::{cross, dot, sub};
+
 /// The generator setup of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
     samr::synth::test_set().expect("generated hierarchies are valid")
@@ -55,20 +58,6 @@ fn with_field(h: &Hierarchy, f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
         }
     }
     b.build().unwrap()
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 #[derive(Debug, Default)]

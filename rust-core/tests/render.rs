@@ -14,6 +14,9 @@ use samr::render::{
 use samr::synth::{generate, SynthParams};
 use samr::Error;
 
+mod common;
+use common::{cross, ramp_tf, sub};
+
 /// A hierarchy with the boxes of `like` (or one level-0 box of `cells` over [0,1]·scale) and a
 /// cell field "c" and vertex field "v" sampling `f` at cell centres and vertices.
 fn with_field(like: &Hierarchy, f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
@@ -144,22 +147,6 @@ fn gaussian(p: [f64; 3]) -> f64 {
     (-r2 / (2.0 * 0.2 * 0.2)).exp()
 }
 
-fn ramp_tf() -> TransferFunction {
-    TransferFunction::new(
-        0.0,
-        1.0,
-        vec![
-            [0.1, 0.2, 0.9, 0.0],
-            [0.2, 0.8, 0.4, 0.15],
-            [0.9, 0.7, 0.1, 0.35],
-            [1.0, 0.2, 0.1, 0.6],
-        ],
-    )
-    .unwrap()
-    .with_unit_distance(0.1)
-    .unwrap()
-}
-
 /// Transparent below 0.35: most of the domain is empty space, as in typical data.
 fn sparse_tf() -> TransferFunction {
     TransferFunction::new(
@@ -250,8 +237,8 @@ fn beer_lambert_on_constant_fields() {
                 let tol = if acc == Accumulation::F64 { 1e-6 } else { 1e-5 };
                 // Rays of the parallel camera, rebuilt here from the camera definition.
                 let e = cam.eye;
-                let f = norm(sub(cam.target, e));
-                let r = norm(cross(f, cam.up));
+                let f = common::unit(sub(cam.target, e));
+                let r = common::unit(cross(f, cam.up));
                 let u = cross(r, f);
                 let samr::render::Projection::Orthographic { parallel_scale: s } = cam.projection
                 else {
@@ -294,21 +281,6 @@ fn beer_lambert_on_constant_fields() {
     );
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> [f64; 3] {
-    let l = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    a.map(|x| x / l)
-}
-
 #[test]
 fn samples_follow_the_sampler_interpolant() {
     // Values offset by level, so that reading a wrong level or a wrong canonical value of a
@@ -344,8 +316,8 @@ fn samples_follow_the_sampler_interpolant() {
         .unwrap();
         let s = samr::interp::Sampler::new(&k, field, usize::MAX).unwrap();
         let e = cam.eye;
-        let f = norm(sub(cam.target, e));
-        let r = norm(cross(f, cam.up));
+        let f = common::unit(sub(cam.target, e));
+        let r = common::unit(cross(f, cam.up));
         let u = cross(r, f);
         let mut checked = 0;
         for y in 0..cam.height {
@@ -439,7 +411,7 @@ fn multi_level_matches_finest_uniform_psnr() {
     let fine = finest_uniform(&gen, &gaussian);
     assert_eq!(fine.num_levels(), 1);
     let (km, kf) = (kd(&multi), kd(&fine));
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     for class in [Classification::Post, Classification::Pre] {
         let p = RenderParams {
             classification: class,
@@ -545,7 +517,7 @@ fn adaptive_needs_fewer_evaluations_than_fixed_on_smooth_data() {
     let h = with_field(&gen, &gaussian);
     let k = kd(&h);
     let cam = oblique(48);
-    for tf in [ramp_tf(), sparse_tf()] {
+    for tf in [ramp_tf(0.0, 1.0), sparse_tf()] {
         let step0 = 0.5 * h.level(0).spacing[0];
         let reference = render(
             &k,
@@ -620,7 +592,7 @@ fn adaptive_integrates_cell_data_exactly_per_cell() {
     let h = with_field(&gen, &gaussian);
     let k = kd(&h);
     let cam = oblique(48);
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let step0 = 0.5 * h.level(0).spacing[0];
     for et in [1.0, 0.99] {
         let base = RenderParams {
@@ -675,7 +647,7 @@ fn identical_images_for_any_thread_count() {
     let gen = generated(7, vec![[2; 3], [4; 3]]);
     let h = with_field(&gen, &gaussian);
     let k = kd(&h);
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let cases = [
         ("v", RenderParams::default()),
         (
@@ -713,7 +685,7 @@ fn lod_cut_by_pixel_threshold_and_max_level() {
     let gen = generated(3, vec![[2; 3], [2; 3]]);
     let h = with_field(&gen, &gaussian);
     let k = kd(&h);
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let cam = oblique(48);
     let at = |p: RenderParams| render(&k, "c", &cam, &tf, &p).unwrap();
     let full = at(RenderParams::default());
@@ -788,7 +760,7 @@ fn pre_and_post_classification() {
         ..Default::default()
     };
     let post = RenderParams::default();
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     // Cell data is nearest-neighbour: both orders are the same function.
     let a = render(&k, "c", &cam, &tf, &pre).unwrap();
     let b = render(&k, "c", &cam, &tf, &post).unwrap();
@@ -869,7 +841,7 @@ fn early_termination_and_background() {
 fn progress_and_abort() {
     let h = uniform([0.0; 3], [8; 3], [0.125; 3], &|x| x[0]);
     let k = kd(&h);
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let cam = oblique(64);
     let mut seen = Vec::new();
     let img = render_with_progress(&k, "c", &cam, &tf, &RenderParams::default(), &mut |f| {
@@ -895,7 +867,7 @@ fn progress_and_abort() {
 fn bad_inputs_are_errors() {
     let h = uniform([0.0; 3], [4; 3], [0.25; 3], &|x| x[0]);
     let k = kd(&h);
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let p = RenderParams::default();
     let ok = oblique(8);
     assert!(render(&k, "c", &ok, &tf, &p).is_ok());
@@ -973,7 +945,7 @@ fn bad_inputs_are_errors() {
     assert!(TransferFunction::new(0.0, 1.0, vec![]).is_err());
     assert!(TransferFunction::constant(0.0, 1.0, [0.5, 0.5, 0.5, 1.5]).is_err());
     assert!(TransferFunction::constant(0.0, 1.0, [0.5, f64::NAN, 0.5, 0.5]).is_err());
-    assert!(ramp_tf().with_unit_distance(0.0).is_err());
+    assert!(ramp_tf(0.0, 1.0).with_unit_distance(0.0).is_err());
     for bad in [
         RenderParams {
             step: Some(0.0),
@@ -1098,7 +1070,7 @@ fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
         with_field(&gen, &|x| gaussian([x[0] + 0.1, x[1], x[2]])),
     );
     let (k1, k2) = (kd(&h1), kd(&h2));
-    let tf = ramp_tf();
+    let tf = ramp_tf(0.0, 1.0);
     let far = Camera::perspective([3.5, -1.0, 2.0], [0.5; 3], [0.0, 0.0, 1.0], 25.0, 32, 32);
     let frames = [
         (oblique(32), RenderParams::default()),

@@ -9,6 +9,9 @@ use samr::model::{Centering, Hierarchy};
 use samr::slice::{slice, slice_image, slice_with, SliceMesh};
 use samr::synth::{analytic, generate, Rng};
 
+mod common;
+use common::{cross, dot, sub, unit};
+
 /// The hierarchies of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
     samr::synth::test_set()
@@ -19,24 +22,6 @@ fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
             (h, kd)
         })
         .collect()
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn unit(a: [f64; 3]) -> [f64; 3] {
-    let l = dot(a, a).sqrt();
-    a.map(|x| x / l)
 }
 
 /// An orthonormal in-plane basis, chosen independently of the library's.
