@@ -57,13 +57,7 @@ fn main() -> Result<(), Error> {
     ] {
         let h = cases::render_case(levels)?;
         let kd = KdTree::build(&h)?;
-        let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
-        println!(
-            "\n{name}: levels {} patches {} cells {cells} kd nodes {}",
-            h.num_levels(),
-            h.num_patches(),
-            kd.nodes().len()
-        );
+        view::describe(name, &h, &kd);
         let (cam, diag) = view::view(&h, SIZE, SIZE);
         // SAMR_BENCH_STEP scales the default level-0 step (half the level-0 spacing).
         let scale: f64 = std::env::var("SAMR_BENCH_STEP")

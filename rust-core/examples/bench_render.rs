@@ -108,13 +108,7 @@ fn main() -> Result<(), Error> {
     }
     for (name, h) in &cases {
         let kd = KdTree::build(h)?;
-        let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
-        println!(
-            "\n{name}: levels {} patches {} cells {cells} kd nodes {}",
-            h.num_levels(),
-            h.num_patches(),
-            kd.nodes().len()
-        );
+        view::describe(name, h, &kd);
         let (cam, diag) = view::view(h, size, size);
         let mut cache = RenderCache::new();
         for field in ["cell", "vertex"] {

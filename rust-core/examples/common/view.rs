@@ -1,6 +1,7 @@
 //! The view and transfer function the raycaster benchmarks share, so that their frames are
-//! comparable.
+//! comparable, and the line that introduces each case.
 
+use samr::decompose::KdTree;
 use samr::model::Hierarchy;
 use samr::render::{Camera, TransferFunction};
 use samr::Error;
@@ -33,4 +34,15 @@ pub fn transfer((vmin, vmax): (f64, f64), diag: f64) -> Result<TransferFunction,
         ],
     )?
     .with_unit_distance(0.05 * diag)
+}
+
+/// Prints the heading line of case `name`: levels, patches, cells and kd nodes.
+pub fn describe(name: &str, h: &Hierarchy, kd: &KdTree) {
+    let cells: u64 = h.patches().iter().map(|p| p.cells.num_cells()).sum();
+    println!(
+        "\n{name}: levels {} patches {} cells {cells} kd nodes {}",
+        h.num_levels(),
+        h.num_patches(),
+        kd.nodes().len()
+    );
 }
