@@ -18,8 +18,12 @@ the routes
   VTK N^3             vtkAMRResampleFilter to N^3 samples (point data, TransferToNodes on),
                       then vtkFixedPointVolumeRayCastMapper in an offscreen 512^2
                       vtkRenderWindow (N = 128, 256)
-  flat N=128          samrvis on a one-level, one-block vtkOverlappingAMR made of the
-                      vtkAMRResampleFilter output with TransferToNodes off (cell data)
+  flat                samrvis on a one-level, one-block vtkOverlappingAMR made of the
+                      vtkAMRResampleFilter output with TransferToNodes off (cell data) on
+                      the finest level's grid over the domain: the issue's "flat uniform
+                      raycaster of your own on the finest-level grid", at the same sample
+                      distance as the hierarchy's finest level (half its spacing); axes
+                      with more than FLAT_CAP finest cells (Enzo: 2048) are capped there
 
 are measured:
 
@@ -76,6 +80,8 @@ DEFAULT_DATA = ROOT / ".." / "shared" / "data"
 DOC = ROOT / "docs" / "benchmarks.md"
 
 SIZE = 512
+# Most cells per axis of the flat route's grid (Enzo's finest level is 2048³).
+FLAT_CAP = 128
 REPEAT = 3
 CHILD_TIMEOUT_S = 900
 AZIMUTH, ELEVATION = 30.0, 20.0
@@ -101,7 +107,7 @@ ROUTES = {
     "samrvis_step4": "samrvis fixed, 4× sample distance",
     "vtk_128": "VTK resample 128³ + FixedPoint",
     "vtk_256": "VTK resample 256³ + FixedPoint",
-    "flat_128": "samrvis flat (resample 128³, one level)",
+    "flat": "samrvis flat (finest-level grid, one level)",
 }
 
 
@@ -191,13 +197,14 @@ def vmhwm_mib():
     return None
 
 
-def resample(amr, n, to_nodes):
-    """vtkAMRResampleFilter of `amr` to n^3 samples over the domain: (grid, seconds)."""
+def resample(amr, samples, to_nodes):
+    """vtkAMRResampleFilter of `amr` to samples = (nx, ny, nz) points over the domain:
+    (grid, seconds)."""
     vtk = _vtk()
     b = domain_bounds(amr)
     flt = vtk.vtkAMRResampleFilter()
     flt.SetInputData(amr)
-    flt.SetNumberOfSamples(n, n, n)
+    flt.SetNumberOfSamples(*samples)
     flt.SetMin(b[0], b[2], b[4])
     flt.SetMax(b[1], b[3], b[5])
     flt.SetDemandDrivenMode(0)
@@ -275,7 +282,7 @@ def route_samrvis(ctx, kind):
 
 def route_vtk(ctx, n):
     vtk = _vtk()
-    grid, t_resample = resample(ctx["amr"], n, to_nodes=True)
+    grid, t_resample = resample(ctx["amr"], (n, n, n), to_nodes=True)
     array = ctx["array"]
     mapper = vtk.vtkFixedPointVolumeRayCastMapper()
     mapper.SetInputData(grid)
@@ -320,10 +327,20 @@ def route_vtk(ctx, n):
     }, rgb
 
 
-def route_flat(ctx, n):
-    """samrvis on a one-level vtkOverlappingAMR made of the resampled grid (cell data)."""
+def finest_cells(amr, cap):
+    """Cells per axis of the finest level's grid over the domain, each at most `cap`."""
+    b = domain_bounds(amr)
+    h = [0.0] * 3
+    amr.GetSpacing(amr.GetNumberOfLevels() - 1, h)
+    return [min(cap, max(1, round((b[2 * a + 1] - b[2 * a]) / h[a]))) for a in range(3)]
+
+
+def route_flat(ctx):
+    """samrvis on a one-level vtkOverlappingAMR made of the hierarchy resampled to its finest
+    level's grid (cell data; at most FLAT_CAP cells per axis)."""
     vtk = _vtk()
-    grid, t_resample = resample(ctx["amr"], n, to_nodes=False)
+    cells = finest_cells(ctx["amr"], FLAT_CAP)
+    grid, t_resample = resample(ctx["amr"], [c + 1 for c in cells], to_nodes=False)
     array = ctx["array"]
     src = grid.GetCellData().GetArray(array)
     where = "cell"
@@ -361,8 +378,8 @@ def child(args):
     route = args.route
     if route.startswith("vtk_"):
         result, rgb = route_vtk(ctx, int(route.split("_")[1]))
-    elif route.startswith("flat_"):
-        result, rgb = route_flat(ctx, int(route.split("_")[1]))
+    elif route == "flat":
+        result, rgb = route_flat(ctx)
     else:
         result, rgb = route_samrvis(ctx, route)
     result.update({"input_bytes": 1024 * amr.GetActualMemorySize(), "rss_read": rss_read, "rss_peak": maxrss_mib(), "hwm_peak": vmhwm_mib(), "tf_range": list(tf_range),
@@ -474,8 +491,8 @@ def report(args, results):
             evals = r.get("evaluations")
             notes = []
             if "resample" in r:
-                notes.append(f"resample {fmt_s(r['resample'])} s, grid {'×'.join(map(str, r['dims']))} "
-                             f"{r['data']} data")
+                notes.append(f"resample {fmt_s(r['resample'])} s, grid of {'×'.join(map(str, r['dims']))} "
+                             f"points, {r['data']} data")
             if "failed_points" in r:
                 notes.append(f"{fmt_int(r['failed_points'])} failed points")
             hwm = r.get("hwm_peak")
@@ -571,13 +588,14 @@ def report(args, results):
     # Cost per sample: hierarchy against flat.
     out.append("Cost per sample, hierarchy against one flat level (samrvis fixed steps on the "
                "hierarchy; samrvis fixed steps on a one-level vtkOverlappingAMR built from "
-               "vtkAMRResampleFilter at N = 128 with TransferToNodes off):\n")
+               f"vtkAMRResampleFilter to the finest level's grid, at most {FLAT_CAP} cells per "
+               "axis, with TransferToNodes off; grids in the notes above):\n")
     out.append("| data set | hierarchy ns / sample | flat ns / sample | ratio |")
     out.append("|---|---|---|---|")
     ratios = []
     for ds, (ds_label, _, array, _) in shown.items():
         f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
-        u = results.get((ds, "flat_128"), ({}, None))[0]
+        u = results.get((ds, "flat"), ({}, None))[0]
         if not f.get("evaluations") or not u.get("evaluations"):
             out.append(f"| {ds_label} `{array}` | n/a | | |")
             continue

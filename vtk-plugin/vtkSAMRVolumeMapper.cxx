@@ -23,7 +23,6 @@
 #include "vtkVolumeProperty.h"
 
 #include <algorithm>
-#include <cmath>
 #include <exception>
 #include <limits>
 #include <optional>
@@ -56,13 +55,16 @@ constexpr int TableSize = 256;
 // Premultiplied float RGBA (the core's output) to straight-alpha bytes.
 void StraightRGBA8(const float* p, unsigned char* q)
 {
+  // Values are clamped to [0, 1], so adding 0.5 and truncating rounds to nearest (ties up)
+  // without std::lround's library call per channel.
   const float a = std::min(1.0f, std::max(0.0f, p[3]));
+  const float inv = a > 0.0f ? 1.0f / a : 0.0f;
   for (int c = 0; c < 3; ++c)
   {
-    const float straight = a > 0.0f ? std::min(1.0f, std::max(0.0f, p[c] / a)) : 0.0f;
-    q[c] = static_cast<unsigned char>(std::lround(straight * 255.0f));
+    const float straight = std::min(1.0f, std::max(0.0f, p[c] * inv));
+    q[c] = static_cast<unsigned char>(straight * 255.0f + 0.5f);
   }
-  q[3] = static_cast<unsigned char>(std::lround(a * 255.0f));
+  q[3] = static_cast<unsigned char>(a * 255.0f + 0.5f);
 }
 }
 

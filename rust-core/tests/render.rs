@@ -1061,9 +1061,11 @@ fn opaque_stops_end_rays_at_the_geometry() {
 
 #[test]
 fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
-    // The cache keeps the canonical vertex values between frames: frames with different
-    // cameras, depths and LOD cuts (which need other (patch, depth) tables), and a second
-    // hierarchy with the same boxes but another field, must all equal uncached frames.
+    // The cache keeps the canonical vertex values and the transfer-function tables between
+    // frames: frames with different cameras, depths and LOD cuts (which need other (patch,
+    // depth) tables), sample distances and transfer functions (other transfer tables), and
+    // a second hierarchy with the same boxes but another field, must all equal uncached
+    // frames.
     let gen = generated(7, vec![[2; 3], [4; 3]]);
     let (h1, h2) = (
         with_field(&gen, &gaussian),
@@ -1071,6 +1073,7 @@ fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
     );
     let (k1, k2) = (kd(&h1), kd(&h2));
     let tf = ramp_tf(0.0, 1.0);
+    let tfs = [tf.clone(), ramp_tf(-0.2, 0.8)];
     let far = Camera::perspective([3.5, -1.0, 2.0], [0.5; 3], [0.0, 0.0, 1.0], 25.0, 32, 32);
     let frames = [
         (oblique(32), RenderParams::default()),
@@ -1089,13 +1092,20 @@ fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
                 ..Default::default()
             },
         ),
+        (
+            oblique(32),
+            RenderParams {
+                step: Some(0.03),
+                ..Default::default()
+            },
+        ),
     ];
     let mut cache = RenderCache::new();
     for k in [&k1, &k2, &k1] {
-        for (cam, p) in &frames {
+        for ((cam, p), tf) in frames.iter().flat_map(|f| tfs.iter().map(move |t| (f, t))) {
             for field in ["v", "c"] {
-                let cached = cache.render(k, field, cam, &tf, p).unwrap();
-                let fresh = render(k, field, cam, &tf, p).unwrap();
+                let cached = cache.render(k, field, cam, tf, p).unwrap();
+                let fresh = render(k, field, cam, tf, p).unwrap();
                 assert!(fresh.rgba.iter().any(|x| *x > 0.05));
                 assert_same(&cached, &fresh, &format!("{field} {p:?}: cached vs fresh"));
             }

@@ -139,6 +139,8 @@ impl Camera {
             perspective: matches!(self.projection, Projection::Perspective { .. }),
             half_h,
             aspect: self.width as f64 / self.height as f64,
+            pixel_x: 2.0 / self.width as f64,
+            pixel_y: 2.0 / self.height as f64,
             width: self.width,
             height: self.height,
         })
@@ -156,6 +158,9 @@ pub(crate) struct Frame {
     pub perspective: bool,
     pub half_h: f64,
     pub aspect: f64,
+    /// Pixel size in normalised device coordinates (multiplied, not divided, per ray).
+    pixel_x: f64,
+    pixel_y: f64,
     pub width: usize,
     pub height: usize,
 }
@@ -165,8 +170,8 @@ impl Frame {
     /// start in the plane through the eye orthogonal to the view direction.
     #[inline]
     pub fn ray(&self, x: usize, y: usize) -> (DVec3, DVec3) {
-        let sx = ((x as f64 + 0.5) / self.width as f64 * 2.0 - 1.0) * self.aspect * self.half_h;
-        let sy = (1.0 - (y as f64 + 0.5) / self.height as f64 * 2.0) * self.half_h;
+        let sx = ((x as f64 + 0.5) * self.pixel_x - 1.0) * self.aspect * self.half_h;
+        let sy = (1.0 - (y as f64 + 0.5) * self.pixel_y) * self.half_h;
         if self.perspective {
             let d = (self.fwd + self.right * sx + self.up * sy).normalize();
             (self.eye, d)

@@ -271,9 +271,9 @@ pub fn render_with_stops(
     RenderCache::default().render_with_stops(kd, field, camera, tf, params, stops, progress)
 }
 
-/// What the frames of one hierarchy share that depends neither on the camera nor on the
-/// transfer function: the canonical vertex values of vertex fields (5.3), per patch and
-/// search depth, filled as frames' kd cuts first render them. The free functions start from
+/// What the frames of one hierarchy share that does not depend on the camera: the canonical
+/// vertex values of vertex fields (5.3), per patch and search depth, filled as frames' kd
+/// cuts first render them, and the last transfer function's tables. The free functions start from
 /// an empty cache every frame; a caller rendering a hierarchy repeatedly (interaction,
 /// animation, several views) keeps one and renders through it, so only the first frame pays
 /// for the vertex tables (seconds on hierarchies with ~10⁴ patches). The image is the same
@@ -284,6 +284,9 @@ pub fn render_with_stops(
 #[derive(Default)]
 pub struct RenderCache {
     vertices: VertexCache,
+    /// The last frame's transfer-function tables, reused while the transfer function and
+    /// the level steps stay the same (building them classifies ~10⁴–10⁵ values exactly).
+    tables: Option<Tables>,
     /// The GPU renderer, made on the first frame that asks for it; `Err` keeps why no
     /// adapter was found, so later frames do not search again.
     #[cfg(feature = "gpu")]
@@ -358,6 +361,7 @@ impl RenderCache {
         render_frame(
             kd,
             &mut self.vertices,
+            &mut self.tables,
             field,
             camera,
             tf,
@@ -411,6 +415,7 @@ pub(crate) fn level_steps(
 fn render_frame(
     kd: &KdTree,
     cache: &mut VertexCache,
+    tables: &mut Option<Tables>,
     field: &str,
     camera: &Camera,
     tf: &TransferFunction,
@@ -448,7 +453,11 @@ fn render_frame(
             Some(cache.table(fld, max_level, &needed))
         }
     };
-    let tables = Tables::new(tf, &steps[..=max_level]);
+    let steps = &steps[..=max_level];
+    if !tables.as_ref().is_some_and(|t| t.is_for(tf, steps)) {
+        *tables = None;
+    }
+    let tables = tables.get_or_insert_with(|| Tables::new(tf, steps));
     let cls = Classifier::new(h, fld, tables, params.classification, vertices);
     let bg = params.background;
     let ctx = Ctx {
@@ -629,7 +638,8 @@ impl Ctx<'_> {
         st: &mut RenderStats,
     ) -> [f32; 4] {
         let (o, d) = self.frame.ray(x, y);
-        let (a, mut b) = traverse::slab(o, d, self.domain.0, self.domain.1);
+        let path = traverse::Ray::new(o, d);
+        let (a, mut b) = path.slab(self.domain.0, self.domain.1);
         let a = a.max(0.0);
         if let Some(stops) = self.stops {
             b = b.min(stop_parameter(o, d, stops[y * self.frame.width + x]));
@@ -646,7 +656,7 @@ impl Ctx<'_> {
             let mut n = Counts::default();
             let Scratch { stack, adaptive } = sc;
             adaptive.clear();
-            traverse::walk_ray(self.kd, self.cut, o, d, (a, b), stack, |seg| {
+            traverse::walk_ray(self.kd, self.cut, &path, (a, b), stack, |seg| {
                 st.segments += 1;
                 let depth = if seg.coarse {
                     seg.block.level

@@ -36,7 +36,7 @@ use super::Classification;
 pub(crate) struct Classifier<'a> {
     h: &'a Hierarchy,
     field: &'a Field,
-    tables: Tables,
+    tables: &'a Tables,
     class: Classification,
     vertices: Option<VertexTable<'a>>,
     origin: DVec3,
@@ -411,7 +411,7 @@ impl<'a> Classifier<'a> {
     pub fn new(
         h: &'a Hierarchy,
         field: &'a Field,
-        tables: Tables,
+        tables: &'a Tables,
         class: Classification,
         vertices: Option<VertexTable<'a>>,
     ) -> Self {
@@ -431,7 +431,7 @@ impl<'a> Classifier<'a> {
     }
 
     pub fn tables(&self) -> &Tables {
-        &self.tables
+        self.tables
     }
 
     /// Block `b` seen from the ray o + t·d.
@@ -462,7 +462,7 @@ impl<'a> Classifier<'a> {
             stride,
             offset: rel[0] + stride[0] * rel[1] + stride[1] * rel[2],
             data,
-            tables: &self.tables,
+            tables: self.tables,
         }
     }
 }

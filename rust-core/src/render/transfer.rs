@@ -105,6 +105,61 @@ pub(crate) fn exp_neg(tau: f64) -> f64 {
     p * scale
 }
 
+/// ln x for finite x ≥ 2^{−1022} to ~10⁻¹⁵ relative, inlined, for the exact classification
+/// of samples whose value lies where the tables cannot interpolate (opacities near 1, see
+/// [`Tables`]): there the libm logarithm was a fifth of a frame (Chombo, perf). Range
+/// reduction x = 2^e·m, m ∈ [√½, √2), then ln m = 2 atanh s = 2 Σ s^{2j+1}/(2j+1) with
+/// s = (m − 1)/(m + 1), |s| ≤ 0.172, truncated after s^{23} (remainder < 10⁻¹⁷), evaluated
+/// in s² by Estrin's scheme like [`exp_neg`]. Callers pass normal positive numbers only.
+#[inline]
+pub(crate) fn ln_normal(x: f64) -> f64 {
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    // 2/(2j + 1), j = 0..=11.
+    const C: [f64; 12] = [
+        2.0,
+        2.0 / 3.0,
+        2.0 / 5.0,
+        2.0 / 7.0,
+        2.0 / 9.0,
+        2.0 / 11.0,
+        2.0 / 13.0,
+        2.0 / 15.0,
+        2.0 / 17.0,
+        2.0 / 19.0,
+        2.0 / 21.0,
+        2.0 / 23.0,
+    ];
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    // Mantissa with exponent 0: m ∈ [1, 2); halve it above √2.
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let z = s * s;
+    let (z2, pair) = (z * z, |j: usize| C[j] + C[j + 1] * z);
+    let z4 = z2 * z2;
+    let lo = (pair(0) + z2 * pair(2)) + z4 * (pair(4) + z2 * pair(6));
+    let hi = pair(8) + z2 * pair(10);
+    let ln_m = s * (lo + (z4 * z4) * hi);
+    let ef = e as f64;
+    ef * LN2_HI + (ln_m + ef * LN2_LO)
+}
+
+/// ln(1 − a) for a ∈ [0, 1): the inlined [`ln_normal`] where 1 − a is exact (a ≥ ½,
+/// Sterbenz), libm's ln_1p below, where 1 − a would round away a's low bits.
+#[inline]
+fn ln_one_minus(a: f64) -> f64 {
+    if a >= 0.5 {
+        ln_normal(1.0 - a)
+    } else {
+        (-a).ln_1p()
+    }
+}
+
 /// Largest table opacity used: α = 1 would mean κ = ∞, and η = c·κ must stay finite.
 const MAX_ALPHA: f64 = 1.0 - 1e-12;
 
@@ -191,7 +246,8 @@ impl TransferFunction {
         }
         let n = self.table.len();
         let x = ((v - self.vmin) / (self.vmax - self.vmin)).clamp(0.0, 1.0) * (n - 1) as f64;
-        let i = (x.floor() as usize).min(n - 1);
+        // x ≥ 0: truncation is the floor (`floor` itself is a libm call on baseline x86-64).
+        let i = (x as usize).min(n - 1);
         let j = (i + 1).min(n - 1);
         let f = x - i as f64;
         let (a, b) = (self.table[i], self.table[j]);
@@ -206,7 +262,7 @@ impl TransferFunction {
     /// Emission and absorption per unit length of the RGBA entry `rgba`: κ = −ln(1 − α_0)/u
     /// (eq. 3.18, 5.2), η = c·κ.
     fn coef_of(&self, [r, g, b, a]: [f64; 4]) -> Coef {
-        let kappa = -(-a.min(MAX_ALPHA)).ln_1p() / self.unit_distance;
+        let kappa = -ln_one_minus(a.min(MAX_ALPHA)) / self.unit_distance;
         Coef {
             q: [r * kappa, g * kappa, b * kappa],
             kappa,
@@ -223,6 +279,14 @@ const RESAMPLED_NODES: usize = 1024;
 /// exactly instead.
 const TABLE_TOLERANCE: f64 = 1e-6;
 
+/// Sub-intervals of a table interval where linear interpolation between its two nodes misses
+/// the tolerance ([`Tables`]).
+const REFINED_SUBINTERVALS: usize = 32;
+
+/// How a table interval is read.
+const INTERPOLATED: u32 = 0;
+const EXACT: u32 = u32::MAX;
+
 /// The transfer function resampled once per frame at `last + 1` evenly spaced nodes over
 /// [vmin, vmax], each node holding what a sample needs, interpolated linearly between nodes:
 /// the coefficients (η, κ) and, per level l, the premultiplied colour c·α_l and transparency
@@ -232,11 +296,15 @@ const TABLE_TOLERANCE: f64 = 1e-6;
 ///
 /// Every entry of the user's table is a node, so the piecewise linear RGBA is represented
 /// exactly and a constant transfer function is reproduced exactly; only the nonlinear maps
-/// α_0 ↦ κ, α_l are interpolated. Where α_0 approaches 1 those have unbounded slope, and no
-/// node spacing makes linear interpolation accurate: intervals between nodes whose
-/// interpolation misses the exact values by more than [`TABLE_TOLERANCE`] (checked at their
-/// quarter points, per level) are flagged and their samples classified exactly, as before the
-/// tables. So a table read is never worse than that tolerance, whatever the transfer function.
+/// α_0 ↦ κ, α_l are interpolated. Where α_0 approaches 1 those have unbounded slope
+/// (1 − α_l = (1 − α_0)^{Δ_l/u} with a small exponent), and no node spacing makes linear
+/// interpolation accurate everywhere. An interval whose interpolation misses the exact values
+/// by more than [`TABLE_TOLERANCE`] (checked at its quarter points, per level) is refined
+/// once into [`REFINED_SUBINTERVALS`] sub-intervals with nodes of their own, appended to the
+/// node arrays; sub-intervals that still miss are classified exactly. A table read is so
+/// never worse than the tolerance, whatever the transfer function, and the exact (logarithm
+/// and exponential) classification is left to a sliver next to the opaque end: without the
+/// refinement it took the top tenth of an opacity ramp 0 → 1, a fifth of a Chombo frame.
 pub(crate) struct Tables {
     /// For the exact classification in flagged intervals.
     tf: TransferFunction,
@@ -246,11 +314,15 @@ pub(crate) struct Tables {
     /// Index of the last node (≥ 1), also as f64 (converted once, not per sample).
     last: usize,
     last_f: f64,
-    /// (η_r, η_g, η_b, κ) per node.
+    /// (η_r, η_g, η_b, κ) per node: the `last + 1` even nodes, then the nodes of every refined
+    /// interval (`REFINED_SUBINTERVALS + 1` each).
     coef: Vec<[f64; 4]>,
-    /// Per interval between nodes j and j + 1: classify exactly (interpolation inaccurate).
-    exact: Vec<bool>,
-    /// Per level, the full-step table.
+    /// Per interval between even nodes j and j + 1: [`INTERPOLATED`], [`EXACT`] or 1 + the
+    /// number of its refinement.
+    interval: Vec<u32>,
+    /// Per sub-interval of the refined intervals: classify exactly.
+    sub_exact: Vec<bool>,
+    /// Per level, the full-step table (nodes as in `coef`).
     steps: Vec<StepTable>,
 }
 
@@ -280,43 +352,58 @@ impl Tables {
         let last = (k * n.saturating_sub(1)).max(1);
         let scale = last as f64 / (tf.vmax - tf.vmin);
         let value = |x: f64| tf.vmin + x / scale;
-        let coef: Vec<[f64; 4]> = (0..=last)
-            .map(|j| coef_entry(tf.coef(value(j as f64))))
-            .collect();
-        let steps: Vec<StepTable> = steps
-            .iter()
-            .map(|&len| StepTable {
-                len,
-                entries: coef
-                    .iter()
-                    .map(|c| step_entry(Coef::from(*c), len))
-                    .collect(),
+        let longest = steps.iter().fold(0.0, |m: f64, &s| m.max(s));
+        // Whether interpolating between nodes `a` and `a + 1` of the tables misses at a
+        // quarter point of [x, x + w] (in even-node units).
+        let misses = |coef: &[[f64; 4]], st: &[Vec<[f64; 4]>], a: usize, x: f64, w: f64| {
+            let err = |p: [f64; 4], q: [f64; 4], wt: f64| {
+                (0..4).map(|c| (p[c] - q[c]).abs() * wt).fold(0.0, f64::max)
+            };
+            [0.25, 0.5, 0.75].iter().any(|&f| {
+                let c = tf.coef(value(x + f * w));
+                err(coef_entry(c), lerp(coef, a, f), longest) > TABLE_TOLERANCE
+                    || st.iter().zip(steps).any(|(e, &len)| {
+                        err(step_entry(c, len), lerp(e, a, f), 1.0) > TABLE_TOLERANCE
+                    })
             })
-            .collect();
-        let longest = steps.iter().map(|s| s.len).fold(0.0, f64::max);
-        let err = |a: [f64; 4], b: [f64; 4], w: [f64; 4]| {
-            (0..4)
-                .map(|c| (a[c] - b[c]).abs() * w[c])
-                .fold(0.0, f64::max)
         };
-        // A range so narrow that the node spacing overflows (width ~1e-305) is classified
-        // exactly everywhere.
-        let exact = (0..last)
-            .map(|j| {
-                if !scale.is_finite() {
-                    return true;
-                }
-                [0.25, 0.5, 0.75].iter().any(|&f| {
-                    let c = tf.coef(value(j as f64 + f));
-                    let wk = [longest, longest, longest, longest];
-                    err(coef_entry(c), lerp(&coef, j, f), wk) > TABLE_TOLERANCE
-                        || steps.iter().any(|s| {
-                            let want = step_entry(c, s.len);
-                            err(want, lerp(&s.entries, j, f), [1.0; 4]) > TABLE_TOLERANCE
-                        })
-                })
-            })
-            .collect();
+        let node = |x: f64, coef: &mut Vec<[f64; 4]>, st: &mut [Vec<[f64; 4]>]| {
+            let c = tf.coef(value(x));
+            coef.push(coef_entry(c));
+            for (e, &len) in st.iter_mut().zip(steps) {
+                e.push(step_entry(c, len));
+            }
+        };
+        let mut coef = Vec::with_capacity(last + 1);
+        let mut st: Vec<Vec<[f64; 4]>> = vec![Vec::with_capacity(last + 1); steps.len()];
+        for j in 0..=last {
+            node(j as f64, &mut coef, &mut st);
+        }
+        let (mut interval, mut sub_exact) = (Vec::with_capacity(last), Vec::new());
+        let mut refined = 0;
+        for j in 0..last {
+            // A range so narrow that the node spacing overflows (width ~1e-305) is
+            // classified exactly everywhere.
+            if !scale.is_finite() {
+                interval.push(EXACT);
+                continue;
+            }
+            if !misses(&coef, &st, j, j as f64, 1.0) {
+                interval.push(INTERPOLATED);
+                continue;
+            }
+            let base = coef.len();
+            let w = 1.0 / REFINED_SUBINTERVALS as f64;
+            for s in 0..=REFINED_SUBINTERVALS {
+                node(j as f64 + s as f64 * w, &mut coef, &mut st);
+            }
+            for s in 0..REFINED_SUBINTERVALS {
+                let x = j as f64 + s as f64 * w;
+                sub_exact.push(misses(&coef, &st, base + s, x, w));
+            }
+            refined += 1;
+            interval.push(refined);
+        }
         Tables {
             tf: tf.clone(),
             vmin: tf.vmin,
@@ -324,9 +411,25 @@ impl Tables {
             last,
             last_f: last as f64,
             coef,
-            exact,
-            steps,
+            interval,
+            sub_exact,
+            steps: st
+                .into_iter()
+                .zip(steps)
+                .map(|(entries, &len)| StepTable { len, entries })
+                .collect(),
         }
+    }
+
+    /// Whether these are the tables of `tf` for `steps` (bit for bit).
+    pub fn is_for(&self, tf: &TransferFunction, steps: &[f64]) -> bool {
+        self.tf == *tf
+            && self.steps.len() == steps.len()
+            && self
+                .steps
+                .iter()
+                .zip(steps)
+                .all(|(s, &len)| s.len.to_bits() == len.to_bits())
     }
 
     /// The full-step table of level `level` (clamped to the levels given).
@@ -335,9 +438,9 @@ impl Tables {
         &self.steps[level.min(self.steps.len() - 1)]
     }
 
-    /// Node index and fraction of value `v` (clamped to the range) where interpolation is
-    /// accurate; `Err(true)` where `v` needs the exact classification, `Err(false)` if it is
-    /// not finite.
+    /// Node index (into the node arrays) and fraction of value `v` (clamped to the range)
+    /// where interpolation is accurate; `Err(true)` where `v` needs the exact classification,
+    /// `Err(false)` if it is not finite.
     #[inline(always)]
     fn locate(&self, v: f64) -> Result<(usize, f64), bool> {
         if !v.is_finite() {
@@ -346,10 +449,24 @@ impl Tables {
         let x = ((v - self.vmin) * self.scale).clamp(0.0, self.last_f);
         // Through i64: the f64 ↔ i64 conversions are single instructions, usize's are not.
         let i = (x as i64).min(self.last as i64 - 1);
-        if self.exact.get(i as usize).copied().unwrap_or(true) {
+        let f = x - i as f64;
+        match self.interval.get(i as usize).copied().unwrap_or(EXACT) {
+            INTERPOLATED => Ok((i as usize, f)),
+            EXACT => Err(true),
+            r => self.locate_refined(r as usize - 1, f),
+        }
+    }
+
+    /// [`Tables::locate`] in refined interval number `r`, at fraction `f` of it.
+    #[inline]
+    fn locate_refined(&self, r: usize, f: f64) -> Result<(usize, f64), bool> {
+        let n = REFINED_SUBINTERVALS;
+        let y = f * n as f64;
+        let s = (y as usize).min(n - 1);
+        if self.sub_exact.get(r * n + s).copied().unwrap_or(true) {
             return Err(true);
         }
-        Ok((i as usize, x - i as f64))
+        Ok((self.last + 1 + r * (n + 1) + s, y - s as f64))
     }
 
     /// Emission and absorption per unit length at value `v` (non-finite → none).
@@ -460,6 +577,44 @@ mod tests {
     }
 
     #[test]
+    fn ln_normal_matches_libm() {
+        let mut worst: f64 = 0.0;
+        let mut check = |x: f64| {
+            let (a, b) = (ln_normal(x), x.ln());
+            let err = if b.abs() > 1e-3 {
+                ((a - b) / b).abs()
+            } else {
+                (a - b).abs()
+            };
+            worst = worst.max(err);
+        };
+        for i in 1..200_000 {
+            // Across [1e-12, 1] densely, and a few octaves above 1.
+            check((i as f64 / 200_000.0).powi(8));
+            check(1.0 + i as f64 * 1e-4);
+        }
+        for x in [
+            f64::MIN_POSITIVE,
+            1e-12,
+            0.5,
+            std::f64::consts::FRAC_1_SQRT_2,
+            1.0,
+            2.0,
+        ] {
+            check(x);
+        }
+        assert!(worst < 1e-15, "error {worst:e}");
+        assert_eq!(ln_normal(1.0), 0.0);
+        for a in [0.0, 1e-17, 1e-9, 0.3, 0.5, 0.75, 0.999, MAX_ALPHA] {
+            let (got, want) = (ln_one_minus(a), (-a).ln_1p());
+            assert!(
+                (got - want).abs() <= 1e-15 * want.abs(),
+                "{a}: {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
     fn tables_match_the_transfer_function() {
         let tf = TransferFunction::new(
             -1.0,
@@ -498,7 +653,15 @@ mod tests {
             "κΔ {:e}, step {worst_s:e}",
             worst_c * steps[0]
         );
-        assert!(t.exact.iter().any(|&e| e) && t.exact.iter().filter(|&&e| e).count() < 100);
+        // Some intervals are refined, and fewer of their sub-intervals are classified exactly.
+        let refined = t.interval.iter().filter(|&&i| i != INTERPOLATED).count();
+        let exact = t.sub_exact.iter().filter(|&&e| e).count();
+        assert!(refined > 0 && refined < 100, "{refined} refined intervals");
+        assert!(
+            exact < REFINED_SUBINTERVALS * refined / 4,
+            "{exact} exact sub-intervals"
+        );
+        assert!(!t.interval.contains(&EXACT));
         // Table entries are nodes: exact there, and outside the range clamped.
         for v in [-1.0, -0.25, 0.5, 1.25, 2.0, 7.0] {
             let (want, got) = (tf.coef(v), t.coef(v));
@@ -509,6 +672,47 @@ mod tests {
         }
         assert_eq!(t.coef(f64::NAN), Coef::default());
         assert_eq!(t.step_table(1).at(&t, f64::NAN), ([0.0; 3], 1.0));
+    }
+
+    #[test]
+    fn tables_refine_towards_full_opacity() {
+        // The benchmark's transfer function: 256 entries, opacity ramp 0 → 1 (κ unbounded
+        // at the top), unit distance a few steps.
+        let table: Vec<[f64; 4]> = (0..256)
+            .map(|i| {
+                let a = i as f64 / 255.0;
+                [a, 0.5, 1.0 - a, a]
+            })
+            .collect();
+        let tf = TransferFunction::new(0.0, 1.0, table)
+            .unwrap()
+            .with_unit_distance(2.75)
+            .unwrap();
+        let steps = [0.5, 0.25, 0.125];
+        let t = Tables::new(&tf, &steps);
+        let (samples, mut exact, mut worst) = (200_000, 0, 0.0_f64);
+        for i in 0..=samples {
+            let v = i as f64 / samples as f64;
+            if t.locate(v) == Err(true) {
+                exact += 1;
+            }
+            let want = tf.coef(v);
+            for (l, &len) in steps.iter().enumerate() {
+                let (wb, wt) = want.homogeneous(len);
+                let (gb, gt) = t.step_table(l).at(&t, v);
+                worst = worst.max((wt - gt).abs());
+                for ch in 0..3 {
+                    worst = worst.max((wb[ch] - gb[ch]).abs());
+                }
+            }
+        }
+        assert!(worst < 2e-6, "step error {worst:e}");
+        // Without refinement the top ~10 % of the range needed the exact classification.
+        assert!(
+            exact * 100 < samples,
+            "{exact} of {samples} values classified exactly"
+        );
+        assert!(exact > 0, "the last sub-interval cannot be interpolated");
     }
 
     #[test]

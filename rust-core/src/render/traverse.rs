@@ -87,32 +87,46 @@ pub(crate) fn rendered_patches(kd: &KdTree, cut: &Cut, max_level: usize) -> Vec<
     out
 }
 
-/// The ray parameters [t0, t1] inside the box [lo, hi] (slab intersection); empty when
-/// t0 ≥ t1. Axes the ray runs parallel to only test the origin.
-#[inline]
-pub(crate) fn slab(o: DVec3, d: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
-    slab_inv(o, d, d.recip(), lo, hi)
+/// A ray o + t·d with its reciprocal direction, computed once per ray for the slab tests of
+/// all its blocks and kd planes (a division costs several multiplications).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ray {
+    pub o: DVec3,
+    pub d: DVec3,
+    inv: DVec3,
 }
 
-/// [`slab`] with the reciprocal direction `inv` = 1/d given (a ray computes it once for all
-/// its blocks: a division costs several multiplications).
-#[inline]
-fn slab_inv(o: DVec3, d: DVec3, inv: DVec3, lo: DVec3, hi: DVec3) -> (f64, f64) {
-    let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
-    for a in 0..3 {
-        if d[a] == 0.0 {
-            if o[a] < lo[a] || o[a] > hi[a] {
-                return (1.0, 0.0);
-            }
-            continue;
+impl Ray {
+    #[inline]
+    pub fn new(o: DVec3, d: DVec3) -> Ray {
+        Ray {
+            o,
+            d,
+            inv: d.recip(),
         }
-        let inv = inv[a];
-        let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
-        let (ta, tb) = if ta <= tb { (ta, tb) } else { (tb, ta) };
-        t0 = t0.max(ta);
-        t1 = t1.min(tb);
     }
-    (t0, t1)
+
+    /// The ray parameters [t0, t1] inside the box [lo, hi] (slab intersection); empty when
+    /// t0 ≥ t1. Axes the ray runs parallel to only test the origin.
+    #[inline]
+    pub fn slab(&self, lo: DVec3, hi: DVec3) -> (f64, f64) {
+        let (o, d) = (self.o, self.d);
+        let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
+        for a in 0..3 {
+            if d[a] == 0.0 {
+                if o[a] < lo[a] || o[a] > hi[a] {
+                    return (1.0, 0.0);
+                }
+                continue;
+            }
+            let inv = self.inv[a];
+            let (ta, tb) = ((lo[a] - o[a]) * inv, (hi[a] - o[a]) * inv);
+            let (ta, tb) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+            t0 = t0.max(ta);
+            t1 = t1.min(tb);
+        }
+        (t0, t1)
+    }
 }
 
 /// What a ray visits: a block, the part [t0, t1] of the ray inside it, and whether the
@@ -124,7 +138,7 @@ pub(crate) struct Segment {
     pub coarse: bool,
 }
 
-/// Walks the blocks hit by the ray o + t·d, t ∈ [t0, t1], front to back (5.5.3: the tree "is
+/// Walks the blocks hit by `ray` o + t·d, t ∈ [t0, t1], front to back (5.5.3: the tree "is
 /// traversed in a front-to-back order, to allow for early-ray-termination"), calling
 /// `visit` per block until it returns false. At a split the half holding the ray's start
 /// comes first; halves the ray does not reach in [t0, t1] are skipped, so a ray costs the
@@ -134,8 +148,7 @@ pub(crate) struct Segment {
 pub(crate) fn walk_ray<F>(
     kd: &KdTree,
     cut: &Cut,
-    o: DVec3,
-    d: DVec3,
+    ray: &Ray,
     (t0, t1): (f64, f64),
     stack: &mut Vec<(u32, f64, f64)>,
     mut visit: F,
@@ -146,7 +159,7 @@ pub(crate) fn walk_ray<F>(
     let origin = DVec3::from(h.origin());
     let hf = DVec3::from(h.level(h.finest_level()).spacing);
     let nodes = kd.nodes();
-    let inv = d.recip();
+    let (o, d, inv) = (ray.o, ray.d, ray.inv);
     stack.clear();
     stack.extend(kd.root().map(|r| (r, t0, t1)));
     while let Some((id, tmin, tmax)) = stack.pop() {
@@ -190,7 +203,7 @@ pub(crate) fn walk_ray<F>(
             }
         };
         let (lo, hi) = h.box_bounds(block.level, &block.cells);
-        let (s0, s1) = slab_inv(o, d, inv, DVec3::from(lo), DVec3::from(hi));
+        let (s0, s1) = ray.slab(DVec3::from(lo), DVec3::from(hi));
         let (a, b) = (s0.max(tmin), s1.min(tmax));
         if a < b
             && !visit(Segment {
@@ -237,13 +250,14 @@ mod tests {
                 let o = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3.0 - DVec3::splat(1.0);
                 let q = DVec3::new(rng.unit(), rng.unit(), rng.unit());
                 let d = (q - o).normalize();
-                let (a, b) = slab(o, d, lo, hi);
+                let ray = Ray::new(o, d);
+                let (a, b) = ray.slab(lo, hi);
                 let a = a.max(0.0);
                 if a >= b {
                     continue;
                 }
                 let mut t = a;
-                walk_ray(&kd, &cut, o, d, (a, b), &mut stack, |s| {
+                walk_ray(&kd, &cut, &ray, (a, b), &mut stack, |s| {
                     assert!(
                         (s.t0 - t).abs() < 1e-9,
                         "gap or overlap at t = {t}: {}",
@@ -269,9 +283,9 @@ mod tests {
     #[test]
     fn slab_handles_parallel_axes() {
         let (lo, hi) = (DVec3::ZERO, DVec3::ONE);
-        let (a, b) = slab(DVec3::new(0.5, 0.5, -1.0), DVec3::Z, lo, hi);
+        let (a, b) = Ray::new(DVec3::new(0.5, 0.5, -1.0), DVec3::Z).slab(lo, hi);
         assert_eq!((a, b), (1.0, 2.0));
-        let (a, b) = slab(DVec3::new(1.5, 0.5, -1.0), DVec3::Z, lo, hi);
+        let (a, b) = Ray::new(DVec3::new(1.5, 0.5, -1.0), DVec3::Z).slab(lo, hi);
         assert!(a >= b);
     }
 }
