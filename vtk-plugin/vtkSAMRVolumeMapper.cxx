@@ -51,21 +51,6 @@ namespace
 {
 // Entries of the transfer-function table handed to the core.
 constexpr int TableSize = 256;
-
-// Premultiplied float RGBA (the core's output) to straight-alpha bytes.
-void StraightRGBA8(const float* p, unsigned char* q)
-{
-  // Values are clamped to [0, 1], so adding 0.5 and truncating rounds to nearest (ties up)
-  // without std::lround's library call per channel.
-  const float a = std::min(1.0f, std::max(0.0f, p[3]));
-  const float inv = a > 0.0f ? 1.0f / a : 0.0f;
-  for (int c = 0; c < 3; ++c)
-  {
-    const float straight = std::min(1.0f, std::max(0.0f, p[c] * inv));
-    q[c] = static_cast<unsigned char>(straight * 255.0f + 0.5f);
-  }
-  q[3] = static_cast<unsigned char>(a * 255.0f + 0.5f);
-}
 }
 
 //------------------------------------------------------------------------------
@@ -238,14 +223,11 @@ void vtkSAMRVolumeMapper::Render(vtkRenderer* ren, vtkVolume* vol)
   // Straight-alpha RGBA8, rows bottom to top, blended over the frame buffer pixel for pixel
   // (the rays already stopped at the geometry, so what lies in front of the volume stays).
   std::vector<unsigned char> image(4 * static_cast<std::size_t>(w) * h);
+  const std::size_t rowBytes = 4 * static_cast<std::size_t>(w);
   for (int row = 0; row < h; ++row)
   {
-    for (int x = 0; x < w; ++x)
-    {
-      const float* p = frame.rgba.data() + 4 * (static_cast<std::size_t>(row) * w + x);
-      unsigned char* q = image.data() + 4 * (static_cast<std::size_t>(h - 1 - row) * w + x);
-      StraightRGBA8(p, q);
-    }
+    std::copy_n(frame.rgba8.data() + row * rowBytes, rowBytes,
+      image.data() + static_cast<std::size_t>(h - 1 - row) * rowBytes);
   }
   ren->GetRenderWindow()->SetRGBACharPixelData(
     origin[0], origin[1], origin[0] + w - 1, origin[1] + h - 1, image.data(), 0, 1);
@@ -274,14 +256,11 @@ int vtkSAMRVolumeMapper::RenderImage(
   rgba->SetName("RGBA");
   rgba->SetNumberOfComponents(4);
   rgba->SetNumberOfTuples(static_cast<vtkIdType>(width) * height);
+  const std::size_t rowBytes = 4 * static_cast<std::size_t>(width);
   for (int row = 0; row < height; ++row)
   {
-    for (int x = 0; x < width; ++x)
-    {
-      const float* p = frame.rgba.data() + 4 * (static_cast<std::size_t>(row) * width + x);
-      const vtkIdType t = static_cast<vtkIdType>(height - 1 - row) * width + x;
-      StraightRGBA8(p, rgba->GetPointer(4 * t));
-    }
+    std::copy_n(frame.rgba8.data() + row * rowBytes, rowBytes,
+      rgba->GetPointer(4 * static_cast<vtkIdType>(height - 1 - row) * width));
   }
   output->GetPointData()->SetScalars(rgba);
   return 1;
@@ -353,7 +332,7 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     }
     vtkSAMRProgress progress(self, 0.0, 1.0);
     out = source->render(name, r, progress);
-    if (out.rgba.size() != 4 * static_cast<std::size_t>(width) * height)
+    if (out.rgba8.size() != 4 * static_cast<std::size_t>(width) * height)
     {
       vtkErrorWithObjectMacro(self, << "inconsistent image from the samr core");
       return false;

@@ -94,9 +94,9 @@ mod ffi {
         gpu: bool,
     }
 
-    /// A volume-rendered frame: premultiplied RGBA floats, rows top to bottom.
+    /// A volume-rendered frame: straight-alpha RGBA, 8 bits per channel, rows top to bottom.
     struct RenderResult {
-        rgba: Vec<f32>,
+        rgba8: Vec<u8>,
         width: usize,
         height: usize,
         /// Field evaluations and rays that hit the domain (for benchmarks; the GPU path
@@ -631,7 +631,7 @@ impl SamrHierarchy {
                 height: img.height,
                 evaluations: img.stats.evaluations,
                 rays: img.stats.rays,
-                rgba: img.rgba,
+                rgba8: img.to_rgba8(),
                 on_gpu,
             })
         })

@@ -100,6 +100,7 @@ impl Hierarchy {
     }
 
     /// Physical lower and upper corners of a cell box at level `l`.
+    #[inline]
     pub fn box_bounds(&self, l: usize, b: &IndexBox) -> ([f64; 3], [f64; 3]) {
         let h = self.levels[l].spacing;
         (

@@ -216,16 +216,23 @@ impl Image {
     }
 
     /// Straight-alpha 8-bit RGBA (what PNG and VTK image data expect), rows top to bottom.
+    /// Rows in parallel: serially this was 6 % of a 512² frame.
     pub fn to_rgba8(&self) -> Vec<u8> {
-        let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-        self.rgba
-            .chunks_exact(4)
-            .flat_map(|p| {
-                let a = p[3];
-                let s = if a > 0.0 { 1.0 / a } else { 0.0 };
-                [q(p[0] * s), q(p[1] * s), q(p[2] * s), q(a)]
-            })
-            .collect()
+        // Clamped to [0, 1], so + 0.5 and truncation round to nearest (`round` is a libm
+        // call on baseline x86-64).
+        let q = |x: f32| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+        let mut out = vec![0u8; self.rgba.len()];
+        let row = 4 * self.width.max(1);
+        out.par_chunks_mut(row)
+            .zip(self.rgba.par_chunks(row))
+            .for_each(|(o, px)| {
+                for (o, p) in o.chunks_exact_mut(4).zip(px.chunks_exact(4)) {
+                    let a = p[3];
+                    let s = if a > 0.0 { 1.0 / a } else { 0.0 };
+                    o.copy_from_slice(&[q(p[0] * s), q(p[1] * s), q(p[2] * s), q(a)]);
+                }
+            });
+        out
     }
 }
 

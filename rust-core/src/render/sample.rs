@@ -435,6 +435,7 @@ impl<'a> Classifier<'a> {
     }
 
     /// Block `b` seen from the ray o + t·d.
+    #[inline]
     pub fn probe(&self, b: &BlockCtx, o: DVec3, d: DVec3) -> Probe<'_> {
         let (level, cells) = (b.block.level, b.block.cells);
         let inv = self.inv_spacing[level];

@@ -1,6 +1,8 @@
 //! Transfer functions T : Im(f) → (η_r, η_g, η_b, χ) as a lookup table (thesis 3.4.1) and
 //! the choice between post- and pre-classification.
 
+use rayon::prelude::*;
+
 use crate::Error;
 
 /// Where the transfer function is applied relative to interpolation (thesis 3.4.1).
@@ -345,6 +347,9 @@ fn step_entry(c: Coef, len: f64) -> [f64; 4] {
 
 impl Tables {
     /// The tables of `tf` for steps of length `steps[l]` at level l (at least one step).
+    /// Nodes and interval checks are computed in parallel (a few milliseconds of every first
+    /// frame otherwise); each is a function of its position alone, so the tables do not
+    /// depend on the thread count.
     pub fn new(tf: &TransferFunction, steps: &[f64]) -> Tables {
         let n = tf.table.len();
         // k fine intervals per table interval (a constant table gets one interval).
@@ -353,70 +358,95 @@ impl Tables {
         let scale = last as f64 / (tf.vmax - tf.vmin);
         let value = |x: f64| tf.vmin + x / scale;
         let longest = steps.iter().fold(0.0, |m: f64, &s| m.max(s));
-        // Whether interpolating between nodes `a` and `a + 1` of the tables misses at a
-        // quarter point of [x, x + w] (in even-node units).
-        let misses = |coef: &[[f64; 4]], st: &[Vec<[f64; 4]>], a: usize, x: f64, w: f64| {
-            let err = |p: [f64; 4], q: [f64; 4], wt: f64| {
-                (0..4).map(|c| (p[c] - q[c]).abs() * wt).fold(0.0, f64::max)
-            };
+        // Node-major rows: (η, κ), then the step entry of every level.
+        let width = steps.len() + 1;
+        let row = |x: f64, out: &mut [[f64; 4]]| {
+            let c = tf.coef(value(x));
+            out[0] = coef_entry(c);
+            for (o, &len) in out[1..].iter_mut().zip(steps) {
+                *o = step_entry(c, len);
+            }
+        };
+        // Whether interpolating between rows `a` and `a + 1` of `rows` misses at a quarter
+        // point of [x, x + w] (in even-node units).
+        let misses = |rows: &[[f64; 4]], a: usize, x: f64, w: f64| {
+            let (p, q) = (&rows[a * width..], &rows[(a + 1) * width..]);
+            let mut want = vec![[0.0; 4]; width];
             [0.25, 0.5, 0.75].iter().any(|&f| {
-                let c = tf.coef(value(x + f * w));
-                err(coef_entry(c), lerp(coef, a, f), longest) > TABLE_TOLERANCE
-                    || st.iter().zip(steps).any(|(e, &len)| {
-                        err(step_entry(c, len), lerp(e, a, f), 1.0) > TABLE_TOLERANCE
-                    })
+                row(x + f * w, &mut want);
+                want.iter().enumerate().any(|(e, want)| {
+                    let wt = if e == 0 { longest } else { 1.0 };
+                    let got = lerp(&[p[e], q[e]], 0, f);
+                    (0..4).any(|c| (want[c] - got[c]).abs() * wt > TABLE_TOLERANCE)
+                })
             })
         };
-        let node = |x: f64, coef: &mut Vec<[f64; 4]>, st: &mut [Vec<[f64; 4]>]| {
-            let c = tf.coef(value(x));
-            coef.push(coef_entry(c));
-            for (e, &len) in st.iter_mut().zip(steps) {
-                e.push(step_entry(c, len));
-            }
-        };
-        let mut coef = Vec::with_capacity(last + 1);
-        let mut st: Vec<Vec<[f64; 4]>> = vec![Vec::with_capacity(last + 1); steps.len()];
-        for j in 0..=last {
-            node(j as f64, &mut coef, &mut st);
-        }
-        let (mut interval, mut sub_exact) = (Vec::with_capacity(last), Vec::new());
+        let mut main = vec![[0.0; 4]; (last + 1) * width];
+        main.par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(j, out)| row(j as f64, out));
+        // A range so narrow that the node spacing overflows (width ~1e-305) is classified
+        // exactly everywhere.
+        let flagged: Vec<bool> = (0..last)
+            .into_par_iter()
+            .map(|j| scale.is_finite() && misses(&main, j, j as f64, 1.0))
+            .collect();
+        let w = 1.0 / REFINED_SUBINTERVALS as f64;
+        let refinements: Vec<(Vec<[f64; 4]>, Vec<bool>)> = (0..last)
+            .into_par_iter()
+            .filter(|&j| flagged[j])
+            .map(|j| {
+                let x = |s: usize| j as f64 + s as f64 * w;
+                let mut rows = vec![[0.0; 4]; (REFINED_SUBINTERVALS + 1) * width];
+                for (s, out) in rows.chunks_mut(width).enumerate() {
+                    row(x(s), out);
+                }
+                let exact = (0..REFINED_SUBINTERVALS)
+                    .map(|s| misses(&rows, s, x(s), w))
+                    .collect();
+                (rows, exact)
+            })
+            .collect();
         let mut refined = 0;
-        for j in 0..last {
-            // A range so narrow that the node spacing overflows (width ~1e-305) is
-            // classified exactly everywhere.
-            if !scale.is_finite() {
-                interval.push(EXACT);
-                continue;
-            }
-            if !misses(&coef, &st, j, j as f64, 1.0) {
-                interval.push(INTERPOLATED);
-                continue;
-            }
-            let base = coef.len();
-            let w = 1.0 / REFINED_SUBINTERVALS as f64;
-            for s in 0..=REFINED_SUBINTERVALS {
-                node(j as f64 + s as f64 * w, &mut coef, &mut st);
-            }
-            for s in 0..REFINED_SUBINTERVALS {
-                let x = j as f64 + s as f64 * w;
-                sub_exact.push(misses(&coef, &st, base + s, x, w));
-            }
-            refined += 1;
-            interval.push(refined);
-        }
+        let interval = flagged
+            .iter()
+            .map(|&f| {
+                if !scale.is_finite() {
+                    EXACT
+                } else if f {
+                    refined += 1;
+                    refined
+                } else {
+                    INTERPOLATED
+                }
+            })
+            .collect();
+        // Column e of the main rows, then of every refinement's rows.
+        let column = |e: usize| -> Vec<[f64; 4]> {
+            std::iter::once(&main)
+                .chain(refinements.iter().map(|(r, _)| r))
+                .flat_map(|rows| rows.chunks(width).map(move |r| r[e]))
+                .collect()
+        };
         Tables {
             tf: tf.clone(),
             vmin: tf.vmin,
             scale,
             last,
             last_f: last as f64,
-            coef,
+            coef: column(0),
             interval,
-            sub_exact,
-            steps: st
-                .into_iter()
-                .zip(steps)
-                .map(|(entries, &len)| StepTable { len, entries })
+            sub_exact: refinements
+                .iter()
+                .flat_map(|(_, e)| e.iter().copied())
+                .collect(),
+            steps: steps
+                .iter()
+                .enumerate()
+                .map(|(l, &len)| StepTable {
+                    len,
+                    entries: column(l + 1),
+                })
                 .collect(),
         }
     }
