@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 
-use samr::decompose::KdTree;
+use samr::decompose::{KdNode, KdTree};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::render::{
     render, render_with_progress, render_with_stops, Accumulation, AdaptiveParams, Camera,
@@ -1117,4 +1117,56 @@ fn render_cache_gives_the_same_images_across_frames_and_hierarchies() {
         max_diff(&a.unwrap(), &b.unwrap()) > 1e-2,
         "the fields differ"
     );
+}
+
+#[test]
+fn blocks_of_one_patch_are_marched_as_one_segment() {
+    // Level 0 is one 16³ patch; a level-1 patch over its cells [0, 3]³ makes the kd tree cut
+    // the rest of it into several blocks. A ray that meets no level-1 cell samples the level-0
+    // patch only, so it must render bit for bit as on the level-0 patch alone, where the
+    // patch is one block: consecutive blocks of one patch are one segment, with one step grid
+    // and no partial step at the kd planes between them.
+    let h0 = 1.0 / 16.0;
+    let shape = |fine: bool| {
+        let mut b = HierarchyBuilder::new([0.0; 3]);
+        b.add_level([h0; 3], [1; 3]);
+        b.add_patch(0, IndexBox::new([0; 3], [15; 3])).unwrap();
+        if fine {
+            b.add_level([h0 / 2.0; 3], [2; 3]);
+            b.add_patch(1, IndexBox::new([0; 3], [7; 3])).unwrap();
+        }
+        b.build().unwrap()
+    };
+    let (two, one) = (shape(true), shape(false));
+    let k2 = kd(&with_field(&two, &gaussian));
+    let level0_blocks = k2
+        .nodes()
+        .iter()
+        .filter(|n| matches!(n, KdNode::Leaf(b) if b.level == 0))
+        .count();
+    assert!(level0_blocks >= 3, "{level0_blocks} level-0 blocks");
+    let k1 = kd(&with_field(&one, &gaussian));
+    // Which rays meet level 1: opaque where the field is the level, with nearest sampling.
+    let cam = Camera::perspective([1.8, 1.4, 1.2], [0.3; 3], [0.0, 0.0, 1.0], 40.0, 48, 48);
+    let levels = kd(&with_level_field(&two, &|_, l| l as f64));
+    let tf = ramp_tf(0.0, 1.0);
+    let hit = render(&levels, "c", &cam, &tf, &RenderParams::default()).unwrap();
+    let level0_only: Vec<bool> = hit.rgba.chunks(4).map(|p| p[3] == 0.0).collect();
+    let (n0, n) = (
+        level0_only.iter().filter(|&&m| m).count(),
+        level0_only.len(),
+    );
+    assert!(n0 > n / 2 && n0 < n, "{n0} of {n} rays see level 0 only");
+    for field in ["c", "v"] {
+        let (a, b) = (
+            render(&k2, field, &cam, &tf, &RenderParams::default()).unwrap(),
+            render(&k1, field, &cam, &tf, &RenderParams::default()).unwrap(),
+        );
+        assert!(b.rgba.iter().any(|x| *x > 0.05));
+        let differ = (a.rgba.chunks(4).zip(b.rgba.chunks(4)))
+            .zip(&level0_only)
+            .filter(|((p, q), &m)| m && p.iter().zip(*q).any(|(x, y)| x.to_bits() != y.to_bits()))
+            .count();
+        assert_eq!(differ, 0, "{field}: {differ} level-0 pixels differ");
+    }
 }

@@ -2,13 +2,14 @@
 //! the same frames as the CPU raycaster [`super::render`] (fixed integration), in f32.
 //!
 //! Design (simple and faithful rather than fast):
-//! * **Data.** Every block of the frame's kd cut (leaf blocks, and refined blocks the LOD cut
-//!   renders with their own cells, 5.5.4) is uploaded once into one storage buffer of f32
-//!   samples: for cell data the block's cells (nearest neighbour, 5.5.1), for vertex data the
-//!   block's vertex box from the CPU path's canonical vertex tables (5.3, the dependent
-//!   dangling node values of [`super::RenderCache`]), sampled trilinearly. Per block a small
-//!   record holds its world box, its level's step Δ_l = Δ_0·h_l/h_0 (5.5.2), its lattice
-//!   origin, extent and offset. The upload is kept while hierarchy, field, level cut and
+//! * **Data.** Every patch with a block in the frame's kd cut (leaf blocks, and refined
+//!   blocks the LOD cut renders with their own cells, 5.5.4) is uploaded once per search
+//!   depth into one storage buffer of f32 samples: for cell data the patch's cells (nearest
+//!   neighbour, 5.5.1), for vertex data its vertex box from the CPU path's canonical vertex
+//!   tables (5.3, the dependent dangling node values of [`super::RenderCache`]), sampled
+//!   trilinearly. Per block a small record holds its world box, its level's step
+//!   Δ_l = Δ_0·h_l/h_0 (5.5.2), its patch's lattice origin, extent and offset, and which
+//!   upload that is. The upload is kept while hierarchy, field, level cut and
 //!   search depth stay the same, so interactive frames only upload the camera and the block
 //!   records.
 //! * **Order.** Each ray walks the kd tree of the frame's cut front to back on the GPU, as the
@@ -19,7 +20,9 @@
 //!   hits: 19–37 s for a 512² frame of 5734 kd nodes on lavapipe.)
 //! * **Rays.** One invocation per pixel generates the ray of [`super::Camera`], clips it to
 //!   the domain, and per block hit: slab intersection with the block box clipped to the kd
-//!   region's interval, ⌈len/Δ_l⌉ midpoint steps of Δ_l (the last one takes the rest),
+//!   region's interval, joined with the next block's when both read one upload (the CPU
+//!   path's rule); per joined segment ⌈len/Δ_l⌉ midpoint steps of Δ_l (the last one takes
+//!   the rest),
 //!   opacity 1 − e^{−κΔ} = 1 − (1 − α_0)^{Δ/u}
 //!   (eq. 5.2), front-to-back compositing (eq. 3.12, 3.13) and early ray termination (3.4.3).
 //!   The transfer function is classified exactly per sample (RGBA interpolated, κ from α),
@@ -38,6 +41,7 @@
 //! better than 8-wide SIMD lanes that diverge along the kd walk; the GPU path is meant for
 //! machines with a GPU.
 
+use std::collections::HashMap;
 use std::sync::mpsc;
 use std::sync::{Arc, Weak};
 
@@ -83,8 +87,9 @@ struct Scene {
     field: String,
     max_level: usize,
     descend: Vec<bool>,
-    /// (level, cell box) and sample offset per block record.
-    blocks: Vec<(crate::decompose::Block, u32)>,
+    /// Per block record: the block, the sample offset of its patch's samples and the
+    /// number of those samples' upload (blocks of one number are joined along a ray).
+    blocks: Vec<(crate::decompose::Block, u32, u32)>,
     samples: wgpu::Buffer,
     /// The kd nodes of the cut as the shader walks them.
     nodes: wgpu::Buffer,
@@ -247,18 +252,20 @@ impl GpuRenderer {
         // Block records (the steps may change from frame to frame).
         let origin = DVec3::from(h.origin());
         let mut recs: Vec<u32> = Vec::with_capacity(scene.blocks.len().max(1) * BLOCK_WORDS);
-        for (b, off) in &scene.blocks {
+        for (b, off, upload) in &scene.blocks {
             let (lo, hi) = h.box_bounds(b.level, &b.cells);
             let lo = DVec3::from(lo) - origin;
             let hi = DVec3::from(hi) - origin;
             let inv = DVec3::from(h.level(b.level).spacing).recip();
-            let org = b.cells.lo.map(|x| x as f64);
-            let last = [0, 1, 2].map(|a| (b.cells.hi[a] - b.cells.lo[a]) as u32);
+            // The lattice is the patch's: its samples are uploaded whole.
+            let pc = h.patch(b.patch).cells;
+            let org = pc.lo.map(|x| x as f64);
+            let last = [0, 1, 2].map(|a| (pc.hi[a] - pc.lo[a]) as u32);
             let f = |x: f64| (x as f32).to_bits();
             recs.extend([f(lo.x), f(lo.y), f(lo.z), f(steps[b.level])]);
             recs.extend([f(hi.x), f(hi.y), f(hi.z), *off]);
             recs.extend([f(inv.x), f(inv.y), f(inv.z), b.level as u32]);
-            recs.extend([f(org[0]), f(org[1]), f(org[2]), 0]);
+            recs.extend([f(org[0]), f(org[1]), f(org[2]), *upload]);
             recs.extend([last[0], last[1], last[2], 0]);
         }
         if recs.is_empty() {
@@ -471,6 +478,11 @@ impl GpuRenderer {
         let mut node_block = vec![u32::MAX; nodes.len()];
         let mut blocks = Vec::new();
         let mut samples: Vec<f32> = Vec::new();
+        // Per (patch, search depth) the offset and number of its upload: the patch's whole
+        // cell or vertex box, shared by its blocks, so that a ray marches consecutive
+        // blocks of one patch as one segment, as the CPU path does. Cell data has no
+        // depth-dependent values.
+        let mut uploads: HashMap<(usize, usize), (u32, u32)> = HashMap::new();
         let max_floats = (max_binding / 4).min(u64::from(u32::MAX)) as usize;
         let mut stack: Vec<u32> = kd.root().into_iter().collect();
         while let Some(id) = stack.pop() {
@@ -488,39 +500,26 @@ impl GpuRenderer {
                     continue;
                 }
             };
-            let pc = h.patch(b.patch).cells;
-            let grow = i64::from(vertex);
-            let shape = [0, 1].map(|a| pc.hi[a] - pc.lo[a] + 1 + grow);
-            let idx = |c: [i64; 3]| {
-                ((c[0] - pc.lo[0]) + shape[0] * ((c[1] - pc.lo[1]) + shape[1] * (c[2] - pc.lo[2])))
-                    as usize
-            };
-            let n: i64 = (0..3)
-                .map(|a| b.cells.hi[a] - b.cells.lo[a] + 1 + grow)
-                .product();
-            if samples.len() + n as usize > max_floats {
+            node_block[id as usize] = blocks.len() as u32;
+            let key = (b.patch, if vertex { depth } else { 0 });
+            if let Some(&(off, number)) = uploads.get(&key) {
+                blocks.push((b, off, number));
+                continue;
+            }
+            let data = &fld.data[b.patch];
+            if samples.len() + data.len() > max_floats {
                 return Err(Error::InvalidArgument(format!(
-                    "the rendered blocks need more than {max_floats} samples, the GPU's \
+                    "the rendered patches need more than {max_floats} samples, the GPU's \
                      storage binding limit"
                 )));
             }
-            node_block[id as usize] = blocks.len() as u32;
-            blocks.push((b, samples.len() as u32));
-            let (lo, hi) = (b.cells.lo, b.cells.hi.map(|x| x + grow));
-            let data = &fld.data[b.patch];
-            let vals = table.as_ref().map(|t| t.values(b.patch, depth));
-            for z in lo[2]..=hi[2] {
-                for y in lo[1]..=hi[1] {
-                    for x in lo[0]..=hi[0] {
-                        let i = idx([x, y, z]);
-                        let v = match vals {
-                            Some(v) => v.get(i).copied().unwrap_or(f64::NAN),
-                            None if i < data.len() => data.get(i),
-                            None => f64::NAN,
-                        };
-                        samples.push(v as f32);
-                    }
-                }
+            let at = (samples.len() as u32, uploads.len() as u32);
+            uploads.insert(key, at);
+            blocks.push((b, at.0, at.1));
+            match table.as_ref().map(|t| t.values(b.patch, depth)) {
+                Some(v) => samples
+                    .extend((0..data.len()).map(|i| v.get(i).copied().unwrap_or(f64::NAN) as f32)),
+                None => samples.extend((0..data.len()).map(|i| data.get(i) as f32)),
             }
         }
         if samples.is_empty() {

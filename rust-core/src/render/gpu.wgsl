@@ -2,7 +2,9 @@
 //
 // Per pixel: the ray of camera.rs `Frame::ray`, clipped to the domain (slab test); the kd
 // tree of the frame's cut walked front to back (5.5.3, traverse.rs `walk_ray`: at a split
-// the half holding the ray's start first, halves the ray does not reach skipped); per block the slab segment [t0, t1] marched with the level's step Δ_l = Δ_0·h_l/h_0
+// the half holding the ray's start first, halves the ray does not reach skipped); per block
+// the slab segment [t0, t1], joined with the next block's where both are pieces of one patch
+// (one upload), marched with the level's step Δ_l = Δ_0·h_l/h_0
 // (5.5.2): ⌈(t1−t0)/Δ_l⌉ midpoint steps, all of length Δ_l but the last, which takes the
 // rest; the opacity of a step of length Δ is 1 − e^{−κΔ} = 1 − (1 − α_0)^{Δ/u} (eq. 5.2);
 // front-to-back compositing I ← I + T·b, T ← T·T_k (eq. 3.12, 3.13) with early ray
@@ -42,15 +44,17 @@ struct Block {
     lo: vec3<f32>,
     step: f32,
     hi: vec3<f32>,
-    // First sample of the block in `samples`.
+    // First sample of the block's patch in `samples`.
     offset: u32,
     // 1/h_l per axis.
     inv_h: vec3<f32>,
     level: u32,
-    // Level index of the block's lower cell.
+    // Level index of the patch's lower cell.
     org: vec3<f32>,
-    pad1: u32,
-    // Largest cell offset per axis (cells − 1).
+    // Which upload of patch samples the block reads: consecutive blocks of one upload are
+    // marched as one segment (render/mod.rs `Ctx::pixel`).
+    upload: u32,
+    // Largest cell offset per axis in the patch (cells − 1).
     last: vec3<u32>,
     pad2: u32,
 }
@@ -197,6 +201,53 @@ fn mix4(a: vec4<f32>, b: vec4<f32>, f: f32) -> vec4<f32> {
     return a + f * (b - a);
 }
 
+// Marches the ray o + t·d over [t0, t1] in block `blk` (fixed steps, the last taking the
+// rest), compositing into acc and tr; true once the ray is opaque enough to stop.
+fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<function, vec3<f32>>,
+         tr: ptr<function, f32>) -> bool {
+    let uncorrected = (P.flags & 4u) != 0u;
+    // Pre-classification matters for vertex data only (cell data is nearest neighbour).
+    let pre = (P.flags & 3u) == 3u;
+    let x0 = o * blk.inv_h - blk.org;
+    let dx = d * blk.inv_h;
+    let step = blk.step;
+    // Without the correction every step gets the opacity of a level-0 step (5.5.2).
+    var full_len = step;
+    if (uncorrected) {
+        full_len = P.step0;
+    }
+    let n = max(u32(ceil((t1 - t0) / step)), 1u);
+    let full = n - 1u;
+    for (var i = 0u; i < full; i++) {
+        let t = t0 + (f32(i) + 0.5) * step;
+        var st: Step;
+        if (pre) {
+            st = homogeneous(coef_at(blk, x0 + dx * t), full_len);
+        } else {
+            st = full_step(value_at(blk, x0 + dx * t), full_len);
+        }
+        *acc += *tr * st.b;
+        *tr *= st.tr;
+        if (1.0 - *tr >= P.stop_alpha) {
+            return true;
+        }
+    }
+    // The last step takes the rest r ∈ (0, Δ_l].
+    let a = t0 + f32(full) * step;
+    let xl = x0 + dx * (0.5 * (a + t1));
+    var st: Step;
+    if (uncorrected && !pre) {
+        st = full_step(value_at(blk, xl), full_len);
+    } else if (uncorrected) {
+        st = homogeneous(coef_at(blk, xl), full_len);
+    } else {
+        st = homogeneous(coef_at(blk, xl), max(t1 - a, 0.0));
+    }
+    *acc += *tr * st.b;
+    *tr *= st.tr;
+    return 1.0 - *tr >= P.stop_alpha;
+}
+
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gid.x >= P.width || gid.y >= P.height) {
@@ -220,11 +271,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     if ((P.flags & 8u) != 0u) {
         tb = min(tb, stop_t[gid.y * P.width + gid.x]);
     }
-    let uncorrected = (P.flags & 4u) != 0u;
-    // Pre-classification matters for vertex data only (cell data is nearest neighbour).
-    let pre = (P.flags & 3u) == 3u;
     var acc = vec3<f32>(0.0);
     var tr = 1.0;
+    // The segment not yet marched: its block and [t0, t1].
+    var pend = NONE;
+    var pend_t = vec2<f32>(0.0);
     if (ta < tb && P.root != NONE) {
         var st_id: array<u32, STACK>;
         var st_t: array<vec2<f32>, STACK>;
@@ -297,53 +348,19 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (!(t0 < t1)) {
                 continue;
             }
-            let x0 = o * blk.inv_h - blk.org;
-            let dx = d * blk.inv_h;
-            let step = blk.step;
-            // Without the correction every step gets the opacity of a level-0 step (5.5.2).
-            var full_len = step;
-            if (uncorrected) {
-                full_len = P.step0;
+            if (pend != NONE && blocks[pend].upload == blk.upload) {
+                pend_t.y = t1;
+                continue;
             }
-            let n = max(u32(ceil((t1 - t0) / step)), 1u);
-            let full = n - 1u;
-            var i = 0u;
-            var done = false;
-            while (i < full) {
-                let t = t0 + (f32(i) + 0.5) * step;
-                var st: Step;
-                if (pre) {
-                    st = homogeneous(coef_at(blk, x0 + dx * t), full_len);
-                } else {
-                    st = full_step(value_at(blk, x0 + dx * t), full_len);
-                }
-                i++;
-                acc += tr * st.b;
-                tr *= st.tr;
-                if (1.0 - tr >= P.stop_alpha) {
-                    done = true;
-                    break;
-                }
-            }
-            if (!done) {
-                // The last step takes the rest r ∈ (0, Δ_l].
-                let a = t0 + f32(full) * step;
-                let xl = x0 + dx * (0.5 * (a + t1));
-                var st: Step;
-                if (uncorrected && !pre) {
-                    st = full_step(value_at(blk, xl), full_len);
-                } else if (uncorrected) {
-                    st = homogeneous(coef_at(blk, xl), full_len);
-                } else {
-                    st = homogeneous(coef_at(blk, xl), max(t1 - a, 0.0));
-                }
-                acc += tr * st.b;
-                tr *= st.tr;
-                done = 1.0 - tr >= P.stop_alpha;
-            }
-            if (done) {
+            if (pend != NONE && march(blocks[pend], o, d, pend_t.x, pend_t.y, &acc, &tr)) {
+                pend = NONE;
                 break;
             }
+            pend = nd.y;
+            pend_t = vec2<f32>(t0, t1);
+        }
+        if (pend != NONE) {
+            _ = march(blocks[pend], o, d, pend_t.x, pend_t.y, &acc, &tr);
         }
     }
     let bg = P.bg;

@@ -10,7 +10,9 @@
 //! * **Hierarchy traversal.** The kd decomposition of 5.2 gives disjoint same-level blocks;
 //!   each ray walks them front to back and integrates the segment inside each (slab
 //!   intersection) at that block's resolution (5.5.3), so no region is integrated twice and
-//!   point location is one kd descent per block, not per sample.
+//!   point location is one kd descent per block, not per sample. Consecutive blocks of one
+//!   patch are one segment: the kd planes that cut a patch into blocks are not level
+//!   boundaries.
 //! * **Step per level.** Blocks of level l are sampled with Δ_l = Δ_0 · h_l/h_0 (5.5.2, Δ_0 the
 //!   level-0 step, h the smallest spacing: Δ_0/r^l for ratio products r^l), and the opacity of
 //!   a step of length Δ is 1 − (1 − α_0)^{Δ/u} (eq. 5.2 with the table's unit distance u in
@@ -28,9 +30,9 @@
 //!   depend on the hierarchy only: a [`RenderCache`] keeps them from frame to frame.
 //! * **Per-sample cost.** Each ray segment sets up its block's lattice coordinates and patch
 //!   strides once (a sample is a direct array read, no point location), and the transfer
-//!   function is resampled once per frame into tables holding, per level, the colour and
-//!   opacity of a full step with eq. 5.2 applied, so a full step costs no logarithm or
-//!   exponential.
+//!   function is resampled into tables holding, per level, the colour and opacity of a
+//!   full step with eq. 5.2 applied, so a full step costs no logarithm or exponential
+//!   (rebuilt when the transfer function or the steps change).
 //! * **Level of detail.** [`RenderParams::max_level`] and [`RenderParams::lod_pixels`] cut the
 //!   kd tree once per frame (5.5.4): a refined block is rendered with its own cells when its
 //!   subgrid cells would project below the pixel threshold.
@@ -44,9 +46,9 @@
 //! drawn. There is no depth output.
 //!
 //! GPU: with the cargo feature `gpu`, [`gpu::GpuRenderer`] renders the same frames with wgpu
-//! (5.5.1–5.5.2): the blocks of the cut uploaded once, one compute invocation per pixel
-//! walking the kd tree front to back — fixed steps only (no adaptive integration, no stop
-//! points). Tested against this CPU path on lavapipe (Mesa's software Vulkan).
+//! (5.5.1–5.5.2): the patches of the cut uploaded once, one compute invocation per pixel
+//! walking the kd tree front to back — fixed steps only (no adaptive integration). Tested
+//! against this CPU path on lavapipe (Mesa's software Vulkan).
 
 mod camera;
 #[cfg(feature = "gpu")]
@@ -62,7 +64,7 @@ use rayon::prelude::*;
 pub use camera::{Camera, Projection};
 pub use transfer::{Classification, TransferFunction};
 
-use crate::decompose::KdTree;
+use crate::decompose::{Block, KdTree};
 use crate::model::Centering;
 use crate::Error;
 use integrate::{AdaptiveRay, Counts, RayState};
@@ -663,64 +665,45 @@ impl Ctx<'_> {
             let mut n = Counts::default();
             let Scratch { stack, adaptive } = sc;
             adaptive.clear();
+            // Consecutive blocks of one patch (and search depth, for vertex data) are
+            // integrated as one segment over the patch's lattice: they are pieces of one
+            // uniform grid that the kd planes of other patches cut apart, and a segment per
+            // piece would restart the step grid and take a partial step at every cut (half
+            // of all segments on the synthetic data set). The walk never visits another
+            // block between two such pieces: a ray leaves a patch box once (it is convex),
+            // and cells a finer level covers are other blocks.
+            let mut pending: Option<(BlockCtx, f64, f64)> = None;
             traverse::walk_ray(self.kd, self.cut, &path, (a, b), stack, |seg| {
-                st.segments += 1;
                 let depth = if seg.coarse {
                     seg.block.level
                 } else {
                     self.max_level
                 };
-                let bc = BlockCtx {
-                    block: seg.block,
-                    depth,
-                };
-                let tables = self.cls.tables();
-                let step = tables.step_table(seg.block.level);
-                match p.integration {
-                    Integration::Fixed => {
-                        // Without the correction every level steps Δ_l with level-0 opacity.
-                        let opacity = if p.opacity_correction {
-                            step
-                        } else {
-                            tables.step_table(0)
-                        };
-                        integrate::fixed(
-                            &self.cls.probe(&bc, o, d),
-                            opacity,
-                            step.len,
-                            (seg.t0, seg.t1),
-                            !p.opacity_correction,
-                            &mut ray,
-                            &mut n,
-                        );
-                        !ray.done()
-                    }
-                    Integration::Adaptive(_) if self.cell_data => {
-                        // Piecewise constant: each cell's chord integrated exactly (see
-                        // integrate::cells_exact for why not the bisection of 4.3).
-                        integrate::cells_exact(
-                            &self.cls.probe(&bc, o, d),
-                            (seg.t0, seg.t1),
-                            &mut ray,
-                            &mut n,
-                        );
-                        !ray.done()
-                    }
-                    Integration::Adaptive(ap) => {
-                        adaptive.push_segment(
-                            &self.cls,
-                            bc,
-                            (o, d),
-                            (seg.t0, seg.t1),
-                            step.len,
-                            &ap,
-                            p.early_termination,
-                            &mut n,
-                        );
-                        1.0 - adaptive.transparency() < p.early_termination
+                if let Some((bc, _, t1)) = &mut pending {
+                    // The search depth selects canonical vertex values; cell data has none.
+                    if bc.block.patch == seg.block.patch && (self.cell_data || bc.depth == depth) {
+                        *t1 = seg.t1;
+                        return true;
                     }
                 }
+                if let Some((bc, t0, t1)) = pending.take() {
+                    st.segments += 1;
+                    if !self.segment(adaptive, bc, &path, (t0, t1), &mut ray, &mut n) {
+                        return false;
+                    }
+                }
+                let patch = self.kd.hierarchy().patch(seg.block.patch);
+                let block = Block {
+                    cells: patch.cells,
+                    ..seg.block
+                };
+                pending = Some((BlockCtx { block, depth }, seg.t0, seg.t1));
+                true
             });
+            if let Some((bc, t0, t1)) = pending {
+                st.segments += 1;
+                self.segment(adaptive, bc, &path, (t0, t1), &mut ray, &mut n);
+            }
             if let Integration::Adaptive(ap) = p.integration {
                 adaptive.finish(&ap, &mut ray, &mut n);
             }
@@ -738,5 +721,61 @@ impl Ctx<'_> {
             (ray.c[2] + t * bg[2]) as f32,
             (1.0 - t + t * bg[3]) as f32,
         ]
+    }
+
+    /// Integrates the ray `path` over [t0, t1] inside the patch block `bc`; false once the
+    /// ray is opaque enough to stop.
+    fn segment<'s>(
+        &'s self,
+        adaptive: &mut AdaptiveRay<'s>,
+        bc: BlockCtx,
+        path: &traverse::Ray,
+        (t0, t1): (f64, f64),
+        ray: &mut RayState,
+        n: &mut Counts,
+    ) -> bool {
+        let p = &self.params;
+        let (o, d) = (path.o, path.d);
+        let tables = self.cls.tables();
+        let step = tables.step_table(bc.block.level);
+        match p.integration {
+            Integration::Fixed => {
+                // Without the correction every level steps Δ_l with level-0 opacity.
+                let opacity = if p.opacity_correction {
+                    step
+                } else {
+                    tables.step_table(0)
+                };
+                integrate::fixed(
+                    &self.cls.probe(&bc, o, d),
+                    opacity,
+                    step.len,
+                    (t0, t1),
+                    !p.opacity_correction,
+                    ray,
+                    n,
+                );
+                !ray.done()
+            }
+            Integration::Adaptive(_) if self.cell_data => {
+                // Piecewise constant: each cell's chord integrated exactly (see
+                // integrate::cells_exact for why not the bisection of 4.3).
+                integrate::cells_exact(&self.cls.probe(&bc, o, d), (t0, t1), ray, n);
+                !ray.done()
+            }
+            Integration::Adaptive(ap) => {
+                adaptive.push_segment(
+                    &self.cls,
+                    bc,
+                    (o, d),
+                    (t0, t1),
+                    step.len,
+                    &ap,
+                    p.early_termination,
+                    n,
+                );
+                1.0 - adaptive.transparency() < p.early_termination
+            }
+        }
     }
 }
