@@ -281,9 +281,9 @@ const RESAMPLED_NODES: usize = 1024;
 /// exactly instead.
 const TABLE_TOLERANCE: f64 = 1e-6;
 
-/// Sub-intervals of a table interval where linear interpolation between its two nodes misses
-/// the tolerance ([`Tables`]).
-const REFINED_SUBINTERVALS: usize = 32;
+/// Most sub-intervals of a table interval where linear interpolation between its two nodes
+/// misses the tolerance ([`Tables`]).
+const MAX_SUBINTERVALS: usize = 32;
 
 /// How a table interval is read.
 const INTERPOLATED: u32 = 0;
@@ -302,8 +302,10 @@ const EXACT: u32 = u32::MAX;
 /// (1 − α_l = (1 − α_0)^{Δ_l/u} with a small exponent), and no node spacing makes linear
 /// interpolation accurate everywhere. An interval whose interpolation misses the exact values
 /// by more than [`TABLE_TOLERANCE`] (checked at its quarter points, per level) is refined
-/// once into [`REFINED_SUBINTERVALS`] sub-intervals with nodes of their own, appended to the
-/// node arrays; sub-intervals that still miss are classified exactly. A table read is so
+/// once into sub-intervals with nodes of their own, appended to the node arrays: as many as
+/// the error asks for where the maps are smooth (it falls with the square of the width, so
+/// ⌈1.25·√(error/tolerance)⌉), at most [`MAX_SUBINTERVALS`]; sub-intervals that still miss
+/// are classified exactly. A table read is so
 /// never worse than the tolerance, whatever the transfer function, and the exact (logarithm
 /// and exponential) classification is left to a sliver next to the opaque end: without the
 /// refinement it took the top tenth of an opacity ramp 0 → 1, a fifth of a Chombo frame.
@@ -317,15 +319,25 @@ pub(crate) struct Tables {
     last: usize,
     last_f: f64,
     /// (η_r, η_g, η_b, κ) per node: the `last + 1` even nodes, then the nodes of every refined
-    /// interval (`REFINED_SUBINTERVALS + 1` each).
+    /// interval (its sub-intervals + 1).
     coef: Vec<[f64; 4]>,
     /// Per interval between even nodes j and j + 1: [`INTERPOLATED`], [`EXACT`] or 1 + the
     /// number of its refinement.
     interval: Vec<u32>,
+    /// Per refinement: its first node, its first entry in `sub_exact`, its sub-intervals.
+    refinements: Vec<Refinement>,
     /// Per sub-interval of the refined intervals: classify exactly.
     sub_exact: Vec<bool>,
     /// Per level, the full-step table (nodes as in `coef`).
     steps: Vec<StepTable>,
+}
+
+/// Where one refined interval's nodes and flags are.
+#[derive(Clone, Copy)]
+struct Refinement {
+    node: usize,
+    flag: usize,
+    parts: usize,
 }
 
 /// Premultiplied colour and transparency (c·α, 1 − α) of one step of length `len` per node.
@@ -367,19 +379,24 @@ impl Tables {
                 *o = step_entry(c, len);
             }
         };
-        // Whether interpolating between rows `a` and `a + 1` of `rows` misses at a quarter
-        // point of [x, x + w] (in even-node units).
-        let misses = |rows: &[[f64; 4]], a: usize, x: f64, w: f64| {
+        // The largest error, over the quarter points of [x, x + w] (in even-node units) and
+        // the row's entries, of interpolating between rows `a` and `a + 1` of `rows`, in units
+        // of the tolerance.
+        let error = |rows: &[[f64; 4]], a: usize, x: f64, w: f64| {
             let (p, q) = (&rows[a * width..], &rows[(a + 1) * width..]);
             let mut want = vec![[0.0; 4]; width];
-            [0.25, 0.5, 0.75].iter().any(|&f| {
+            let mut worst: f64 = 0.0;
+            for f in [0.25, 0.5, 0.75] {
                 row(x + f * w, &mut want);
-                want.iter().enumerate().any(|(e, want)| {
+                for (e, want) in want.iter().enumerate() {
                     let wt = if e == 0 { longest } else { 1.0 };
                     let got = lerp(&[p[e], q[e]], 0, f);
-                    (0..4).any(|c| (want[c] - got[c]).abs() * wt > TABLE_TOLERANCE)
-                })
-            })
+                    for c in 0..4 {
+                        worst = worst.max((want[c] - got[c]).abs() * wt / TABLE_TOLERANCE);
+                    }
+                }
+            }
+            worst
         };
         let mut main = vec![[0.0; 4]; (last + 1) * width];
         main.par_chunks_mut(width)
@@ -387,44 +404,73 @@ impl Tables {
             .for_each(|(j, out)| row(j as f64, out));
         // A range so narrow that the node spacing overflows (width ~1e-305) is classified
         // exactly everywhere.
-        let flagged: Vec<bool> = (0..last)
+        let errors: Vec<f64> = (0..last)
             .into_par_iter()
-            .map(|j| scale.is_finite() && misses(&main, j, j as f64, 1.0))
-            .collect();
-        let w = 1.0 / REFINED_SUBINTERVALS as f64;
-        let refinements: Vec<(Vec<[f64; 4]>, Vec<bool>)> = (0..last)
-            .into_par_iter()
-            .filter(|&j| flagged[j])
             .map(|j| {
+                if scale.is_finite() {
+                    error(&main, j, j as f64, 1.0)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        // NaN errors (not expected) refine too.
+        let misses = |e: f64| !(e <= 1.0);
+        let parts = |e: f64| {
+            let n = (1.25 * e.sqrt()).ceil();
+            if n.is_finite() {
+                (n as usize).clamp(2, MAX_SUBINTERVALS)
+            } else {
+                MAX_SUBINTERVALS
+            }
+        };
+        let refined: Vec<(Vec<[f64; 4]>, Vec<bool>)> = (0..last)
+            .into_par_iter()
+            .filter(|&j| misses(errors[j]))
+            .map(|j| {
+                let n = parts(errors[j]);
+                let w = 1.0 / n as f64;
                 let x = |s: usize| j as f64 + s as f64 * w;
-                let mut rows = vec![[0.0; 4]; (REFINED_SUBINTERVALS + 1) * width];
+                let mut rows = vec![[0.0; 4]; (n + 1) * width];
                 for (s, out) in rows.chunks_mut(width).enumerate() {
                     row(x(s), out);
                 }
-                let exact = (0..REFINED_SUBINTERVALS)
-                    .map(|s| misses(&rows, s, x(s), w))
-                    .collect();
+                let exact = (0..n).map(|s| misses(error(&rows, s, x(s), w))).collect();
                 (rows, exact)
             })
             .collect();
-        let mut refined = 0;
-        let interval = flagged
+        let mut count = 0;
+        let interval = errors
             .iter()
-            .map(|&f| {
+            .map(|&e| {
                 if !scale.is_finite() {
                     EXACT
-                } else if f {
-                    refined += 1;
-                    refined
+                } else if misses(e) {
+                    count += 1;
+                    count
                 } else {
                     INTERPOLATED
                 }
             })
             .collect();
+        let (mut node, mut flag) = (last + 1, 0);
+        let refinements = refined
+            .iter()
+            .map(|(_, exact)| {
+                let r = Refinement {
+                    node,
+                    flag,
+                    parts: exact.len(),
+                };
+                node += exact.len() + 1;
+                flag += exact.len();
+                r
+            })
+            .collect();
         // Column e of the main rows, then of every refinement's rows.
         let column = |e: usize| -> Vec<[f64; 4]> {
             std::iter::once(&main)
-                .chain(refinements.iter().map(|(r, _)| r))
+                .chain(refined.iter().map(|(r, _)| r))
                 .flat_map(|rows| rows.chunks(width).map(move |r| r[e]))
                 .collect()
         };
@@ -436,7 +482,8 @@ impl Tables {
             last_f: last as f64,
             coef: column(0),
             interval,
-            sub_exact: refinements
+            refinements,
+            sub_exact: refined
                 .iter()
                 .flat_map(|(_, e)| e.iter().copied())
                 .collect(),
@@ -490,13 +537,15 @@ impl Tables {
     /// [`Tables::locate`] in refined interval number `r`, at fraction `f` of it.
     #[inline]
     fn locate_refined(&self, r: usize, f: f64) -> Result<(usize, f64), bool> {
-        let n = REFINED_SUBINTERVALS;
-        let y = f * n as f64;
-        let s = (y as usize).min(n - 1);
-        if self.sub_exact.get(r * n + s).copied().unwrap_or(true) {
+        let Some(rf) = self.refinements.get(r) else {
+            return Err(true);
+        };
+        let y = f * rf.parts as f64;
+        let s = (y as usize).min(rf.parts - 1);
+        if self.sub_exact.get(rf.flag + s).copied().unwrap_or(true) {
             return Err(true);
         }
-        Ok((self.last + 1 + r * (n + 1) + s, y - s as f64))
+        Ok((rf.node + s, y - s as f64))
     }
 
     /// Emission and absorption per unit length at value `v` (non-finite → none).
@@ -687,10 +736,7 @@ mod tests {
         let refined = t.interval.iter().filter(|&&i| i != INTERPOLATED).count();
         let exact = t.sub_exact.iter().filter(|&&e| e).count();
         assert!(refined > 0 && refined < 100, "{refined} refined intervals");
-        assert!(
-            exact < REFINED_SUBINTERVALS * refined / 4,
-            "{exact} exact sub-intervals"
-        );
+        assert!(exact < t.sub_exact.len() / 4, "{exact} exact sub-intervals");
         assert!(!t.interval.contains(&EXACT));
         // Table entries are nodes: exact there, and outside the range clamped.
         for v in [-1.0, -0.25, 0.5, 1.25, 2.0, 7.0] {
