@@ -415,7 +415,7 @@ impl Tables {
             })
             .collect();
         // NaN errors (not expected) refine too.
-        let misses = |e: f64| !(e <= 1.0);
+        let misses = |e: f64| e > 1.0 || e.is_nan();
         let parts = |e: f64| {
             let n = (1.25 * e.sqrt()).ceil();
             if n.is_finite() {
