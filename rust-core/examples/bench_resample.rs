@@ -1,7 +1,8 @@
 //! Benchmark (not a test): cell → vertex resampling (thesis 5.3.0.2, eq. 5.1) alone, on the
-//! hierarchies of bench_iso (enzo-, amrex-sized and large) and the test set.
+//! hierarchies of bench_iso (enzo-, amrex-sized and large), the test set, and the box layouts
+//! of the shared datasets (`layout`).
 //! Run: `cargo run --release -p samr --example bench_resample [threads]`
-//! (`BENCH_RESAMPLE_CASE=enzo`, `amrex`, `large` or `test` runs one case).
+//! (`BENCH_RESAMPLE_CASE=enzo`, `amrex`, `large`, `test` or `layout` runs one case).
 //! `BENCH_RESAMPLE_DUMP=file` writes the bits of every resampled vertex value (all cases, patch
 //! order, little-endian u64), so that two implementations can be compared byte for byte.
 
@@ -34,6 +35,10 @@ fn main() -> Result<(), Error> {
     }
     if wanted("large") {
         inputs.push(("large (6 levels)".into(), cases::large()?));
+    }
+    if wanted("layout") {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data");
+        inputs.extend(cases::shared_layouts(dir));
     }
     let mut dump = match std::env::var("BENCH_RESAMPLE_DUMP") {
         Ok(p) => Some(std::io::BufWriter::new(
