@@ -10,7 +10,7 @@ the routes
   samrvis fixed       vtkSAMRVolumeMapper.RenderImage, fixed steps (default sample distance)
   samrvis adaptive    the same with Adaptive on (default tolerance 3e-3)
   samrvis LOD 1 px    the same as fixed with LODPixelThreshold 1
-  samrvis 2x, 4x step the same as fixed with 2 and 4 times the default sample distance (the
+  samrvis 2x-8x step  the same as fixed with 2, 4 and 8 times the default sample distance (the
                       first-image comparison at equal error picks, per data set, the fastest
                       samrvis route whose error is no larger than VTK's)
   reference           samrvis fixed with SampleDistance = 1/4 of the default
@@ -29,7 +29,8 @@ are measured:
 
 * time to first image: for samrvis the first RenderImage call on a fresh mapper (hierarchy
   conversion, kd-tree build and the frame); for VTK the resample plus the first
-  vtkRenderWindow.Render; reading the file is not timed for either;
+  vtkRenderWindow.Render; reading the file is not timed for either; the best of
+  FIRST_REPEAT fresh pipelines (for VTK at N <= FIRST_REPEAT_MAX_N; 256³ runs once);
 * time per frame: the best of 3 further frames of the same view;
 * field evaluations of the frame (samrvis: GetLastEvaluations) and time per evaluation;
 * image error against the reference: RMSE over R, G, B (0..255, composited over black) and
@@ -82,7 +83,11 @@ DOC = ROOT / "docs" / "benchmarks.md"
 SIZE = 512
 # Most cells per axis of the flat route's grid (Enzo's finest level is 2048³).
 FLAT_CAP = 128
-REPEAT = 3
+REPEAT = 7
+# Fresh pipelines per first-image measurement (the best counts): samrvis always, VTK for
+# N <= FIRST_REPEAT_MAX_N (a 256³ resample takes 20-30 s; its ratios are in the hundreds).
+FIRST_REPEAT = 3
+FIRST_REPEAT_MAX_N = 128
 CHILD_TIMEOUT_S = 900
 AZIMUTH, ELEVATION = 30.0, 20.0
 
@@ -105,6 +110,7 @@ ROUTES = {
     "samrvis_lod": "samrvis fixed, LOD 1 px",
     "samrvis_step2": "samrvis fixed, 2× sample distance",
     "samrvis_step4": "samrvis fixed, 4× sample distance",
+    "samrvis_step8": "samrvis fixed, 8× sample distance",
     "vtk_128": "VTK resample 128³ + FixedPoint",
     "vtk_256": "VTK resample 256³ + FixedPoint",
     "flat": "samrvis flat (finest-level grid, one level)",
@@ -223,29 +229,32 @@ def resample(amr, samples, to_nodes):
 
 
 def run_samrvis(ctx, amr_input, configure):
-    """Fresh vtkSAMRVolumeMapper on `amr_input` (a reader port or a data object)."""
+    """Fresh vtkSAMRVolumeMapper on `amr_input` (a reader port or a data object); the first
+    image is the best of FIRST_REPEAT fresh mappers, the frames those of the last."""
     import samrvis
 
     vtk = _vtk()
-    mapper = samrvis.vtkSAMRVolumeMapper()
     if not isinstance(amr_input, vtk.vtkAlgorithm):
         producer = vtk.vtkTrivialProducer()
         producer.SetOutput(amr_input)
         amr_input = producer
-    mapper.SetInputConnection(amr_input.GetOutputPort())
-    mapper.SelectScalarArray(ctx["array"])
-    configure(mapper)
-    volume = vtk.vtkVolume()
-    volume.SetMapper(mapper)
-    volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
-    ren = setup_renderer(volume, ctx["bounds"])
-    cam = ren.GetActiveCamera()
-    image = vtk.vtkImageData()
-    t0 = time.perf_counter()
-    ok = mapper.RenderImage(cam, volume, SIZE, SIZE, image)
-    first = time.perf_counter() - t0
-    if not ok:
-        raise RuntimeError("RenderImage failed")
+    first = math.inf
+    for _ in range(FIRST_REPEAT):
+        mapper = samrvis.vtkSAMRVolumeMapper()
+        mapper.SetInputConnection(amr_input.GetOutputPort())
+        mapper.SelectScalarArray(ctx["array"])
+        configure(mapper)
+        volume = vtk.vtkVolume()
+        volume.SetMapper(mapper)
+        volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
+        ren = setup_renderer(volume, ctx["bounds"])
+        cam = ren.GetActiveCamera()
+        image = vtk.vtkImageData()
+        t0 = time.perf_counter()
+        ok = mapper.RenderImage(cam, volume, SIZE, SIZE, image)
+        first = min(first, time.perf_counter() - t0)
+        if not ok:
+            raise RuntimeError("RenderImage failed")
     frames = []
     for _ in range(REPEAT):
         t0 = time.perf_counter()
@@ -281,6 +290,16 @@ def route_samrvis(ctx, kind):
 
 
 def route_vtk(ctx, n):
+    """The best of FIRST_REPEAT (N <= FIRST_REPEAT_MAX_N) or one fresh resample + mapper."""
+    best = None
+    for _ in range(FIRST_REPEAT if n <= FIRST_REPEAT_MAX_N else 1):
+        result, rgb = route_vtk_once(ctx, n)
+        if best is None or result["first"] < best[0]["first"]:
+            best = (result, rgb)
+    return best
+
+
+def route_vtk_once(ctx, n):
     vtk = _vtk()
     grid, t_resample = resample(ctx["amr"], (n, n, n), to_nodes=True)
     array = ctx["array"]
@@ -468,7 +487,9 @@ def report(args, results):
         "reading is not timed. First image: samrvis = first RenderImage on a fresh mapper "
         "(conversion + kd build + frame); VTK = vtkAMRResampleFilter + first Render of a "
         "vtkFixedPointVolumeRayCastMapper (sample distance half the grid spacing, automatic "
-        "adjustment off). Frame: best of 3 further frames. Error: RMSE over R, G, B "
+        f"adjustment off); both the best of {FIRST_REPEAT} fresh pipelines (VTK at N ≤ "
+        f"{FIRST_REPEAT_MAX_N}; 256³ once). Frame: best of {REPEAT} further frames. "
+        "Error: RMSE over R, G, B "
         "(0..255, over black) against the samrvis reference (fixed steps at ¼ of the default "
         "sample distance), and PSNR. Peak: ru_maxrss of the route's process (interpreter, "
         "VTK and the hierarchy as read included; checked against /proc VmHWM, noted where they "
