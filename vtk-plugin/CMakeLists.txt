@@ -9,6 +9,7 @@ set(classes
 
 # Not wrapped, not installed: these include the cxx-generated header.
 set(private_classes
+  vtkSAMRHierarchyCache
   vtkSAMRHierarchyConverter)
 
 vtk_module_add_module(samrvis::SAMR

@@ -1,6 +1,6 @@
 #include "vtkSAMRContour.h"
 
-#include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 #include "vtkSAMRProgress.h"
 
 #include "vtkCellData.h"
@@ -15,13 +15,17 @@
 #include "vtkPolyData.h"
 
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkSAMRContour);
 
 //------------------------------------------------------------------------------
-vtkSAMRContour::vtkSAMRContour() = default;
+vtkSAMRContour::vtkSAMRContour()
+  : Cache(std::make_unique<vtkSAMRHierarchyCache>())
+{
+}
 
 //------------------------------------------------------------------------------
 vtkSAMRContour::~vtkSAMRContour() = default;
@@ -63,22 +67,25 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
     this->UpdateProgress(0.1);
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), *hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
     if (field.empty())
     {
       vtkErrorMacro(<< "the input has no scalar array to contour");
       return 0;
     }
+    const rust::Str name(field.data(), field.size());
+    // Smooth cell data is contoured on its resampling to the vertices, kept across
+    // executions: the core's Smooth mode would resample it again every time.
+    const bool resample = this->Mode == SMOOTH && !hierarchy.field_is_vertex(name);
+    const samrcxx::SamrHierarchy& source = resample ? this->Cache->Resampled(field) : hierarchy;
 
     vtkSAMRProgress progress(this, 0.1, 0.9);
-    const samrcxx::ContourResult c =
-      hierarchy->contour(rust::Str(field.data(), field.size()),
-        rust::Slice<const double>(isovalues.data(), isovalues.size()), this->Mode == SMOOTH,
-        this->MaxLevel, this->Reduction, progress);
+    const samrcxx::ContourResult c = source.contour(name,
+      rust::Slice<const double>(isovalues.data(), isovalues.size()), this->Mode == SMOOTH,
+      this->MaxLevel, this->Reduction, progress);
 
     const vtkIdType numPoints = static_cast<vtkIdType>(c.points.size() / 3);
     const vtkIdType numTris = static_cast<vtkIdType>(c.triangles.size() / 3);

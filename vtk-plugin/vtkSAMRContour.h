@@ -33,6 +33,10 @@
 #include "vtkPolyDataAlgorithm.h"
 #include "vtkSAMRModule.h" // for export macro
 
+#include <memory> // for std::unique_ptr
+
+class vtkSAMRHierarchyCache;
+
 class VTKSAMR_EXPORT vtkSAMRContour : public vtkPolyDataAlgorithm
 {
 public:
@@ -122,6 +126,10 @@ protected:
 private:
   vtkSAMRContour(const vtkSAMRContour&) = delete;
   void operator=(const vtkSAMRContour&) = delete;
+
+  // The converted input and its resampling for Mode Smooth, kept while the input is
+  // unchanged (new isovalues, modes or levels reuse them).
+  std::unique_ptr<vtkSAMRHierarchyCache> Cache;
 };
 
 #endif

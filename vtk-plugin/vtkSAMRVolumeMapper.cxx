@@ -1,6 +1,6 @@
 #include "vtkSAMRVolumeMapper.h"
 
-#include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 #include "vtkSAMRProgress.h"
 
 #include "vtkCamera.h"
@@ -25,7 +25,6 @@
 #include <algorithm>
 #include <exception>
 #include <limits>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,13 +32,9 @@ vtkStandardNewMacro(vtkSAMRVolumeMapper);
 
 struct vtkSAMRVolumeMapper::Internals
 {
-  // The converted hierarchy, rebuilt when the input changes.
-  std::optional<rust::Box<samrcxx::SamrHierarchy>> Hierarchy;
-  vtkOverlappingAMR* BuiltFrom = nullptr;
-  vtkMTimeType BuiltTime = 0;
-  // Cell data resampled to the vertices (5.3.0.2) for linear interpolation, per field.
-  std::optional<rust::Box<samrcxx::SamrHierarchy>> Resampled;
-  std::string ResampledField;
+  // The converted input and, for linear interpolation of cell data, its resampling to the
+  // vertices (5.3.0.2), kept across frames.
+  vtkSAMRHierarchyCache Cache;
 
   // Converts the input (cached across frames) and renders one frame of `self`'s settings;
   // false after an error. `stops` is empty or per pixel the world point of opaque geometry.
@@ -279,19 +274,13 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
   }
   try
   {
-    if (!in.Hierarchy || in.BuiltFrom != amr || in.BuiltTime < amr->GetMTime())
-    {
-      in.Hierarchy = vtkSAMRHierarchyConverter::Convert(self, amr);
-      in.BuiltFrom = amr;
-      in.BuiltTime = amr->GetMTime();
-      in.Resampled.reset();
-    }
+    const samrcxx::SamrHierarchy& hierarchy = in.Cache.Hierarchy(self, amr);
     vtkNew<vtkInformation> arrayInfo;
     if (self->GetArrayName() && self->GetArrayName()[0] != '\0')
     {
       arrayInfo->Set(vtkDataObject::FIELD_NAME(), self->GetArrayName());
     }
-    const std::string field = vtkSAMRHierarchyConverter::SelectField(arrayInfo, **in.Hierarchy);
+    const std::string field = vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
     if (field.empty())
     {
       vtkErrorWithObjectMacro(self, << "the input has no scalar array to render");
@@ -318,17 +307,11 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     // default) per cell, linear through the C0 vertex resampling, kept across frames.
     // Vertex data is always trilinear.
     const rust::Str name(field.data(), field.size());
-    const samrcxx::SamrHierarchy* source = &**in.Hierarchy;
+    const samrcxx::SamrHierarchy* source = &hierarchy;
     if (vol->GetProperty()->GetInterpolationType() == VTK_LINEAR_INTERPOLATION &&
-      !(*in.Hierarchy)->field_is_vertex(name))
+      !hierarchy.field_is_vertex(name))
     {
-      if (!in.Resampled || in.ResampledField != field)
-      {
-        in.Resampled.reset();
-        in.Resampled = (*in.Hierarchy)->cell_to_vertex(name);
-        in.ResampledField = field;
-      }
-      source = &**in.Resampled;
+      source = &in.Cache.Resampled(field);
     }
     vtkSAMRProgress progress(self, 0.0, 1.0);
     out = source->render(name, r, progress);
@@ -339,11 +322,11 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     }
     self->LastEvaluations = out.evaluations;
     self->LastFrameOnGPU = out.on_gpu;
-    const samrcxx::MemoryUse own = (*in.Hierarchy)->memory_use(name);
+    const samrcxx::MemoryUse own = hierarchy.memory_use(name);
     self->LastHierarchyBytes = own.field_bytes;
     self->LastAccelerationBytes = own.kd_bytes + own.cache_bytes;
     self->LastResampledBytes = 0;
-    if (source != &**in.Hierarchy)
+    if (source != &hierarchy)
     {
       const samrcxx::MemoryUse resampled = source->memory_use(name);
       // The resampling's kd tree shares the input's nodes: counted once.

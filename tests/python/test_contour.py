@@ -159,3 +159,53 @@ def test_several_values_and_errors():
     contour.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "no such array")
     ok, err = run(contour)
     assert not ok and "no such array" in err
+
+
+def points_of(poly):
+    return [poly.GetPoint(i) for i in range(poly.GetNumberOfPoints())]
+
+
+@pytest.mark.parametrize("smooth", [False, True], ids=["faces", "smooth"])
+def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
+    # The filter keeps its converted input (and for Smooth its resampling) across executions
+    # while the input is unchanged: new values must give what a fresh filter gives, and a
+    # modified input must be converted again.
+    path = DATA_DIR / DATASETS[2][1]
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = DATASETS[2][2](path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)  # changed in place below; the reader is not rerun
+    lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
+
+    def filt():
+        c = samrvis.vtkSAMRContour()
+        c.SetInputData(amr)
+        c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "phi")
+        if smooth:
+            c.SetModeToSmooth()
+        return c
+
+    kept = filt()
+    for iso in (lo, hi):
+        kept.SetValue(0, iso)
+        kept.Update()
+        fresh = filt()
+        fresh.SetValue(0, iso)
+        fresh.Update()
+        assert kept.GetOutput().GetNumberOfCells() > 0
+        assert points_of(kept.GetOutput()) == points_of(fresh.GetOutput())
+    # Doubling the field and the value gives the same surface, if the filter sees the change.
+    before = points_of(kept.GetOutput())
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            a = amr.GetDataSet(l, i).GetCellData().GetArray("phi")
+            for k in range(a.GetNumberOfTuples()):
+                a.SetComponent(k, 0, 2.0 * a.GetComponent(k, 0))
+            a.Modified()
+    amr.Modified()
+    kept.SetValue(0, 2.0 * hi)
+    kept.Update()
+    after = points_of(kept.GetOutput())
+    assert len(after) == len(before)
+    assert all(abs(p[a] - q[a]) < 1e-9 for p, q in zip(after, before) for a in range(3))

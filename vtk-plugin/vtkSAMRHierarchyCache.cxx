@@ -1,0 +1,37 @@
+#include "vtkSAMRHierarchyCache.h"
+
+#include "vtkOverlappingAMR.h"
+
+#include <stdexcept>
+
+//------------------------------------------------------------------------------
+const samrcxx::SamrHierarchy& vtkSAMRHierarchyCache::Hierarchy(
+  vtkObject* reporter, vtkOverlappingAMR* amr)
+{
+  if (!this->Converted || this->BuiltFrom != amr || this->BuiltTime < amr->GetMTime())
+  {
+    this->Converted.reset();
+    this->ResampledHierarchy.reset();
+    this->Converted = vtkSAMRHierarchyConverter::Convert(reporter, amr);
+    this->BuiltFrom = amr;
+    this->BuiltTime = amr->GetMTime();
+  }
+  return **this->Converted;
+}
+
+//------------------------------------------------------------------------------
+const samrcxx::SamrHierarchy& vtkSAMRHierarchyCache::Resampled(const std::string& field)
+{
+  if (!this->Converted)
+  {
+    throw std::logic_error("vtkSAMRHierarchyCache::Resampled before Hierarchy");
+  }
+  if (!this->ResampledHierarchy || this->ResampledField != field)
+  {
+    this->ResampledHierarchy.reset();
+    this->ResampledHierarchy =
+      (*this->Converted)->cell_to_vertex(rust::Str(field.data(), field.size()));
+    this->ResampledField = field;
+  }
+  return **this->ResampledHierarchy;
+}

@@ -1,0 +1,55 @@
+/**
+ * @class   vtkSAMRHierarchyCache
+ * @brief   keeps an algorithm's converted input, and its cell → vertex resampling, across
+ *          executions (private helper)
+ *
+ * Converting a vtkOverlappingAMR (vtkSAMRHierarchyConverter) and resampling a cell field to
+ * the vertices (thesis 5.3.0.2) depend on the input alone, not on an algorithm's settings:
+ * a mapper rendering frame after frame, or a contour filter whose isovalues change, reuses
+ * them while the input stays the same object and unmodified. Not wrapped, not installed (it
+ * includes the cxx bridge header through vtkSAMRHierarchyConverter.h).
+ */
+
+#ifndef vtkSAMRHierarchyCache_h
+#define vtkSAMRHierarchyCache_h
+
+#include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkType.h"                   // vtkMTimeType
+
+#include <optional>
+#include <string>
+
+class vtkObject;
+class vtkOverlappingAMR;
+
+// Hidden like the bridge types it holds (it is never exported from the module).
+#if defined(__GNUC__)
+#define VTKSAMR_HIDDEN __attribute__((visibility("hidden")))
+#else
+#define VTKSAMR_HIDDEN
+#endif
+
+class VTKSAMR_HIDDEN vtkSAMRHierarchyCache
+{
+public:
+  /**
+   * The conversion of `amr`, made again (warnings reported on `reporter`) when `amr` is
+   * another object than last time or was modified since. Throws std::exception on failure.
+   */
+  const samrcxx::SamrHierarchy& Hierarchy(vtkObject* reporter, vtkOverlappingAMR* amr);
+
+  /**
+   * Cell field `field` of the last Hierarchy() resampled to the vertices, kept for the last
+   * field asked. Throws std::exception on failure (also when Hierarchy() was not called).
+   */
+  const samrcxx::SamrHierarchy& Resampled(const std::string& field);
+
+private:
+  std::optional<rust::Box<samrcxx::SamrHierarchy>> Converted;
+  vtkOverlappingAMR* BuiltFrom = nullptr;
+  vtkMTimeType BuiltTime = 0;
+  std::optional<rust::Box<samrcxx::SamrHierarchy>> ResampledHierarchy;
+  std::string ResampledField;
+};
+
+#endif
