@@ -454,6 +454,7 @@ fn render_frame(
         return Err(Error::Aborted);
     }
     let cut = traverse::lod_cut(kd, &frame, max_level, params.lod_pixels);
+    let tree = traverse::WalkTree::new(kd, &cut);
     let vertices = match fld.centering {
         Centering::Cell => None,
         Centering::Vertex => {
@@ -473,7 +474,7 @@ fn render_frame(
         kd,
         frame,
         cls,
-        cut: &cut,
+        tree: &tree,
         max_level,
         domain: (dlo, dhi),
         params: p,
@@ -606,7 +607,7 @@ struct Ctx<'a> {
     kd: &'a KdTree,
     frame: camera::Frame,
     cls: Classifier<'a>,
-    cut: &'a traverse::Cut,
+    tree: &'a traverse::WalkTree,
     max_level: usize,
     domain: (DVec3, DVec3),
     params: RenderParams,
@@ -673,7 +674,7 @@ impl Ctx<'_> {
             // block between two such pieces: a ray leaves a patch box once (it is convex),
             // and cells a finer level covers are other blocks.
             let mut pending: Option<(BlockCtx, f64, f64)> = None;
-            traverse::walk_ray(self.kd, self.cut, &path, (a, b), stack, |seg| {
+            traverse::walk_ray(self.tree, &path, (a, b), stack, |seg| {
                 let depth = if seg.coarse {
                     seg.block.level
                 } else {

@@ -107,61 +107,6 @@ pub(crate) fn exp_neg(tau: f64) -> f64 {
     p * scale
 }
 
-/// ln x for finite x ≥ 2^{−1022} to ~10⁻¹⁵ relative, inlined, for the exact classification
-/// of samples whose value lies where the tables cannot interpolate (opacities near 1, see
-/// [`Tables`]): there the libm logarithm was a fifth of a frame (Chombo, perf). Range
-/// reduction x = 2^e·m, m ∈ [√½, √2), then ln m = 2 atanh s = 2 Σ s^{2j+1}/(2j+1) with
-/// s = (m − 1)/(m + 1), |s| ≤ 0.172, truncated after s^{23} (remainder < 10⁻¹⁷), evaluated
-/// in s² by Estrin's scheme like [`exp_neg`]. Callers pass normal positive numbers only.
-#[inline]
-pub(crate) fn ln_normal(x: f64) -> f64 {
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    // 2/(2j + 1), j = 0..=11.
-    const C: [f64; 12] = [
-        2.0,
-        2.0 / 3.0,
-        2.0 / 5.0,
-        2.0 / 7.0,
-        2.0 / 9.0,
-        2.0 / 11.0,
-        2.0 / 13.0,
-        2.0 / 15.0,
-        2.0 / 17.0,
-        2.0 / 19.0,
-        2.0 / 21.0,
-        2.0 / 23.0,
-    ];
-    let bits = x.to_bits();
-    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
-    // Mantissa with exponent 0: m ∈ [1, 2); halve it above √2.
-    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    if m > std::f64::consts::SQRT_2 {
-        m *= 0.5;
-        e += 1;
-    }
-    let s = (m - 1.0) / (m + 1.0);
-    let z = s * s;
-    let (z2, pair) = (z * z, |j: usize| C[j] + C[j + 1] * z);
-    let z4 = z2 * z2;
-    let lo = (pair(0) + z2 * pair(2)) + z4 * (pair(4) + z2 * pair(6));
-    let hi = pair(8) + z2 * pair(10);
-    let ln_m = s * (lo + (z4 * z4) * hi);
-    let ef = e as f64;
-    ef * LN2_HI + (ln_m + ef * LN2_LO)
-}
-
-/// ln(1 − a) for a ∈ [0, 1): the inlined [`ln_normal`] where 1 − a is exact (a ≥ ½,
-/// Sterbenz), libm's ln_1p below, where 1 − a would round away a's low bits.
-#[inline]
-fn ln_one_minus(a: f64) -> f64 {
-    if a >= 0.5 {
-        ln_normal(1.0 - a)
-    } else {
-        (-a).ln_1p()
-    }
-}
-
 /// Largest table opacity used: α = 1 would mean κ = ∞, and η = c·κ must stay finite.
 const MAX_ALPHA: f64 = 1.0 - 1e-12;
 
@@ -264,7 +209,7 @@ impl TransferFunction {
     /// Emission and absorption per unit length of the RGBA entry `rgba`: κ = −ln(1 − α_0)/u
     /// (eq. 3.18, 5.2), η = c·κ.
     fn coef_of(&self, [r, g, b, a]: [f64; 4]) -> Coef {
-        let kappa = -ln_one_minus(a.min(MAX_ALPHA)) / self.unit_distance;
+        let kappa = -(-a.min(MAX_ALPHA)).ln_1p() / self.unit_distance;
         Coef {
             q: [r * kappa, g * kappa, b * kappa],
             kappa,
@@ -653,44 +598,6 @@ mod tests {
         assert_eq!(exp_neg(1e6), 0.0);
         assert_eq!(exp_neg(f64::INFINITY), 0.0);
         assert!(exp_neg(f64::NAN).is_nan());
-    }
-
-    #[test]
-    fn ln_normal_matches_libm() {
-        let mut worst: f64 = 0.0;
-        let mut check = |x: f64| {
-            let (a, b) = (ln_normal(x), x.ln());
-            let err = if b.abs() > 1e-3 {
-                ((a - b) / b).abs()
-            } else {
-                (a - b).abs()
-            };
-            worst = worst.max(err);
-        };
-        for i in 1..200_000 {
-            // Across [1e-12, 1] densely, and a few octaves above 1.
-            check((i as f64 / 200_000.0).powi(8));
-            check(1.0 + i as f64 * 1e-4);
-        }
-        for x in [
-            f64::MIN_POSITIVE,
-            1e-12,
-            0.5,
-            std::f64::consts::FRAC_1_SQRT_2,
-            1.0,
-            2.0,
-        ] {
-            check(x);
-        }
-        assert!(worst < 1e-15, "error {worst:e}");
-        assert_eq!(ln_normal(1.0), 0.0);
-        for a in [0.0, 1e-17, 1e-9, 0.3, 0.5, 0.75, 0.999, MAX_ALPHA] {
-            let (got, want) = (ln_one_minus(a), (-a).ln_1p());
-            assert!(
-                (got - want).abs() <= 1e-15 * want.abs(),
-                "{a}: {got} vs {want}"
-            );
-        }
     }
 
     #[test]

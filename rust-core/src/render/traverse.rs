@@ -138,6 +138,96 @@ pub(crate) struct Segment {
     pub coarse: bool,
 }
 
+/// "No node" in [`WalkTree`].
+const NONE: u32 = u32::MAX;
+
+/// The kd tree as one frame's rays walk it: the cut applied (a descended refined node is its
+/// child, the others are blocks), split planes as world coordinates and block boxes as
+/// world bounds, computed once per frame instead of at every visit of every ray. Compact
+/// (24-byte nodes, no enum of whole blocks), so a walk touches few cache lines.
+pub(crate) struct WalkTree {
+    nodes: Vec<WalkNode>,
+    blocks: Vec<WalkBlock>,
+    root: u32,
+}
+
+#[derive(Clone, Copy)]
+struct WalkNode {
+    /// Split: the axis (0–2); a block: 3.
+    axis: u8,
+    /// Split: the plane's world coordinate.
+    x: f64,
+    /// Split: the lower and upper children (or [`NONE`]); a block: its index, unused.
+    a: u32,
+    b: u32,
+}
+
+struct WalkBlock {
+    lo: DVec3,
+    hi: DVec3,
+    block: Block,
+    coarse: bool,
+}
+
+impl WalkTree {
+    pub fn new(kd: &KdTree, cut: &Cut) -> WalkTree {
+        let h = kd.hierarchy();
+        let origin = DVec3::from(h.origin());
+        let hf = DVec3::from(h.level(h.finest_level()).spacing);
+        let kn = kd.nodes();
+        // A descended refined node walks on as its child.
+        let resolve = |mut id: u32| loop {
+            match kn[id as usize] {
+                KdNode::Refined { child, .. } if cut.descend[id as usize] => id = child,
+                _ => return id,
+            }
+        };
+        let mut blocks = Vec::new();
+        let nodes = kn
+            .iter()
+            .enumerate()
+            .map(|(id, n)| {
+                let (block, coarse) = match *n {
+                    KdNode::Split {
+                        axis,
+                        plane,
+                        lower,
+                        upper,
+                    } => {
+                        let a = axis as usize;
+                        return WalkNode {
+                            axis,
+                            x: origin[a] + plane as f64 * hf[a],
+                            a: lower.map_or(NONE, resolve),
+                            b: upper.map_or(NONE, resolve),
+                        };
+                    }
+                    KdNode::Leaf(b) => (b, false),
+                    KdNode::Refined { block, .. } => (block, !cut.descend[id]),
+                };
+                let (lo, hi) = h.box_bounds(block.level, &block.cells);
+                blocks.push(WalkBlock {
+                    lo: DVec3::from(lo),
+                    hi: DVec3::from(hi),
+                    block,
+                    coarse,
+                });
+                WalkNode {
+                    axis: 3,
+                    x: 0.0,
+                    a: blocks.len() as u32 - 1,
+                    b: NONE,
+                }
+            })
+            .collect();
+        WalkTree {
+            nodes,
+            blocks,
+            root: kd.root().map_or(NONE, resolve),
+        }
+    }
+}
+
 /// Walks the blocks hit by `ray` o + t·d, t ∈ [t0, t1], front to back (5.5.3: the tree "is
 /// traversed in a front-to-back order, to allow for early-ray-termination"), calling
 /// `visit` per block until it returns false. At a split the half holding the ray's start
@@ -146,8 +236,7 @@ pub(crate) struct Segment {
 /// intersection with its box, clipped to the interval of its kd region, so consecutive
 /// segments neither overlap nor leave gaps beyond rounding.
 pub(crate) fn walk_ray<F>(
-    kd: &KdTree,
-    cut: &Cut,
+    tree: &WalkTree,
     ray: &Ray,
     (t0, t1): (f64, f64),
     stack: &mut Vec<(u32, f64, f64)>,
@@ -155,62 +244,47 @@ pub(crate) fn walk_ray<F>(
 ) where
     F: FnMut(Segment) -> bool,
 {
-    let h = kd.hierarchy();
-    let origin = DVec3::from(h.origin());
-    let hf = DVec3::from(h.level(h.finest_level()).spacing);
-    let nodes = kd.nodes();
     let (o, d, inv) = (ray.o, ray.d, ray.inv);
     stack.clear();
-    stack.extend(kd.root().map(|r| (r, t0, t1)));
+    if tree.root != NONE {
+        stack.push((tree.root, t0, t1));
+    }
+    let push = |stack: &mut Vec<(u32, f64, f64)>, n: u32, a: f64, b: f64| {
+        if n != NONE {
+            stack.push((n, a, b));
+        }
+    };
     while let Some((id, tmin, tmax)) = stack.pop() {
-        let (block, coarse) = match nodes[id as usize] {
-            KdNode::Leaf(b) => (b, false),
-            KdNode::Refined { block, child } => {
-                if cut.descend[id as usize] {
-                    stack.push((child, tmin, tmax));
-                    continue;
-                }
-                (block, true)
-            }
-            KdNode::Split {
-                axis,
-                plane,
-                lower,
-                upper,
-            } => {
-                let a = axis as usize;
-                let x = origin[a] + plane as f64 * hf[a];
-                let below_first = o[a] < x || (o[a] == x && d[a] <= 0.0);
-                let (near, far) = if below_first {
-                    (lower, upper)
-                } else {
-                    (upper, lower)
-                };
-                if d[a] == 0.0 {
-                    stack.extend(near.map(|n| (n, tmin, tmax)));
-                    continue;
-                }
-                let ts = (x - o[a]) * inv[a];
-                if ts > tmax || ts <= 0.0 {
-                    stack.extend(near.map(|n| (n, tmin, tmax)));
-                } else if ts < tmin {
-                    stack.extend(far.map(|n| (n, tmin, tmax)));
-                } else {
-                    stack.extend(far.map(|n| (n, ts, tmax)));
-                    stack.extend(near.map(|n| (n, tmin, ts)));
-                }
+        let n = tree.nodes[id as usize];
+        if n.axis < 3 {
+            let a = n.axis as usize;
+            let x = n.x;
+            let below_first = o[a] < x || (o[a] == x && d[a] <= 0.0);
+            let (near, far) = if below_first { (n.a, n.b) } else { (n.b, n.a) };
+            if d[a] == 0.0 {
+                push(stack, near, tmin, tmax);
                 continue;
             }
-        };
-        let (lo, hi) = h.box_bounds(block.level, &block.cells);
-        let (s0, s1) = ray.slab(DVec3::from(lo), DVec3::from(hi));
+            let ts = (x - o[a]) * inv[a];
+            if ts > tmax || ts <= 0.0 {
+                push(stack, near, tmin, tmax);
+            } else if ts < tmin {
+                push(stack, far, tmin, tmax);
+            } else {
+                push(stack, far, ts, tmax);
+                push(stack, near, tmin, ts);
+            }
+            continue;
+        }
+        let wb = &tree.blocks[n.a as usize];
+        let (s0, s1) = ray.slab(wb.lo, wb.hi);
         let (a, b) = (s0.max(tmin), s1.min(tmax));
         if a < b
             && !visit(Segment {
-                block,
+                block: wb.block,
                 t0: a,
                 t1: b,
-                coarse,
+                coarse: wb.coarse,
             })
         {
             return;
@@ -245,6 +319,7 @@ mod tests {
             let cam = Camera::perspective([2.0, 1.5, 1.2], [0.5; 3], [0.0, 0.0, 1.0], 40.0, 8, 8);
             let frame = cam.frame().unwrap();
             let cut = lod_cut(&kd, &frame, max_level, 0.0);
+            let tree = WalkTree::new(&kd, &cut);
             for _ in 0..300 {
                 // Rays from outside and from inside the domain towards a point inside.
                 let o = DVec3::new(rng.unit(), rng.unit(), rng.unit()) * 3.0 - DVec3::splat(1.0);
@@ -257,7 +332,7 @@ mod tests {
                     continue;
                 }
                 let mut t = a;
-                walk_ray(&kd, &cut, &ray, (a, b), &mut stack, |s| {
+                walk_ray(&tree, &ray, (a, b), &mut stack, |s| {
                     assert!(
                         (s.t0 - t).abs() < 1e-9,
                         "gap or overlap at t = {t}: {}",
