@@ -1,6 +1,6 @@
 #include "vtkSAMRHeightField.h"
 
-#include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 
 #include "vtkDoubleArray.h"
 #include "vtkInformation.h"
@@ -12,6 +12,7 @@
 #include "vtkPolyData.h"
 
 #include <exception>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,7 +20,10 @@
 vtkStandardNewMacro(vtkSAMRHeightField);
 
 //------------------------------------------------------------------------------
-vtkSAMRHeightField::vtkSAMRHeightField() = default;
+vtkSAMRHeightField::vtkSAMRHeightField()
+  : Cache(std::make_unique<vtkSAMRHierarchyCache>())
+{
+}
 
 //------------------------------------------------------------------------------
 vtkSAMRHeightField::~vtkSAMRHeightField() = default;
@@ -50,8 +54,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     {
       throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
     }
-    rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
     if (this->GetAbortExecute())
     {
       return 1;
@@ -59,7 +62,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     this->UpdateProgress(0.4);
 
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), *hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
     if (field.empty())
     {
       throw std::runtime_error("the input has no scalar array on every block to lift");
@@ -72,7 +75,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
       position = 0.5 * (b[2 * this->Axis] + b[2 * this->Axis + 1]);
     }
 
-    const samrcxx::HeightResult m = hierarchy->height_field(rust::Str(field.data(), field.size()),
+    const samrcxx::HeightResult m = hierarchy.height_field(rust::Str(field.data(), field.size()),
       this->Axis, position, this->ScaleFactor, this->MaxLevel);
     this->UpdateProgress(0.8);
 

@@ -26,6 +26,10 @@
 #include "vtkPolyDataAlgorithm.h"
 #include "vtkSAMRModule.h" // for export macro
 
+#include <memory> // for std::unique_ptr
+
+class vtkSAMRHierarchyCache;
+
 class VTKSAMR_EXPORT vtkSAMRHeightField : public vtkPolyDataAlgorithm
 {
 public:
@@ -91,6 +95,9 @@ protected:
 private:
   vtkSAMRHeightField(const vtkSAMRHeightField&) = delete;
   void operator=(const vtkSAMRHeightField&) = delete;
+
+  // The converted input, kept while it is unchanged (other settings reuse it).
+  std::unique_ptr<vtkSAMRHierarchyCache> Cache;
 };
 
 #endif

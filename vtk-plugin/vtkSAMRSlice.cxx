@@ -1,6 +1,6 @@
 #include "vtkSAMRSlice.h"
 
-#include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
@@ -14,13 +14,17 @@
 #include "vtkPolyData.h"
 
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
 vtkStandardNewMacro(vtkSAMRSlice);
 
 //------------------------------------------------------------------------------
-vtkSAMRSlice::vtkSAMRSlice() = default;
+vtkSAMRSlice::vtkSAMRSlice()
+  : Cache(std::make_unique<vtkSAMRHierarchyCache>())
+{
+}
 
 //------------------------------------------------------------------------------
 vtkSAMRSlice::~vtkSAMRSlice() = default;
@@ -47,8 +51,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
     if (this->GetAbortExecute())
     {
       return 1;
@@ -56,7 +59,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
     this->UpdateProgress(0.4);
 
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), *hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
 
     double origin[3] = { this->Origin[0], this->Origin[1], this->Origin[2] };
     if (this->UseDomainCentre)
@@ -69,7 +72,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
       }
     }
 
-    const samrcxx::SliceResult s = hierarchy->slice(rust::Str(field.data(), field.size()),
+    const samrcxx::SliceResult s = hierarchy.slice(rust::Str(field.data(), field.size()),
       rust::Slice<const double>(origin, 3), rust::Slice<const double>(this->Normal, 3),
       this->MaxLevel);
     this->UpdateProgress(0.8);

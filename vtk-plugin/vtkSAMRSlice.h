@@ -31,6 +31,10 @@
 #include "vtkPolyDataAlgorithm.h"
 #include "vtkSAMRModule.h" // for export macro
 
+#include <memory> // for std::unique_ptr
+
+class vtkSAMRHierarchyCache;
+
 class VTKSAMR_EXPORT vtkSAMRSlice : public vtkPolyDataAlgorithm
 {
 public:
@@ -87,6 +91,9 @@ protected:
 private:
   vtkSAMRSlice(const vtkSAMRSlice&) = delete;
   void operator=(const vtkSAMRSlice&) = delete;
+
+  // The converted input, kept while it is unchanged (other settings reuse it).
+  std::unique_ptr<vtkSAMRHierarchyCache> Cache;
 };
 
 #endif

@@ -226,3 +226,38 @@ def test_dataset(name, rel, make_reader, arrays):
     assert ok, err
     assert sum(polygon_areas(f.GetOutput())) == pytest.approx(expected, rel=1e-9)
     assert f.GetOutput().GetCellData().GetArray("level").GetRange()[1] == 0
+
+
+def test_a_modified_input_is_sliced_again():
+    # The filter keeps its converted input between executions (a moved plane reuses it);
+    # changing the input's data must show in the next slice.
+    path = DATA_DIR / DATASETS[2][1]
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = DATASETS[2][2](path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)  # changed in place below; the reader is not rerun
+    name = DATASETS[2][3][0]
+    f = samrvis.vtkSAMRSlice()
+    f.SetInputData(amr)
+    f.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, name)
+
+    def values():
+        ok, err = run(f)
+        assert ok, err
+        a = f.GetOutput().GetCellData().GetArray(name)
+        return [a.GetValue(i) for i in range(a.GetNumberOfTuples())]
+
+    before = values()
+    f.SetNormal(0.0, 1.0, 0.0)
+    moved = values()
+    f.SetNormal(0.0, 0.0, 1.0)
+    assert values() == before and moved != before
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            a = amr.GetDataSet(l, i).GetCellData().GetArray(name)
+            for k in range(a.GetNumberOfTuples()):
+                a.SetComponent(k, 0, 2.0 * a.GetComponent(k, 0))
+            a.Modified()
+    amr.Modified()
+    assert values() == [2.0 * v for v in before]
