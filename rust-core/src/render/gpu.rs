@@ -51,7 +51,7 @@ use wgpu::util::DeviceExt;
 use super::sample::VertexCache;
 use super::{traverse, validate, Camera, Image, Integration, RenderParams, RenderStats};
 use super::{Classification, TransferFunction};
-use crate::decompose::{KdNode, KdTree};
+use crate::decompose::KdTree;
 use crate::model::{Centering, Hierarchy};
 use crate::Error;
 
@@ -91,8 +91,10 @@ struct Scene {
     /// number of those samples' upload (blocks of one number are joined along a ray).
     blocks: Vec<(crate::decompose::Block, u32, u32)>,
     samples: wgpu::Buffer,
-    /// The kd nodes of the cut as the shader walks them.
+    /// The kd nodes of the cut as the shader walks them ([`traverse::WalkTree`]), and the
+    /// root's id (or [`NONE`]).
     nodes: wgpu::Buffer,
+    root: u32,
 }
 
 impl GpuRenderer {
@@ -271,7 +273,7 @@ impl GpuRenderer {
         if recs.is_empty() {
             recs.resize(BLOCK_WORDS, 0);
         }
-        let root = kd.root().unwrap_or(NONE);
+        let root = scene.root;
 
         // Ray ends at opaque geometry (render_frame's rule), or one unused entry.
         let stop_t: Vec<f32> = match stops {
@@ -474,8 +476,8 @@ impl GpuRenderer {
         } else {
             None
         };
-        let nodes = kd.nodes();
-        let mut node_block = vec![u32::MAX; nodes.len()];
+        let tree = traverse::WalkTree::new(kd, cut);
+        let mut node_block = vec![NONE; tree.len()];
         let mut blocks = Vec::new();
         let mut samples: Vec<f32> = Vec::new();
         // Per (patch, search depth) the offset and number of its upload: the patch's whole
@@ -484,20 +486,19 @@ impl GpuRenderer {
         // depth-dependent values.
         let mut uploads: HashMap<(usize, usize), (u32, u32)> = HashMap::new();
         let max_floats = (max_binding / 4).min(u64::from(u32::MAX)) as usize;
-        let mut stack: Vec<u32> = kd.root().into_iter().collect();
-        while let Some(id) = stack.pop() {
-            let (b, depth) = match nodes[id as usize] {
-                KdNode::Leaf(b) => (b, max_level),
-                KdNode::Refined { block, child } => {
-                    if cut.descend[id as usize] {
-                        stack.push(child);
-                        continue;
-                    }
-                    (block, block.level)
-                }
-                KdNode::Split { lower, upper, .. } => {
-                    stack.extend(lower.into_iter().chain(upper));
+        // The blocks the walk reaches, and its depth: it pops one entry and pushes at most
+        // two, so it needs depth + 1 entries.
+        let mut deepest = 0;
+        let mut stack: Vec<(u32, usize)> = tree.root().map(|r| (r, 0)).into_iter().collect();
+        while let Some((id, dep)) = stack.pop() {
+            deepest = deepest.max(dep);
+            let (b, depth) = match tree.item(id) {
+                traverse::WalkItem::Split { lower, upper, .. } => {
+                    stack.extend(lower.into_iter().chain(upper).map(|c| (c, dep + 1)));
                     continue;
+                }
+                traverse::WalkItem::Block { block, coarse } => {
+                    (*block, if coarse { block.level } else { max_level })
                 }
             };
             node_block[id as usize] = blocks.len() as u32;
@@ -522,54 +523,38 @@ impl GpuRenderer {
                 None => samples.extend((0..data.len()).map(|i| data.get(i) as f32)),
             }
         }
-        if samples.is_empty() {
-            samples.push(0.0);
-        }
-        // The cut's kd tree for the shader's front-to-back walk (5.5.3): descended refined
-        // nodes forward to their child, the others are blocks.
-        let hf = h.level(h.finest_level()).spacing;
-        let opt = |c: Option<u32>| c.unwrap_or(NONE);
-        let mut words: Vec<u32> = Vec::with_capacity(4 * nodes.len().max(1));
-        for (id, n) in nodes.iter().enumerate() {
-            words.extend(match *n {
-                KdNode::Refined { child, .. } if cut.descend[id] => [1, child, 0, 0],
-                KdNode::Leaf(_) | KdNode::Refined { .. } => [0, node_block[id], 0, 0],
-                KdNode::Split {
-                    axis,
-                    plane,
-                    lower,
-                    upper,
-                } => [
-                    2 | (u32::from(axis) << 2),
-                    opt(lower),
-                    opt(upper),
-                    ((plane as f64 * hf[axis as usize]) as f32).to_bits(),
-                ],
-            });
-        }
-        if words.is_empty() {
-            words.resize(4, 0);
-        }
-        // The walk pops one entry and pushes at most two, so it needs depth + 1 entries.
-        let mut deepest = 0;
-        let mut stack: Vec<(u32, usize)> = kd.root().map(|r| (r, 0)).into_iter().collect();
-        while let Some((id, dep)) = stack.pop() {
-            deepest = deepest.max(dep);
-            match nodes[id as usize] {
-                KdNode::Refined { child, .. } if cut.descend[id as usize] => {
-                    stack.push((child, dep + 1))
-                }
-                KdNode::Split { lower, upper, .. } => {
-                    stack.extend(lower.into_iter().chain(upper).map(|c| (c, dep + 1)))
-                }
-                _ => {}
-            }
-        }
         if deepest + 1 > STACK {
             return Err(Error::InvalidArgument(format!(
                 "the kd tree is {deepest} nodes deep; the GPU raycaster walks at most {}",
                 STACK - 1
             )));
+        }
+        if samples.is_empty() {
+            samples.push(0.0);
+        }
+        // The walk tree for the shader's front-to-back walk (5.5.3), planes relative to the
+        // hierarchy origin.
+        let origin = h.origin();
+        let opt = |c: Option<u32>| c.unwrap_or(NONE);
+        let mut words: Vec<u32> = Vec::with_capacity(4 * tree.len().max(1));
+        for id in 0..tree.len() as u32 {
+            words.extend(match tree.item(id) {
+                traverse::WalkItem::Split {
+                    axis,
+                    x,
+                    lower,
+                    upper,
+                } => [
+                    1 | ((axis as u32) << 2),
+                    opt(lower),
+                    opt(upper),
+                    ((x - origin[axis]) as f32).to_bits(),
+                ],
+                traverse::WalkItem::Block { .. } => [0, node_block[id as usize], 0, 0],
+            });
+        }
+        if words.is_empty() {
+            words.resize(4, 0);
         }
         let node_buf = self
             .device
@@ -593,6 +578,7 @@ impl GpuRenderer {
             blocks,
             samples: buf,
             nodes: node_buf,
+            root: tree.root().unwrap_or(NONE),
         });
         Ok(())
     }

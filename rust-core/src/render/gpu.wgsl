@@ -61,8 +61,9 @@ struct Block {
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read> blocks: array<Block>;
-// kd nodes of the cut: x = kind | axis << 2 (kind 0: block y, 1: descend to y, 2: split
-// with lower y, upper z, plane w as f32 bits relative to the origin); NONE = absent.
+// kd nodes of the cut as traverse.rs `WalkTree` (descended refined nodes replaced by their
+// children): x = kind | axis << 2 (kind 0: block y, 1: split with lower y, upper z, plane w
+// as f32 bits relative to the origin); NONE = absent.
 @group(0) @binding(2) var<storage, read> nodes: array<vec4<u32>>;
 @group(0) @binding(3) var<storage, read> samples: array<f32>;
 // The user's RGBA table.
@@ -288,13 +289,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             let tmin = st_t[sp].x;
             let tmax = st_t[sp].y;
             let nd = nodes[id];
-            let kind = nd.x & 3u;
-            if (kind == 1u) {
-                st_id[sp] = nd.y;
-                sp++;
-                continue;
-            }
-            if (kind == 2u) {
+            if ((nd.x & 3u) == 1u) {
                 let a = nd.x >> 2u;
                 let x = bitcast<f32>(nd.w);
                 var near = nd.z;

@@ -228,6 +228,53 @@ impl WalkTree {
     }
 }
 
+/// One node of a [`WalkTree`], for readers other than [`walk_ray`] (the GPU upload).
+pub(crate) enum WalkItem<'a> {
+    Split {
+        axis: usize,
+        /// The plane's world coordinate.
+        x: f64,
+        lower: Option<u32>,
+        upper: Option<u32>,
+    },
+    Block {
+        block: &'a Block,
+        /// A refined block the cut renders with its own cells.
+        coarse: bool,
+    },
+}
+
+impl WalkTree {
+    pub fn root(&self) -> Option<u32> {
+        (self.root != NONE).then_some(self.root)
+    }
+
+    /// Node ids run over 0..len() (the kd tree's ids; descended refined nodes are never
+    /// reached from the root).
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    pub fn item(&self, id: u32) -> WalkItem<'_> {
+        let n = &self.nodes[id as usize];
+        let opt = |c: u32| (c != NONE).then_some(c);
+        if n.axis < 3 {
+            WalkItem::Split {
+                axis: n.axis as usize,
+                x: n.x,
+                lower: opt(n.a),
+                upper: opt(n.b),
+            }
+        } else {
+            let wb = &self.blocks[n.a as usize];
+            WalkItem::Block {
+                block: &wb.block,
+                coarse: wb.coarse,
+            }
+        }
+    }
+}
+
 /// Walks the blocks hit by `ray` o + t·d, t ∈ [t0, t1], front to back (5.5.3: the tree "is
 /// traversed in a front-to-back order, to allow for early-ray-termination"), calling
 /// `visit` per block until it returns false. At a split the half holding the ray's start
