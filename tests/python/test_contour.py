@@ -11,7 +11,7 @@ from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData,
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS
+from test_decomposition import DATA_DIR, DATASETS, scale_in_place
 from test_slice import domain_bounds
 
 
@@ -197,13 +197,7 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
         assert points_of(kept.GetOutput()) == points_of(fresh.GetOutput())
     # Doubling the field and the value gives the same surface, if the filter sees the change.
     before = points_of(kept.GetOutput())
-    for l in range(amr.GetNumberOfLevels()):
-        for i in range(amr.GetNumberOfDataSets(l)):
-            a = amr.GetDataSet(l, i).GetCellData().GetArray("phi")
-            for k in range(a.GetNumberOfTuples()):
-                a.SetComponent(k, 0, 2.0 * a.GetComponent(k, 0))
-            a.Modified()
-    amr.Modified()
+    scale_in_place(amr, "phi", 2.0)
     kept.SetValue(0, 2.0 * hi)
     kept.Update()
     after = points_of(kept.GetOutput())

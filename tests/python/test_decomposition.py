@@ -61,6 +61,18 @@ def run(filt):
     return ok, "\n".join(errors.messages)
 
 
+def scale_in_place(amr, name, factor):
+    """Multiplies cell array `name` of every block by `factor` and marks `amr` modified (a
+    changed input, same object)."""
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            a = amr.GetDataSet(l, i).GetCellData().GetArray(name)
+            for k in range(a.GetNumberOfTuples()):
+                a.SetComponent(k, 0, factor * a.GetComponent(k, 0))
+            a.Modified()
+    amr.Modified()
+
+
 def domain_volume(amr):
     h = [0.0] * 3
     amr.GetSpacing(0, h)

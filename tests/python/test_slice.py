@@ -13,7 +13,7 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, make_amr, run, VALID
+from test_decomposition import DATA_DIR, DATASETS, make_amr, run, scale_in_place, VALID
 
 
 def polygon_areas(poly):
@@ -253,11 +253,5 @@ def test_a_modified_input_is_sliced_again():
     moved = values()
     f.SetNormal(0.0, 0.0, 1.0)
     assert values() == before and moved != before
-    for l in range(amr.GetNumberOfLevels()):
-        for i in range(amr.GetNumberOfDataSets(l)):
-            a = amr.GetDataSet(l, i).GetCellData().GetArray(name)
-            for k in range(a.GetNumberOfTuples()):
-                a.SetComponent(k, 0, 2.0 * a.GetComponent(k, 0))
-            a.Modified()
-    amr.Modified()
+    scale_in_place(amr, name, 2.0)
     assert values() == [2.0 * v for v in before]
