@@ -50,7 +50,7 @@ constexpr int TableSize = 256;
 
 //------------------------------------------------------------------------------
 vtkSAMRVolumeMapper::vtkSAMRVolumeMapper()
-  : Internal(new Internals)
+  : Internal(std::make_unique<Internals>())
 {
 }
 
