@@ -7,6 +7,8 @@ bash tools/build.sh
 export CARGO_TARGET_DIR="$PWD/build/cargo"
 cargo fmt --all -- --check
 cargo clippy --release --locked --workspace --all-targets -- -D warnings
+# The core alone, without and with the GPU feature (the workspace build unifies features).
+cargo clippy --release --locked -p samr --all-targets -- -D warnings
 cargo clippy --release --locked -p samr --all-targets --features gpu -- -D warnings
 cargo test --release --locked --workspace
 # GPU raycaster (feature `gpu`) against the CPU one; needs a Vulkan adapter (lavapipe).

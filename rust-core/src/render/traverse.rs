@@ -229,6 +229,7 @@ impl WalkTree {
 }
 
 /// One node of a [`WalkTree`], for readers other than [`walk_ray`] (the GPU upload).
+#[cfg(feature = "gpu")]
 pub(crate) enum WalkItem<'a> {
     Split {
         axis: usize,
@@ -244,6 +245,7 @@ pub(crate) enum WalkItem<'a> {
     },
 }
 
+#[cfg(feature = "gpu")]
 impl WalkTree {
     pub fn root(&self) -> Option<u32> {
         (self.root != NONE).then_some(self.root)
