@@ -260,12 +260,16 @@ where
     }
     let total: u64 = units.iter().map(|u| u.1.num_cells()).sum::<u64>().max(1);
     let per_chunk = total.div_ceil(CHUNKS);
+    // A chunk also holds a few units per thread: one unit per chunk (small data, whose units
+    // are bigger than a 1/CHUNKS share) would run the threads one at a time. Chunks only pace
+    // the progress reports; the units and their welding order fix the output.
+    let min_units = 4 * rayon::current_num_threads();
     let mut global: Vec<GlobalMesh> = isovalues.iter().map(|_| GlobalMesh::default()).collect();
     let (mut start, mut done) = (0usize, 0u64);
     while start < units.len() {
         let mut end = start;
         let mut cells = 0;
-        while end < units.len() && (cells < per_chunk || end == start) {
+        while end < units.len() && (cells < per_chunk || end - start < min_units) {
             cells += units[end].1.num_cells();
             end += 1;
         }

@@ -68,6 +68,13 @@ pub(super) struct Scratch {
     /// Levels around and values of the block-boundary lattice vertices met so far (by this
     /// thread: results only, so reuse across units changes nothing).
     cache: WeldMap<VKey, VInfo>,
+    /// The current unit's lattice vertices (its cells' corners, x fastest from `vlo` with
+    /// strides 1, `vstride[0]`, `vstride[1]`): value, and the octants around each that hold a
+    /// finer leaf ([`Trilinear::corners`]).
+    vlo: [i64; 3],
+    vstride: [usize; 2],
+    vals: Vec<f64>,
+    finer: Vec<u8>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
     /// Per depth of the group hierarchy, the triangles of the current group's cells
@@ -106,6 +113,26 @@ struct Own {
 
 /// Marks an octant outside the domain in [`VInfo::levels`].
 const OUTSIDE: u16 = u16::MAX;
+
+/// Per octant `o` of a vertex, the octants that share a face (one index bit differs) or an
+/// edge (two bits) with it: a finer leaf there touches the cell in octant `o` along a face or
+/// an edge ([`Trilinear::cell`]).
+const FACE_OR_EDGE: [u8; 8] = {
+    let mut t = [0u8; 8];
+    let mut o = 0;
+    while o < 8 {
+        let mut q = 0;
+        while q < 8 {
+            let d = ((o ^ q) as u8).count_ones();
+            if d == 1 || d == 2 {
+                t[o] |= 1 << q;
+            }
+            q += 1;
+        }
+        o += 1;
+    }
+    t
+};
 
 /// A lattice vertex: the levels of the 8 leaf cells around it (octant `o` holds the cell
 /// `vf − 1 + ((o >> a) & 1)` per axis) and its value. Levels as u16 (saturated below
@@ -231,6 +258,7 @@ impl Trilinear<'_> {
             lo: [0, 1, 2].map(|a| lo[a] * s[a]),
             hi: [0, 1, 2].map(|a| (hi[a] + 1) * s[a]),
         };
+        self.corners(loc, &own, sub, sc);
         if !self.reduce {
             for ci in sub.cells() {
                 self.cell(loc, &own, ci, sc);
@@ -255,6 +283,42 @@ impl Trilinear<'_> {
             for t in sc.stack[GROUP_DEPTH - 1].drain(..) {
                 out[t.ii].triangle(t.p, t.g, l);
             }
+        }
+    }
+
+    /// The values of the lattice vertices of the unit (the corners of the cells of `sub`)
+    /// into `sc.vals`, and per vertex the octants around it that hold a finer leaf into
+    /// `sc.finer`: each vertex is read once, not once per cell corner (up to 8 times, most of
+    /// them hash lookups in the small blocks of real hierarchies). A vertex strictly inside
+    /// the block (lo < v ≤ hi) is surrounded by the block's own cells: its patch sample, no
+    /// finer octant. Any other comes through the thread's cache ([`Trilinear::cached_info`]).
+    fn corners(&self, loc: &mut Loc, own: &Own, sub: &IndexBox, sc: &mut Scratch) {
+        let b = &own.block;
+        let l = b.level;
+        let s = loc.kd().scale(l);
+        let (lo, hi) = (b.cells.lo, b.cells.hi);
+        let vbox = IndexBox::new(sub.lo, sub.hi.map(|x| x + 1));
+        sc.vlo = vbox.lo;
+        let nx = vbox.extent(0) as usize;
+        sc.vstride = [nx, nx * vbox.extent(1) as usize];
+        sc.vals.clear();
+        sc.finer.clear();
+        let cells = self.h.patch(b.patch).cells;
+        let patch_vertices = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let data = &self.field.data[b.patch];
+        for v in vbox.cells() {
+            if (0..3).all(|a| v[a] > lo[a] && v[a] <= hi[a]) {
+                sc.vals.push(data.get(patch_vertices.linear_index(v)));
+                sc.finer.push(0);
+                continue;
+            }
+            let vf = [0, 1, 2].map(|a| v[a] * s[a]);
+            let info = self.cached_info(loc, own, &mut sc.cache, vf);
+            let finer = info.levels.iter().enumerate().fold(0u8, |m, (o, &lv)| {
+                m | (u8::from(lv != OUTSIDE && usize::from(lv) > l) << o)
+            });
+            sc.vals.push(info.val);
+            sc.finer.push(finer);
         }
     }
 
@@ -327,55 +391,39 @@ impl Trilinear<'_> {
         let b = &own.block;
         let l = b.level;
         let s = kd.scale(l);
-        let (lo, hi) = (b.cells.lo, b.cells.hi);
-        // Strictly inside the block: all neighbours are this block's cells.
-        let interior = (0..3).all(|a| ci[a] > lo[a] && ci[a] < hi[a]);
+        // Corner values first: most cells have no crossing and need nothing else.
+        let [nx, nxy] = sc.vstride;
+        let d = [0, 1, 2].map(|a| (ci[a] - sc.vlo[a]) as usize);
+        let base = d[0] + nx * d[1] + nxy * d[2];
+        let mut vals = [0.0; 8];
         let mut regular = true;
-        let mut corners = [TV {
-            key: [0; 3],
-            pos: [0.0; 3],
-            val: 0.0,
-        }; 8];
-        for (k, tv) in corners.iter_mut().enumerate() {
-            let v = [0, 1, 2].map(|a| ci[a] + ((k >> a) & 1) as i64);
-            let vf = [0, 1, 2].map(|a| v[a] * s[a]);
-            // A vertex with lo < v ≤ hi is surrounded by this block's 8 cells only.
-            let inside = interior || (0..3).all(|a| v[a] > lo[a] && v[a] <= hi[a]);
-            let val = if inside {
-                self.vertex_sample(b.patch, v)
-            } else {
-                let info = self.cached_info(loc, own, &mut sc.cache, vf);
-                // The cell is octant `!k` of its corner k. A finer leaf in an octant
-                // sharing a face (1 bit differs) or an edge (2 bits) with it touches the
-                // cell along a face or edge: a level-l region with a finer leaf at its
-                // corner is refined entirely, so checking at the corners finds every such
-                // contact. Corner-only contacts (3 bits) leave the cell regular.
-                let this = !k & 7;
-                for (o, &lv) in info.levels.iter().enumerate() {
-                    let d = (o ^ this).count_ones();
-                    if (d == 1 || d == 2) && lv != OUTSIDE && usize::from(lv) > l {
-                        regular = false;
-                    }
-                }
-                info.val
-            };
-            let key = vf.map(|x| 2 * x);
-            *tv = TV {
+        for (k, val) in vals.iter_mut().enumerate() {
+            let i = base + (k & 1) + ((k >> 1) & 1) * nx + ((k >> 2) & 1) * nxy;
+            *val = sc.vals[i];
+            // The cell is octant `!k` of its corner k. A finer leaf in an octant sharing a
+            // face or an edge with it touches the cell along a face or edge: a level-l region
+            // with a finer leaf at its corner is refined entirely, so checking at the corners
+            // finds every such contact. Corner-only contacts leave the cell regular.
+            regular &= sc.finer[i] & FACE_OR_EDGE[!k & 7] == 0;
+        }
+        let (cmin, cmax) = vals
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |m, &v| {
+                (m.0.min(v), m.1.max(v))
+            });
+        // A regular cell with no isovalue strictly between its corner classes has nothing.
+        if regular && !self.isos.iter().any(|&iso| cmin < iso && cmax >= iso) {
+            return;
+        }
+        let corners: [TV; 8] = std::array::from_fn(|k| {
+            let key = [0, 1, 2].map(|a| 2 * (ci[a] + ((k >> a) & 1) as i64) * s[a]);
+            TV {
                 key,
                 pos: self.pos.at(key),
-                val,
-            };
-        }
-        if regular {
-            // No isovalue strictly between the corner classes: nothing in this cell.
-            let (cmin, cmax) = corners
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
-                    (m.0.min(c.val), m.1.max(c.val))
-                });
-            if !self.isos.iter().any(|&iso| cmin < iso && cmax >= iso) {
-                return;
+                val: vals[k],
             }
+        });
+        if regular {
             let grad = |x| trilinear_gradient(&corners, x);
             polyhedron(
                 &corners,
@@ -400,11 +448,7 @@ impl Trilinear<'_> {
         // there, and takes the finest leaf's sample), or a mean of those (face centres,
         // the apex). Skip the cell, before any face walk, when no isovalue lies within
         // that range (most split cells; they cost far more than regular ones).
-        let (mut vmin, mut vmax) = corners
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |m, c| {
-                (m.0.min(c.val), m.1.max(c.val))
-            });
+        let (mut vmin, mut vmax) = (cmin, cmax);
         let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
         let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
         kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, b| {

@@ -101,20 +101,58 @@ impl IndexBox {
     }
 
     /// Iterates over the cells, x fastest.
-    pub fn cells(&self) -> impl Iterator<Item = [i64; 3]> {
-        let b = *self;
-        let n = b.num_cells();
-        let s = b.shape();
-        (0..n).map(move |i| {
-            let i = i as i64;
-            [
-                b.lo[0] + i % s[0],
-                b.lo[1] + (i / s[0]) % s[1],
-                b.lo[2] + i / (s[0] * s[1]),
-            ]
-        })
+    pub fn cells(&self) -> Cells {
+        Cells {
+            b: *self,
+            next: (!self.is_empty()).then_some(self.lo),
+        }
     }
 }
+
+/// The cells of an [`IndexBox`], x fastest ([`IndexBox::cells`]). Advanced by carrying from
+/// x to y to z, not by dividing a linear index: the integer divisions cost more than the
+/// loop bodies of the hot per-cell passes (isosurfaces, resampling) that use it.
+#[derive(Clone, Debug)]
+pub struct Cells {
+    b: IndexBox,
+    next: Option<[i64; 3]>,
+}
+
+impl Iterator for Cells {
+    type Item = [i64; 3];
+
+    #[inline]
+    fn next(&mut self) -> Option<[i64; 3]> {
+        let c = self.next?;
+        let mut n = c;
+        self.next = 'carry: {
+            for a in 0..3 {
+                if n[a] < self.b.hi[a] {
+                    n[a] += 1;
+                    break 'carry Some(n);
+                }
+                n[a] = self.b.lo[a];
+            }
+            None
+        };
+        Some(c)
+    }
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let n = match self.next {
+            None => 0,
+            Some(c) => {
+                let s = self.b.shape();
+                let done = (c[0] - self.b.lo[0])
+                    + s[0] * ((c[1] - self.b.lo[1]) + s[1] * (c[2] - self.b.lo[2]));
+                (self.b.num_cells() as i64 - done) as usize
+            }
+        };
+        (n, Some(n))
+    }
+}
+
+impl ExactSizeIterator for Cells {}
 
 impl std::fmt::Display for IndexBox {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -129,6 +167,27 @@ impl std::fmt::Display for IndexBox {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_run_x_fastest_in_linear_index_order() {
+        for b in [
+            IndexBox::new([-2, 0, 3], [1, 4, 5]),
+            IndexBox::new([7, 7, 7], [7, 7, 7]),
+            IndexBox::new([0, 0, 0], [0, 3, 0]),
+            IndexBox::new([0, 0, 0], [-1, 3, 2]),
+        ] {
+            let cells: Vec<[i64; 3]> = b.cells().collect();
+            assert_eq!(cells.len() as u64, b.num_cells());
+            assert_eq!(b.cells().len(), cells.len());
+            for (i, c) in cells.iter().enumerate() {
+                assert!(b.contains_cell(*c));
+                assert_eq!(b.linear_index(*c), i);
+            }
+            let mut it = b.cells();
+            it.next();
+            assert_eq!(it.len(), cells.len().saturating_sub(1));
+        }
+    }
 
     #[test]
     fn refine_coarsen_roundtrip_and_alignment() {

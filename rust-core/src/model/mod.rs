@@ -8,5 +8,5 @@ mod nesting;
 
 pub use field::{Centering, Field, Samples};
 pub use hierarchy::{Hierarchy, HierarchyBuilder, Level, Patch};
-pub use index_box::IndexBox;
+pub use index_box::{Cells, IndexBox};
 pub use nesting::{ChildPiece, Nesting};
