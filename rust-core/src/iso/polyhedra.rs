@@ -366,7 +366,7 @@ type NearTri = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
 fn reduce_pieces(
     tris: &mut Vec<Tri>,
     ii: usize,
-    interior: &dyn Fn(&Key) -> bool,
+    interior: &impl Fn(&Key) -> bool,
     lo: [i64; 3],
     hi: [i64; 3],
     mut bound: Option<Bound>,
@@ -376,7 +376,14 @@ fn reduce_pieces(
     ms.idx.clear();
     ms.idx.extend((0..tris.len()).filter(|&i| tris[i].ii == ii));
     let n_idx = ms.idx.len();
-    if n_idx < 2 {
+    // Nothing to merge without two triangles and an interior point (most groups: a surface
+    // crossing only the group's faces), checked before the sorts below.
+    if n_idx < 2
+        || !ms
+            .idx
+            .iter()
+            .any(|&i| tris[i].p.iter().any(|q| interior(&q.0)))
+    {
         return;
     }
     // Local point ids, numbered in key order (so that every order and choice below is the one
@@ -734,8 +741,8 @@ impl Triangulator {
     pub fn run(
         &mut self,
         pts: &[SP],
-        chord_ok: &dyn Fn(usize, usize) -> bool,
-        tri_ok: &dyn Fn([usize; 3]) -> bool,
+        chord_ok: &impl Fn(usize, usize) -> bool,
+        tri_ok: &impl Fn([usize; 3]) -> bool,
         out: &mut Vec<[usize; 3]>,
     ) -> bool {
         out.clear();
@@ -766,8 +773,8 @@ impl Triangulator {
         pts: &[SP],
         s: &[usize],
         forward: bool,
-        chord_ok: &dyn Fn(usize, usize) -> bool,
-        tri_ok: &dyn Fn([usize; 3]) -> bool,
+        chord_ok: &impl Fn(usize, usize) -> bool,
+        tri_ok: &impl Fn([usize; 3]) -> bool,
         out: &mut Vec<[usize; 3]>,
     ) -> bool {
         let n = s.len();
