@@ -288,25 +288,17 @@ pub(super) fn reduce_split_cell(
 /// (so no other sheet of it in the group can touch or cross the new triangles, and no new
 /// edge can be one of another piece's), and every dropped crossing — a point of the
 /// trilinear isosurface — lies within `tol` of the new triangles. Otherwise the group keeps
-/// its triangles. `dropped.0[dropped.1..]` are the crossings (with their
-/// isovalue) that merges of subgroups of this group dropped already: they must stay within
-/// `tol` too, and the crossings this merge drops are appended.
+/// its triangles. Whether it merged.
 pub(super) fn reduce_group(
     tris: &mut Vec<Tri>,
     ii: usize,
     lo: [i64; 3],
     hi: [i64; 3],
     tol: f64,
-    dropped: (&mut Vec<(usize, SP)>, usize),
     sc: &mut PolyScratch,
-) {
+) -> bool {
     let interior = |k: &Key| !in_box_face(k, lo, hi);
-    let bound = Bound {
-        tol,
-        dropped: dropped.0,
-        from: dropped.1,
-    };
-    reduce_pieces(tris, ii, &interior, lo, hi, Some(bound), sc);
+    reduce_pieces(tris, ii, &interior, lo, hi, Some(tol), sc)
 }
 
 /// Whether the lattice edge of crossing `k` lies in a face plane of the box `lo`–`hi` (for an
@@ -314,14 +306,6 @@ pub(super) fn reduce_group(
 #[inline]
 fn in_box_face(k: &Key, lo: [i64; 3], hi: [i64; 3]) -> bool {
     (0..3).any(|a| (k.a[a] == lo[a] && k.b[a] == lo[a]) || (k.a[a] == hi[a] && k.b[a] == hi[a]))
-}
-
-/// The extra conditions of a group merge ([`reduce_group`]): the distance bound, and the
-/// crossings dropped in the group so far (`dropped[from..]`, with their isovalue).
-struct Bound<'a> {
-    tol: f64,
-    dropped: &'a mut Vec<(usize, SP)>,
-    from: usize,
 }
 
 /// Reusable buffers of [`reduce_pieces`] (it runs once per isovalue and group or split cell
@@ -360,18 +344,18 @@ type NearTri = ([[f64; 3]; 3], [f64; 3], [f64; 3]);
 /// `ii` in `tris` are joined into pieces through their `interior` points (used by these
 /// triangles only), and every piece that is a disc bounded by points that are not interior is
 /// replaced by a triangulation of its boundary, without chords in a face plane of the box
-/// `lo`–`hi` and without folds against the piece's summed gradient. With a `bound`, the piece must
-/// also be all of `ii`'s triangles and its dropped points within `bound.tol` of the new
-/// triangles.
+/// `lo`–`hi` and without folds against the piece's summed gradient. With a distance `bound`,
+/// the piece must also be all of `ii`'s triangles and its dropped points within `bound` of
+/// the new triangles. Whether any piece was replaced.
 fn reduce_pieces(
     tris: &mut Vec<Tri>,
     ii: usize,
     interior: &impl Fn(&Key) -> bool,
     lo: [i64; 3],
     hi: [i64; 3],
-    mut bound: Option<Bound>,
+    bound: Option<f64>,
     sc: &mut PolyScratch,
-) {
+) -> bool {
     let ms = &mut sc.merge;
     ms.idx.clear();
     ms.idx.extend((0..tris.len()).filter(|&i| tris[i].ii == ii));
@@ -384,7 +368,7 @@ fn reduce_pieces(
             .iter()
             .any(|&i| tris[i].p.iter().any(|q| interior(&q.0)))
     {
-        return;
+        return false;
     }
     // Local point ids, numbered in key order (so that every order and choice below is the one
     // the keys themselves would give, independent of the triangles' order and orientation):
@@ -410,7 +394,7 @@ fn reduce_pieces(
     }
     // No interior point: every piece would be skipped below.
     if !ms.inside.contains(&true) {
-        return;
+        return false;
     }
     // Pieces: triangles joined through shared points (union–find over idx, a component's
     // root its smallest index). In a split cell, pieces meet only through interior points; in
@@ -474,7 +458,7 @@ fn reduce_pieces(
         }
         if bound.is_some() && ms.piece.len() != n_idx {
             // A group surface of several pieces is not simple: keep it (module docs).
-            return;
+            return false;
         }
         // Directed edges, and the boundary: those whose reverse is not in the piece.
         ms.edges.clear();
@@ -533,10 +517,8 @@ fn reduce_pieces(
         };
         let mut out = std::mem::take(&mut sc.tri.out);
         let mut ok = sc.tri.run(cycle, &chord_ok, &tri_ok, &mut out);
-        let mut own_dropped = 0;
-        if let (true, Some(b)) = (ok, bound.as_ref()) {
-            // The dropped points: the piece's interior points, once each, and those the
-            // subgroups dropped (the piece is all of the isovalue's surface in the group).
+        if let (true, Some(tol)) = (ok, bound) {
+            // The dropped points: the piece's interior points, once each.
             ms.ids.clear();
             ms.ids.extend(
                 ms.piece
@@ -548,14 +530,7 @@ fn reduce_pieces(
             ms.ids.dedup();
             ms.inner.clear();
             ms.inner.extend(ms.ids.iter().map(|&p| ms.pts[p]));
-            own_dropped = ms.inner.len();
-            ms.inner.extend(
-                b.dropped[b.from..]
-                    .iter()
-                    .filter(|d| d.0 == ii)
-                    .map(|d| d.1),
-            );
-            let tol2 = b.tol * b.tol;
+            let tol2 = tol * tol;
             // The new triangles with their vertices in key order (the same bits for the
             // reversed triangle: sign inversion gives the same decision) and their bounding
             // boxes grown by the bound, which rule most of them out cheaply.
@@ -564,8 +539,8 @@ fn reduce_pieces(
                 let mut v = t.map(|i| cycle[i]);
                 v.sort_unstable_by_key(|p| p.0);
                 let v = v.map(|p| p.1);
-                let lo = [0, 1, 2].map(|a| v[0][a].min(v[1][a]).min(v[2][a]) - b.tol);
-                let hi = [0, 1, 2].map(|a| v[0][a].max(v[1][a]).max(v[2][a]) + b.tol);
+                let lo = [0, 1, 2].map(|a| v[0][a].min(v[1][a]).min(v[2][a]) - tol);
+                let hi = [0, 1, 2].map(|a| v[0][a].max(v[1][a]).max(v[2][a]) + tol);
                 (v, lo, hi)
             }));
             ok = ms.inner.iter().all(|q| {
@@ -574,10 +549,6 @@ fn reduce_pieces(
                         && dist2_point_triangle(q.1, *v) <= tol2
                 })
             });
-        }
-        if let (true, Some(b)) = (ok, bound.as_mut()) {
-            b.dropped
-                .extend(ms.inner[..own_dropped].iter().map(|&q| (ii, q)));
         }
         if ok {
             let g = unit(gsum);
@@ -592,6 +563,9 @@ fn reduce_pieces(
         }
         sc.tri.out = out;
     }
+    if ms.added.is_empty() {
+        return false;
+    }
     let drop = &ms.drop;
     let mut n = 0;
     tris.retain(|_| {
@@ -599,6 +573,7 @@ fn reduce_pieces(
         !drop[n - 1]
     });
     tris.append(&mut ms.added);
+    true
 }
 
 /// The squared distance from `p` to the triangle `t` (closest point by Voronoi regions,
@@ -1128,8 +1103,7 @@ mod group_tests {
                 let before = boundary(&tris);
                 let n_before = tris.len();
                 let (lo, hi) = ([0; 3], [2 * n; 3]);
-                let mut dropped = Vec::new();
-                reduce_group(&mut tris, 0, lo, hi, 1e-9, (&mut dropped, 0), &mut sc);
+                let merged = reduce_group(&mut tris, 0, lo, hi, 1e-9, &mut sc);
                 assert_eq!(boundary(&tris), before, "n {n} c {c}");
                 assert!(tris
                     .iter()
@@ -1139,7 +1113,7 @@ mod group_tests {
                     before.len(),
                     "n {n} c {c}: {n_before} before"
                 );
-                assert!(!dropped.is_empty() && tris.len() < n_before);
+                assert!(merged && tris.len() < n_before);
                 for t in &tris {
                     let p = t.p.map(|q| q.1);
                     let nrm = cross(sub(p[1], p[0]), sub(p[2], p[0]));
@@ -1161,26 +1135,30 @@ mod group_tests {
         let mut sc = PolyScratch::default();
         let orig = cubes(2, &f, &mut sc);
         let (lo, hi) = ([0; 3], [4; 3]);
-        let mut dropped = Vec::new();
+        // The crossings a merge drops: those inside the group, off its faces.
+        let dropped: Vec<SP> = orig
+            .iter()
+            .flat_map(|t| t.p)
+            .filter(|q| !in_box_face(&q.0, lo, hi))
+            .collect();
+        assert!(!dropped.is_empty());
         // The chords over the group miss the sphere (radius 2.1 cells) by more than 0.2 cells.
         for tol in [0.0, 0.2] {
             let mut tris = orig.clone();
-            reduce_group(&mut tris, 0, lo, hi, tol, (&mut dropped, 0), &mut sc);
+            assert!(!reduce_group(&mut tris, 0, lo, hi, tol, &mut sc));
             assert_eq!(tris.len(), orig.len(), "tol {tol}");
-            assert!(dropped.is_empty());
         }
         for tol in [0.6, 2.0] {
             let mut tris = orig.clone();
-            reduce_group(&mut tris, 0, lo, hi, tol, (&mut dropped, 0), &mut sc);
+            assert!(reduce_group(&mut tris, 0, lo, hi, tol, &mut sc));
             assert!(tris.len() < orig.len(), "tol {tol}");
-            for (_, q) in &dropped {
+            for q in &dropped {
                 let d = tris
                     .iter()
                     .map(|t| dist2_point_triangle(q.1, t.p.map(|p| p.1)))
                     .fold(f64::INFINITY, f64::min);
                 assert!(d <= tol * tol, "tol {tol}: {}", d.sqrt());
             }
-            dropped.clear();
         }
     }
 

@@ -77,11 +77,12 @@ pub(super) struct Scratch {
     finer: Vec<u8>,
     /// The triangles of the current cell.
     cell_tris: Vec<Tri>,
-    /// Per depth of the group hierarchy, the triangles of the current group's cells
-    /// ([`Trilinear::group`]), and the crossings dropped in the current top group so far (with
-    /// their isovalue).
-    stack: Vec<Vec<Tri>>,
-    dropped: Vec<(usize, SP)>,
+    /// The current top group's cell triangles, cells in the groups' octant order, so that
+    /// every subgroup's are a contiguous range; the subgroups as a tree; and the triangles
+    /// of one isovalue being merged ([`Trilinear::group`]).
+    raw: Vec<Tri>,
+    nodes: Vec<GroupNode>,
+    merging: Vec<Tri>,
     /// A split cell's face pieces (upper face, range in `piece_pts`, loop corners), their
     /// lattice vertices and those as cell vertices.
     pieces: Vec<(bool, usize, usize, [usize; 4])>,
@@ -109,6 +110,18 @@ struct Own {
     block: Block,
     lo: [i64; 3],
     hi: [i64; 3],
+}
+
+/// A merge group ([`Trilinear::group`]): its cells, its depth (cells per axis at most
+/// `2^depth`), its cells' triangles `raw[start..end]` and its subgroups `nodes[first..][..n]`.
+#[derive(Clone, Copy, Debug)]
+struct GroupNode {
+    gbox: IndexBox,
+    depth: usize,
+    start: usize,
+    end: usize,
+    first: usize,
+    children: usize,
 }
 
 /// Marks an octant outside the domain in [`VInfo::levels`].
@@ -272,17 +285,10 @@ impl Trilinear<'_> {
         // thread count, and inside one block (one level, one patch's samples).
         let n = [0, 1, 2].map(|a| (sub.extent(a) + GROUP - 1) / GROUP);
         let groups = IndexBox::new([0; 3], n.map(|x| x - 1));
-        if sc.stack.len() < GROUP_DEPTH {
-            sc.stack.resize_with(GROUP_DEPTH, Vec::new);
-        }
         for g in groups.cells() {
             let glo = [0, 1, 2].map(|a| sub.lo[a] + GROUP * g[a]);
             let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
-            sc.dropped.clear();
-            self.group(loc, &own, IndexBox::new(glo, ghi), GROUP_DEPTH, sc);
-            for t in sc.stack[GROUP_DEPTH - 1].drain(..) {
-                out[t.ii].triangle(t.p, t.g, l);
-            }
+            self.group(loc, &own, IndexBox::new(glo, ghi), sc, out);
         }
     }
 
@@ -322,65 +328,114 @@ impl Trilinear<'_> {
         }
     }
 
-    /// The cells of `gbox` (at most `2^depth` per axis, aligned at its `lo`), contoured, with
-    /// triangle reduction across cells (compact cubes, 5.4.3.3, Fig. 5.15 right): the eight
-    /// subgroups of half the size first, then the whole group, per isovalue ([`reduce_group`]:
-    /// re-triangulated over its points on the group's faces where it is a disc and stays
-    /// within [`MERGE_TOL`] cells of every crossing dropped so far in it). The triangles are
-    /// left in `sc.stack[depth − 1]` (`sc.cell_tris` for a cell, depth 0) for the enclosing
-    /// group. Split cells take part after their own reduction ([`reduce_split_cell`]): every
-    /// point they share with a finer leaf lies on a face or edge that leaf touches, which is
-    /// outside the group (its cells are this block's leaves), so on the group's faces, where
-    /// points are kept; a face or edge inside the group lies between its own cells only.
-    fn group(&self, loc: &mut Loc, own: &Own, gbox: IndexBox, depth: usize, sc: &mut Scratch) {
+    /// The cells of top group `gbox` (at most [`GROUP`] per axis, aligned at its `lo`),
+    /// contoured into `out`, with triangle reduction across cells (compact cubes, 5.4.3.3,
+    /// Fig. 5.15 right): per isovalue, the whole group's surface is merged if it can be
+    /// ([`reduce_group`]: re-triangulated over its points on the group's faces where it is a
+    /// disc and stays within [`MERGE_TOL`] cells of every crossing it drops), and otherwise
+    /// each of its eight subgroups of half the size in turn, down to single cells. Largest
+    /// first: a merge of the subgroups would only be undone by a merge of the whole. Split
+    /// cells take part after their own reduction ([`reduce_split_cell`]): every point they
+    /// share with a finer leaf lies on a face or edge that leaf touches, which is outside the
+    /// group (its cells are this block's leaves), so on the group's faces, where points are
+    /// kept; a face or edge inside the group lies between its own cells only.
+    fn group(
+        &self,
+        loc: &mut Loc,
+        own: &Own,
+        gbox: IndexBox,
+        sc: &mut Scratch,
+        out: &mut [LocalMesh],
+    ) {
+        sc.raw.clear();
+        sc.nodes.clear();
+        sc.nodes.push(GroupNode {
+            gbox,
+            depth: GROUP_DEPTH,
+            start: 0,
+            end: 0,
+            first: 0,
+            children: 0,
+        });
+        self.collect(loc, own, 0, sc);
+        if sc.raw.is_empty() {
+            return;
+        }
         let l = own.block.level;
+        let s = loc.kd().scale(l);
+        // The level's cell spacing along its shortest axis.
+        let h = (0..3)
+            .map(|a| 2.0 * self.pos.half_h[a] * s[a] as f64)
+            .fold(f64::INFINITY, f64::min);
+        for ii in 0..self.isos.len() {
+            let mut todo = vec![0usize];
+            while let Some(n) = todo.pop() {
+                let node = sc.nodes[n];
+                sc.merging.clear();
+                sc.merging
+                    .extend(sc.raw[node.start..node.end].iter().filter(|t| t.ii == ii));
+                if sc.merging.is_empty() {
+                    continue;
+                }
+                let merged = node.children > 1 && {
+                    let lo_key = [0, 1, 2].map(|a| 2 * node.gbox.lo[a] * s[a]);
+                    let hi_key = [0, 1, 2].map(|a| 2 * (node.gbox.hi[a] + 1) * s[a]);
+                    reduce_group(
+                        &mut sc.merging,
+                        ii,
+                        lo_key,
+                        hi_key,
+                        MERGE_TOL * h,
+                        &mut sc.poly,
+                    )
+                };
+                if merged || node.children == 0 {
+                    for t in &sc.merging {
+                        out[ii].triangle(t.p, t.g, l);
+                    }
+                    continue;
+                }
+                // The subgroups in their order (popped from the back).
+                todo.extend((node.first..node.first + node.children).rev());
+            }
+        }
+    }
+
+    /// Contours the cells of group node `n` (subgroups first, in octant order) into
+    /// `sc.raw` and records its subgroups and its range of triangles.
+    fn collect(&self, loc: &mut Loc, own: &Own, n: usize, sc: &mut Scratch) {
+        let GroupNode { gbox, depth, .. } = sc.nodes[n];
+        sc.nodes[n].start = sc.raw.len();
         if depth == 0 {
             self.cell(loc, own, gbox.lo, sc);
+            sc.raw.append(&mut sc.cell_tris);
+            sc.nodes[n].end = sc.raw.len();
             return;
         }
         let half = 1i64 << (depth - 1);
-        let mut buf = std::mem::take(&mut sc.stack[depth - 1]);
-        buf.clear();
-        let dropped_from = sc.dropped.len();
-        let mut children = 0;
+        let first = sc.nodes.len();
         for o in 0..8 {
             let clo = [0, 1, 2].map(|a| gbox.lo[a] + half * ((o >> a) & 1) as i64);
             if (0..3).any(|a| clo[a] > gbox.hi[a]) {
                 continue;
             }
             let chi = [0, 1, 2].map(|a| (clo[a] + half - 1).min(gbox.hi[a]));
-            children += 1;
-            self.group(loc, own, IndexBox::new(clo, chi), depth - 1, sc);
-            let tris = if depth == 1 {
-                &mut sc.cell_tris
-            } else {
-                &mut sc.stack[depth - 2]
-            };
-            buf.append(tris);
+            sc.nodes.push(GroupNode {
+                gbox: IndexBox::new(clo, chi),
+                depth: depth - 1,
+                start: 0,
+                end: 0,
+                first: 0,
+                children: 0,
+            });
         }
-        if children > 1 && !buf.is_empty() {
-            let s = loc.kd().scale(l);
-            let lo_key = [0, 1, 2].map(|a| 2 * gbox.lo[a] * s[a]);
-            let hi_key = [0, 1, 2].map(|a| 2 * (gbox.hi[a] + 1) * s[a]);
-            // The level's cell spacing along its shortest axis.
-            let h = (0..3)
-                .map(|a| 2.0 * self.pos.half_h[a] * s[a] as f64)
-                .fold(f64::INFINITY, f64::min);
-            let mut dropped = std::mem::take(&mut sc.dropped);
-            for ii in 0..self.isos.len() {
-                reduce_group(
-                    &mut buf,
-                    ii,
-                    lo_key,
-                    hi_key,
-                    MERGE_TOL * h,
-                    (&mut dropped, dropped_from),
-                    &mut sc.poly,
-                );
-            }
-            sc.dropped = dropped;
+        let children = sc.nodes.len() - first;
+        sc.nodes[n].first = first;
+        sc.nodes[n].children = children;
+        for c in first..first + children {
+            self.collect(loc, own, c, sc);
         }
-        sc.stack[depth - 1] = buf;
+        sc.nodes[n].end = sc.raw.len();
     }
 
     /// The triangles of leaf cell `ci` of the unit's block into `sc.cell_tris` (a split
