@@ -367,7 +367,7 @@ impl Trilinear<'_> {
         let h = (0..3)
             .map(|a| 2.0 * self.pos.half_h[a] * s[a] as f64)
             .fold(f64::INFINITY, f64::min);
-        for ii in 0..self.isos.len() {
+        for (ii, mesh) in out.iter_mut().enumerate() {
             let mut todo = vec![0usize];
             while let Some(n) = todo.pop() {
                 let node = sc.nodes[n];
@@ -391,7 +391,7 @@ impl Trilinear<'_> {
                 };
                 if merged || node.children == 0 {
                     for t in &sc.merging {
-                        out[ii].triangle(t.p, t.g, l);
+                        mesh.triangle(t.p, t.g, l);
                     }
                     continue;
                 }
