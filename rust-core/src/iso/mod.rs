@@ -40,9 +40,10 @@
 //! Triangle reduction (5.4.3.3 uses compact cubes, Fig. 5.15 right; [`contour_with_progress`]'s
 //! `reduce`), trilinear path only: the surface inside a split cell is re-triangulated over its
 //! boundary on the cell's faces, without the points on the edges to the cell's centre. Across
-//! cells (compact cubes proper): the cells of a work unit go in aligned groups of 2³ cells,
-//! then 4³ (from the unit's low corner, so the groups do not depend on the thread count, and
-//! inside one kd block); a group has the surface of each isovalue re-triangulated over its
+//! cells (compact cubes proper): the cells of a work unit go in aligned groups of 4³ cells
+//! (from the unit's low corner, so the groups do not depend on the thread count, and inside
+//! one kd block), and where a group cannot merge, in its 2³ subgroups; a group has the
+//! surface of each isovalue re-triangulated over its
 //! points on the group's outer faces, dropping the points on the faces and edges inside the
 //! group (used by its cells only: a finer leaf touching a split cell of the group lies
 //! outside it, so the points it shares are on the group's faces), where that is safe: the

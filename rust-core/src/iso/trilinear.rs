@@ -25,10 +25,10 @@
 //!   triangle plus the apex is a tetrahedron (the cells on the other side are split too and
 //!   triangulate it the same way). The split cell's surface is then re-triangulated without
 //!   the points inside the cell ([`reduce_split_cell`]).
-//! * With the same switch, the surface of aligned groups of cells (2³, then 4³, in one work
-//!   unit; split cells included, after their own reduction) is merged over the groups'
-//!   faces where it stays close to the trilinear isosurface ([`Trilinear::group`],
-//!   [`reduce_group`]: compact cubes, Fig. 5.15 right).
+//! * With the same switch, the surface of aligned groups of cells (4³ in one work unit, or
+//!   where that fails its 2³ subgroups; split cells included, after their own reduction) is
+//!   merged over the groups' faces where it stays close to the trilinear isosurface
+//!   ([`Trilinear::group`], [`reduce_group`]: compact cubes, Fig. 5.15 right).
 //!
 //! Every lattice vertex has one value, whichever cell uses it: the raw sample of the finest
 //! level among the leaf cells around it (from that level's lowest-id patch), i.e. dangling
@@ -82,6 +82,7 @@ pub(super) struct Scratch {
     /// of one isovalue being merged ([`Trilinear::group`]).
     raw: Vec<Tri>,
     nodes: Vec<GroupNode>,
+    todo: Vec<usize>,
     merging: Vec<Tri>,
     /// A split cell's face pieces (upper face, range in `piece_pts`, loop corners), their
     /// lattice vertices and those as cell vertices.
@@ -91,9 +92,9 @@ pub(super) struct Scratch {
     poly: PolyScratch,
 }
 
-/// Depth of the hierarchy of merge groups (5.4.3.3, compact cubes): groups of 2³ cells (the
-/// smallest with interior crossings to drop, on the 6 lattice edges at its centre), then of
-/// 4³ cells (whose interior planes hold more than half of its lattice edges).
+/// Depth of the hierarchy of merge groups (5.4.3.3, compact cubes): groups of 4³ cells
+/// (whose interior planes hold more than half of its lattice edges), subgroups of 2³ (the
+/// smallest with interior crossings to drop, on the 6 lattice edges at its centre).
 const GROUP_DEPTH: usize = 2;
 /// Cells per axis of a top merge group.
 const GROUP: i64 = 1 << GROUP_DEPTH;
@@ -367,8 +368,10 @@ impl Trilinear<'_> {
         let h = (0..3)
             .map(|a| 2.0 * self.pos.half_h[a] * s[a] as f64)
             .fold(f64::INFINITY, f64::min);
+        let mut todo = std::mem::take(&mut sc.todo);
         for (ii, mesh) in out.iter_mut().enumerate() {
-            let mut todo = vec![0usize];
+            todo.clear();
+            todo.push(0);
             while let Some(n) = todo.pop() {
                 let node = sc.nodes[n];
                 sc.merging.clear();
@@ -399,6 +402,7 @@ impl Trilinear<'_> {
                 todo.extend((node.first..node.first + node.children).rev());
             }
         }
+        sc.todo = todo;
     }
 
     /// Contours the cells of group node `n` (subgroups first, in octant order) into
