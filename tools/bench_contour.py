@@ -1,6 +1,8 @@
 """Isosurface benchmark: samrvis' vtkSAMRContour against VTK 9.1's per-block route
 (vtkCellDataToPointData + vtkContourFilter on every block of the vtkOverlappingAMR), on the
-shared datasets, in the same run. Reports time (best of 3 after a warm-up), triangles, and
+shared datasets, in the same run. Reports time (best of REPEAT rounds after a warm-up; each
+round runs every route of a data set once, so load from other work on this shared machine hits
+all routes alike), triangles, and
 open edges away from the domain boundary after merging coincident points (cracks), and the
 "marching cubes reference": VTK's per-block triangles whose centroid lies in a cell not
 covered by a finer level, i.e. plain marching cubes on the leaf cells (what the triangle
@@ -32,13 +34,19 @@ CASES = [
 ]
 
 
-def best_of(f, n=3):
-    f()
-    best, out = float("inf"), None
+REPEAT = 9
+
+
+def best_of_interleaved(routes, n=REPEAT):
+    """Per route (label, f): the least time of n rounds, each calling every route once after
+    one warm-up call each, and the output of its last call."""
+    out = {label: f() for label, f in routes}
+    best = {label: float("inf") for label, _ in routes}
     for _ in range(n):
-        t = time.perf_counter()
-        out = f()
-        best = min(best, time.perf_counter() - t)
+        for label, f in routes:
+            t = time.perf_counter()
+            out[label] = f()
+            best[label] = min(best[label], time.perf_counter() - t)
     return best, out
 
 
@@ -117,8 +125,9 @@ def main():
         b = domain_bounds(amr)
         routes = [(f"samrvis {m}", samrvis_route(reader, field, iso, m)) for m in ("faces", "smooth", "smooth, no reduction", "point data")]
         routes.append(("VTK per block (CellDataToPointData + ContourFilter)", lambda: vtk_per_block(amr, field, iso)))
-        for label, f in routes:
-            t, poly = best_of(f)
+        best, polys = best_of_interleaved(routes)
+        for label, _ in routes:
+            t, poly = best[label], polys[label]
             tris = poly.GetNumberOfCells()
             open_edges, over, _ = edge_report(poly, b)
             rows.append((name, f"{iso:.4g}", label, f"{t * 1e3:.1f}", tris, open_edges, over))
