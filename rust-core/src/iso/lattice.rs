@@ -14,10 +14,9 @@ use crate::decompose::{Block, KdTree, NodeKind};
 
 /// The leaf cells of the tree cut at `max_level` as blocks — the leaves, plus the refined
 /// blocks of level `max_level` where the cut makes them leaves (5.2's maximal search depth) —
-/// with their kd node ids and the value range of the samples each uses.
+/// with the value range of the samples each uses.
 pub(super) struct Leaves {
     pub blocks: Vec<Block>,
-    pub ids: Vec<u32>,
     pub own: Vec<(f64, f64)>,
 }
 
@@ -27,24 +26,14 @@ impl Leaves {
         max_level: usize,
         range: &(dyn Fn(&Block) -> (f64, f64) + Sync),
     ) -> Self {
-        let (ids, blocks): (Vec<u32>, Vec<Block>) = kd
+        let blocks: Vec<Block> = kd
             .blocks(max_level)
             .into_iter()
             .filter(|(_, kind, b)| *kind == NodeKind::Leaf || b.level >= max_level)
-            .map(|(id, _, b)| (id, b))
-            .unzip();
+            .map(|(_, _, b)| b)
+            .collect();
         let own = blocks.par_iter().map(range).collect();
-        Leaves { blocks, ids, own }
-    }
-
-    /// The own ranges indexed by kd node id; every other node gets the whole line (so that a
-    /// bound built from it is never too narrow).
-    pub fn by_node(&self, kd: &KdTree) -> Vec<(f64, f64)> {
-        let mut r = vec![(f64::NEG_INFINITY, f64::INFINITY); kd.nodes().len()];
-        for (&id, &o) in self.ids.iter().zip(&self.own) {
-            r[id as usize] = o;
-        }
-        r
+        Leaves { blocks, own }
     }
 }
 

@@ -181,7 +181,6 @@ fn vertex_path(
     let leaves = Leaves::new(kd, max_level, &|b| {
         sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, true)
     });
-    let node_ranges = leaves.by_node(kd);
     let job = trilinear::Trilinear {
         h,
         field: f,
@@ -189,7 +188,6 @@ fn vertex_path(
         pos: Positions::new(kd),
         reduce,
         max_level,
-        node_ranges: &node_ranges,
     };
     drive(
         kd,

@@ -178,8 +178,6 @@ pub(super) struct Trilinear<'a> {
     /// Re-triangulate split cells without their interior points.
     pub reduce: bool,
     pub max_level: usize,
-    /// Per kd node, the range of the samples a leaf block uses ([`super::lattice::Leaves`]).
-    pub node_ranges: &'a [(f64, f64)],
 }
 
 impl Trilinear<'_> {
@@ -189,6 +187,23 @@ impl Trilinear<'_> {
         let cells = self.h.patch(patch).cells;
         let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
         self.field.data[patch].get(vb.linear_index(v))
+    }
+
+    /// Smallest and largest sample of block `b` (finest-lattice scale `sm` of its level) over
+    /// its vertices in the closed finest-lattice box `[lo, hi]` (empty range if none).
+    fn contact_range(&self, b: &Block, sm: [i64; 3], lo: [i64; 3], hi: [i64; 3]) -> (f64, f64) {
+        // In b's vertex indices; the box's corners lie on b's lattice (a coarser level's).
+        let clo = [0, 1, 2].map(|a| b.cells.lo[a].max(lo[a].div_euclid(sm[a])));
+        let chi = [0, 1, 2].map(|a| (b.cells.hi[a] + 1).min(hi[a].div_euclid(sm[a])));
+        let cells = self.h.patch(b.patch).cells;
+        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let data = &self.field.data[b.patch];
+        IndexBox::new(clo, chi)
+            .cells()
+            .map(|v| data.get(vb.linear_index(v)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
     }
 
     /// The leaf levels around finest-lattice vertex `vf` and its value: the sample of the
@@ -502,20 +517,22 @@ impl Trilinear<'_> {
             val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
         };
         // Every value the split cell uses is one of its corners' values, a sample of a
-        // finer leaf touching it (the only level-l lattice points on the cell's closure
-        // are its corners; every other lattice point on it is a corner of a finer leaf
-        // there, and takes the finest leaf's sample), or a mean of those (face centres,
-        // the apex). Skip the cell, before any face walk, when no isovalue lies within
-        // that range (most split cells; they cost far more than regular ones).
+        // finer leaf touching it at a vertex on the cell's closure (the only level-l
+        // lattice points there are its corners; every other lattice point on it is a corner
+        // of a finer leaf there, and takes the finest leaf's sample), or a mean of those
+        // (face centres, the apex). So the samples of the finer blocks touching the cell,
+        // over the vertices they share with its closure, bound them all. Skip the cell,
+        // before any face walk, when no isovalue lies within that range: most split cells,
+        // which cost far more than regular ones (a bound from the touching blocks' whole
+        // ranges let three quarters of them through to the face walk on the shared data).
         let (mut vmin, mut vmax) = (cmin, cmax);
         let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
         let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
-        kd.touching(cell_lo, cell_hi, self.max_level, &mut |id, b| {
+        kd.touching(cell_lo, cell_hi, self.max_level, &mut |_, b| {
             if b.level > l {
-                let r = self.node_ranges.get(id as usize).copied();
-                let (a, b) = r.unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-                vmin = vmin.min(a);
-                vmax = vmax.max(b);
+                let (lo, hi) = self.contact_range(b, kd.scale(b.level), cell_lo, cell_hi);
+                vmin = vmin.min(lo);
+                vmax = vmax.max(hi);
             }
         });
         if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
