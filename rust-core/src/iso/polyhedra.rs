@@ -22,6 +22,7 @@
 
 use super::lattice::Key;
 use super::mesh::{cross, dot, sub};
+use crate::slice::hash::WeldMap;
 
 /// A cell vertex: doubled finest-lattice key, position, value.
 #[derive(Clone, Copy, Debug)]
@@ -316,7 +317,12 @@ pub(super) struct MergeScratch {
     /// per slot the local point id; per id the point, whether it is interior, and the first
     /// triangle met with it.
     idx: Vec<usize>,
-    at: Vec<(Key, usize)>,
+    /// Per distinct key: its number in order of first use, and (key, first slot, number)
+    /// by number; then the numbers in key order and each number's rank in it.
+    first_use: WeldMap<Key, usize>,
+    keys: Vec<(Key, usize)>,
+    order: Vec<usize>,
+    rank: Vec<usize>,
     tid: Vec<usize>,
     pts: Vec<SP>,
     inside: Vec<bool>,
@@ -329,7 +335,9 @@ pub(super) struct MergeScratch {
     /// One piece: its triangles (indices into `idx`), edges and boundary (point ids), the
     /// boundary cycle, and its dropped points.
     piece: Vec<usize>,
-    edges: Vec<(usize, usize)>,
+    /// Directed edges (from, to) packed as `from << 32 | to`, so that they sort and search as
+    /// one word in (from, to) order.
+    edges: Vec<u64>,
     boundary: Vec<(usize, usize)>,
     cycle: Vec<SP>,
     ids: Vec<usize>,
@@ -372,25 +380,38 @@ fn reduce_pieces(
     }
     // Local point ids, numbered in key order (so that every order and choice below is the one
     // the keys themselves would give, independent of the triangles' order and orientation):
-    // slot 3n + k is corner k of the n-th triangle.
-    ms.at.clear();
+    // slot 3n + k is corner k of the n-th triangle. The distinct keys are found by hashing and
+    // only they are sorted (a point is shared by about six of the triangles).
+    ms.first_use.clear();
+    ms.keys.clear();
+    ms.tid.clear();
     for (n, &i) in ms.idx.iter().enumerate() {
         for (k, q) in tris[i].p.iter().enumerate() {
-            ms.at.push((q.0, 3 * n + k));
+            let next = ms.keys.len();
+            let id = *ms.first_use.entry(q.0).or_insert(next);
+            if id == next {
+                ms.keys.push((q.0, 3 * n + k));
+            }
+            ms.tid.push(id);
         }
     }
-    ms.at.sort_unstable();
-    ms.tid.clear();
-    ms.tid.resize(3 * n_idx, 0);
+    ms.order.clear();
+    ms.order.extend(0..ms.keys.len());
+    let keys = &ms.keys;
+    ms.order
+        .sort_unstable_by(|&a, &b| keys[a].0.cmp(&keys[b].0));
+    ms.rank.clear();
+    ms.rank.resize(ms.keys.len(), 0);
     ms.pts.clear();
     ms.inside.clear();
-    for j in 0..ms.at.len() {
-        let (key, slot) = ms.at[j];
-        if j == 0 || ms.at[j - 1].0 != key {
-            ms.pts.push(tris[ms.idx[slot / 3]].p[slot % 3]);
-            ms.inside.push(interior(&key));
-        }
-        ms.tid[slot] = ms.pts.len() - 1;
+    for (j, &id) in ms.order.iter().enumerate() {
+        let (key, slot) = ms.keys[id];
+        ms.rank[id] = j;
+        ms.pts.push(tris[ms.idx[slot / 3]].p[slot % 3]);
+        ms.inside.push(interior(&key));
+    }
+    for t in ms.tid.iter_mut() {
+        *t = ms.rank[*t];
     }
     // No interior point: every piece would be skipped below.
     if !ms.inside.contains(&true) {
@@ -461,26 +482,28 @@ fn reduce_pieces(
             return false;
         }
         // Directed edges, and the boundary: those whose reverse is not in the piece.
+        let pack = |a: usize, b: usize| ((a as u64) << 32) | b as u64;
         ms.edges.clear();
         ms.edges.extend(ms.piece.iter().flat_map(|&n| {
             let t = [tid[3 * n], tid[3 * n + 1], tid[3 * n + 2]];
-            (0..3).map(move |k| (t[k], t[(k + 1) % 3]))
+            (0..3).map(move |k| pack(t[k], t[(k + 1) % 3]))
         }));
         let edges = &mut ms.edges;
         edges.sort_unstable();
         ms.boundary.clear();
-        ms.boundary.extend(
-            edges
-                .iter()
-                .filter(|e| edges.binary_search(&(e.1, e.0)).is_err())
-                .copied(),
-        );
+        ms.boundary.extend(edges.iter().filter_map(|&e| {
+            let (a, b) = ((e >> 32) as usize, (e & 0xffff_ffff) as usize);
+            edges.binary_search(&pack(b, a)).is_err().then_some((a, b))
+        }));
         let boundary = &ms.boundary;
         if boundary.len() < 3 || boundary.iter().any(|e| inside[e.0]) {
             continue;
         }
         // Points: the distinct starts of the sorted edges.
-        let verts = 1 + edges.windows(2).filter(|w| w[0].0 != w[1].0).count();
+        let verts = 1 + edges
+            .windows(2)
+            .filter(|w| w[0] >> 32 != w[1] >> 32)
+            .count();
         let undirected = (edges.len() + boundary.len()) / 2;
         if verts + ms.piece.len() != undirected + 1 {
             continue; // not a disc
