@@ -524,7 +524,8 @@ impl Trilinear<'_> {
         // over the vertices they share with its closure, bound them all. Skip the cell,
         // before any face walk, when no isovalue lies within that range: most split cells,
         // which cost far more than regular ones (a bound from the touching blocks' whole
-        // ranges let three quarters of them through to the face walk on the shared data).
+        // ranges let 45–80 % of them through to a face walk that found no crossing, on the
+        // shared data sets).
         let (mut vmin, mut vmax) = (cmin, cmax);
         let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
         let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
