@@ -317,8 +317,8 @@ pub(super) struct MergeScratch {
     /// per slot the local point id; per id the point, whether it is interior, and the first
     /// triangle met with it.
     idx: Vec<usize>,
-    /// Per distinct key: its number in order of first use, and (key, first slot, number)
-    /// by number; then the numbers in key order and each number's rank in it.
+    /// Per distinct key its number in order of first use, and per number (key, first slot);
+    /// then the numbers in key order, and each number's rank in that order.
     first_use: WeldMap<Key, usize>,
     keys: Vec<(Key, usize)>,
     order: Vec<usize>,

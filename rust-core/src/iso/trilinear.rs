@@ -114,7 +114,8 @@ struct Own {
 }
 
 /// A merge group ([`Trilinear::group`]): its cells, its depth (cells per axis at most
-/// `2^depth`), its cells' triangles `raw[start..end]` and its subgroups `nodes[first..][..n]`.
+/// `2^depth`), its cells' triangles `raw[start..end]` and its subgroups
+/// `nodes[first..first + children]`.
 #[derive(Clone, Copy, Debug)]
 struct GroupNode {
     gbox: IndexBox,
