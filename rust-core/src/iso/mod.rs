@@ -262,7 +262,7 @@ where
     // A chunk also holds a few units per thread: one unit per chunk (small data, whose units
     // are bigger than a 1/CHUNKS share) would run the threads one at a time. Chunks only pace
     // the progress reports; the units and their welding order fix the output.
-    let min_units = 4 * rayon::current_num_threads();
+    let min_units = 16 * rayon::current_num_threads();
     let mut global: Vec<GlobalMesh> = isovalues.iter().map(|_| GlobalMesh::default()).collect();
     let (mut start, mut done) = (0usize, 0u64);
     while start < units.len() {
