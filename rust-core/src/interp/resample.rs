@@ -135,12 +135,34 @@ impl Resampler<'_> {
         let (l, cells) = (p.level, p.cells);
         let vb = vertex_box(&cells);
         let covered = h.covered_mask(pid);
+        // Offsets of the 8 cells around a vertex from the lowest one, in octant order, in the
+        // patch's cell array (x fastest) and in the ring array `leaves` below.
+        let octant_offsets = |b: &IndexBox| {
+            let s = b.shape();
+            let (nx, nxy) = (s[0] as usize, (s[0] * s[1]) as usize);
+            std::array::from_fn::<usize, 8, _>(|oct| {
+                (oct & 1) + ((oct >> 1) & 1) * nx + ((oct >> 2) & 1) * nxy
+            })
+        };
+        let in_patch = octant_offsets(&cells);
+        let data = &self.field.data[pid];
+        // The mean of eq. 5.1 over the patch's own 8 cells around vertex v, if v is inside the
+        // patch and those cells are all leaves or all covered (the same sum, in octant order,
+        // as the general path forms).
         let uniform = |v: [i64; 3]| {
             if (0..3).any(|a| v[a] <= cells.lo[a] || v[a] > cells.hi[a]) {
-                return false;
+                return None;
             }
-            let first = covered[cells.linear_index(octant_cell(v, 0))];
-            (1..8).all(|oct| covered[cells.linear_index(octant_cell(v, oct))] == first)
+            let base = cells.linear_index(octant_cell(v, 0));
+            let first = covered[base];
+            if in_patch[1..].iter().any(|&o| covered[base + o] != first) {
+                return None;
+            }
+            let mut sum = 0.0;
+            for &o in &in_patch {
+                sum += data.get(base + o);
+            }
+            Some(sum / 8.0)
         };
         // The patch's cells and the ring of cells around it: the sample of each that is a
         // leaf cell of level l, None where it is covered, outside the domain or in a leaf of
@@ -162,10 +184,12 @@ impl Resampler<'_> {
                 }
             })
             .collect();
+        let in_ring = octant_offsets(&grown);
         let same_level = |v: [i64; 3]| {
+            let base = grown.linear_index(octant_cell(v, 0));
             let mut sum = 0.0;
-            for oct in 0..8 {
-                sum += leaves[grown.linear_index(octant_cell(v, oct))]?;
+            for &o in &in_ring {
+                sum += leaves[base + o]?;
             }
             Some(sum / 8.0)
         };
@@ -182,25 +206,20 @@ impl Resampler<'_> {
                         .collect(),
                 ),
             },
-            |sc, (k, row)| {
-                for (n, slot) in row.iter_mut().enumerate() {
-                    let n = n as i64;
-                    let v = [
-                        vb.lo[0] + n % shape[0],
-                        vb.lo[1] + n / shape[0],
-                        vb.lo[2] + k as i64,
-                    ];
-                    *slot = if uniform(v) {
-                        let mut sum = 0.0;
-                        for oct in 0..8 {
-                            sum += self.cell_sample(pid, octant_cell(v, oct));
-                        }
-                        sum / 8.0
-                    } else if let Some(value) = same_level(v) {
-                        value
-                    } else {
-                        self.vertex_value(sc, done, l, v)
-                    };
+            |sc, (k, plane)| {
+                let rows = plane.chunks_mut(shape[0].max(1) as usize);
+                for (j, row) in rows.enumerate() {
+                    for (i, slot) in row.iter_mut().enumerate() {
+                        let v = [
+                            vb.lo[0] + i as i64,
+                            vb.lo[1] + j as i64,
+                            vb.lo[2] + k as i64,
+                        ];
+                        *slot = match uniform(v).or_else(|| same_level(v)) {
+                            Some(value) => value,
+                            None => self.vertex_value(sc, done, l, v),
+                        };
+                    }
                 }
             },
         );
