@@ -73,7 +73,7 @@ pub fn analytic(p: [f64; 3]) -> f64 {
         + (-(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) * 4.0).exp()
 }
 
-/// Builds a random hierarchy over [0,1]³ with a cell field `cell` and a vertex field `vertex`
+/// Builds a random hierarchy over \[0,1\]³ with a cell field `cell` and a vertex field `vertex`
 /// sampling [`analytic`] (cell centres and vertices).
 pub fn generate(p: &SynthParams) -> Result<Arc<Hierarchy>, Error> {
     generate_builder(p)?.build()
@@ -152,7 +152,7 @@ pub fn generate_builder(p: &SynthParams) -> Result<HierarchyBuilder, Error> {
     Ok(b)
 }
 
-/// The generator settings of the standard test hierarchies: a 12×10×8 root over [0,1]³,
+/// The generator settings of the standard test hierarchies: a 12×10×8 root over \[0,1\]³,
 /// tags near 3 sphere surfaces, Berger–Rigoutsos with efficiency 0.7 and minimal extent 2 —
 /// small boxes, so that neighbouring cells differ by up to 3 levels.
 pub fn test_params(seed: u64, ratios: Vec<[i64; 3]>) -> SynthParams {

@@ -45,7 +45,7 @@
 //! rays start in the plane through the eye, perspective rays at the eye: nothing behind it is
 //! drawn. There is no depth output.
 //!
-//! GPU: with the cargo feature `gpu`, [`gpu::GpuRenderer`] renders the same frames with wgpu
+//! GPU: with the cargo feature `gpu`, `gpu::GpuRenderer` renders the same frames with wgpu
 //! (5.5.1–5.5.2): the patches of the cut uploaded once, one compute invocation per pixel
 //! walking the kd tree front to back — fixed steps only (no adaptive integration). Tested
 //! against this CPU path on lavapipe (Mesa's software Vulkan).
