@@ -112,6 +112,56 @@ def samrvis_route(reader, field, iso, mode):
     return run
 
 
+def samrvis_new_isovalue(reader, field, isos):
+    """One vtkSAMRContour (Smooth) kept across calls, as in ParaView when the isovalue moves:
+    each call sets the next of `isos` and updates (the converted input and its resampling are
+    kept)."""
+    c = samrvis.vtkSAMRContour()
+    c.SetInputConnection(reader.GetOutputPort())
+    c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, field)
+    c.SetModeToSmooth()
+    turn = [0]
+
+    def run():
+        c.SetValue(0, isos[turn[0] % len(isos)])
+        turn[0] += 1
+        c.Update()
+        return c.GetOutput()
+
+    return run
+
+
+def vtk_new_isovalue(amr, field, isos):
+    """VTK's route with its pipeline kept across calls: vtkCellDataToPointData per block runs
+    once, each call moves every block's vtkContourFilter to the next of `isos`."""
+    from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData, vtkContourFilter
+
+    append = vtkAppendPolyData()
+    contours = []
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            block = amr.GetDataSet(l, i)
+            if block is None:
+                continue
+            c2p = vtkCellDataToPointData()
+            c2p.SetInputData(block)
+            cf = vtkContourFilter()
+            cf.SetInputConnection(c2p.GetOutputPort())
+            cf.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, field)
+            append.AddInputConnection(cf.GetOutputPort())
+            contours.append(cf)
+    turn = [0]
+
+    def run():
+        for cf in contours:
+            cf.SetValue(0, isos[turn[0] % len(isos)])
+        turn[0] += 1
+        append.Update()
+        return append.GetOutput()
+
+    return run
+
+
 def main():
     rows = []
     for name, rel, field in CASES:
@@ -125,6 +175,10 @@ def main():
         b = domain_bounds(amr)
         routes = [(f"samrvis {m}", samrvis_route(reader, field, iso, m)) for m in ("faces", "smooth", "smooth, no reduction", "point data")]
         routes.append(("VTK per block (CellDataToPointData + ContourFilter)", lambda: vtk_per_block(amr, field, iso)))
+        # A moving isovalue: alternating between two values next to the median.
+        isos = [quantile(amr, field, 0.49), quantile(amr, field, 0.51)]
+        routes.append(("samrvis smooth, new isovalue (kept filter)", samrvis_new_isovalue(reader, field, isos)))
+        routes.append(("VTK per block, new isovalue (kept pipeline)", vtk_new_isovalue(amr, field, isos)))
         best, polys = best_of_interleaved(routes)
         for label, _ in routes:
             t, poly = best[label], polys[label]

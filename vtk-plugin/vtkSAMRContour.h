@@ -63,16 +63,16 @@ public:
 
   ///@{
   /**
-   * Contour values, as in vtkContourFilter.
+   * Contour values, as in vtkContourFilter: the values' own modification time counts in
+   * GetMTime(), so setting a value it already has does not execute the filter again.
    */
-  void SetValue(int i, double value) { this->ContourValues->SetValue(i, value); this->Modified(); }
+  void SetValue(int i, double value) { this->ContourValues->SetValue(i, value); }
   double GetValue(int i) { return this->ContourValues->GetValue(i); }
-  void SetNumberOfContours(int n) { this->ContourValues->SetNumberOfContours(n); this->Modified(); }
+  void SetNumberOfContours(int n) { this->ContourValues->SetNumberOfContours(n); }
   vtkIdType GetNumberOfContours() { return this->ContourValues->GetNumberOfContours(); }
   void GenerateValues(int n, double rangeStart, double rangeEnd)
   {
     this->ContourValues->GenerateValues(n, rangeStart, rangeEnd);
-    this->Modified();
   }
   ///@}
 

@@ -6,6 +6,7 @@ Run by ctest (see tests/CMakeLists.txt).
 
 import pytest
 
+from vtkmodules.vtkCommonCore import vtkCommand
 from vtkmodules.vtkCommonDataModel import vtkDataObject
 from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData, vtkContourFilter
 
@@ -203,3 +204,37 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
     after = points_of(kept.GetOutput())
     assert len(after) == len(before)
     assert all(abs(p[a] - q[a]) < 1e-9 for p, q in zip(after, before) for a in range(3))
+
+
+def test_contour_executes_again_only_for_a_new_value():
+    # As vtkContourFilter: setting a value the filter already has (ParaView pushes every
+    # property on Apply) must not execute it again; a new value, or more values, must.
+    path = DATA_DIR / DATASETS[2][1]
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = DATASETS[2][2](path)
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
+    c = samrvis.vtkSAMRContour()
+    c.SetInputConnection(reader.GetOutputPort())
+    c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "phi")
+    runs = []
+    c.AddObserver(vtkCommand.StartEvent, lambda *_: runs.append(1))
+    c.SetValue(0, lo)
+    c.Update()
+    assert len(runs) == 1
+    c.SetValue(0, lo)
+    c.SetNumberOfContours(1)
+    c.Update()
+    assert len(runs) == 1
+    c.SetValue(0, hi)
+    c.Update()
+    assert len(runs) == 2
+    c.SetValue(1, lo)
+    c.Update()
+    assert len(runs) == 3
+    assert c.GetNumberOfContours() == 2
+    c.GenerateValues(3, lo, hi)
+    c.Update()
+    assert len(runs) == 4
