@@ -6,7 +6,10 @@ all routes alike), triangles, and
 open edges away from the domain boundary after merging coincident points (cracks), and the
 "marching cubes reference": VTK's per-block triangles whose centroid lies in a cell not
 covered by a finer level, i.e. plain marching cubes on the leaf cells (what the triangle
-overhead of the crack-free routes is measured against).
+overhead of the crack-free routes is measured against). Two more routes keep their
+pipeline across calls, as ParaView does while the isovalue moves: samrvis's vtkSAMRContour
+(Smooth) keeps its converted input and resampling, VTK's route keeps each block's
+vtkCellDataToPointData output; each call alternates between the 0.45 and 0.55 quantiles.
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_contour.py
 """
@@ -175,8 +178,10 @@ def main():
         b = domain_bounds(amr)
         routes = [(f"samrvis {m}", samrvis_route(reader, field, iso, m)) for m in ("faces", "smooth", "smooth, no reduction", "point data")]
         routes.append(("VTK per block (CellDataToPointData + ContourFilter)", lambda: vtk_per_block(amr, field, iso)))
-        # A moving isovalue: alternating between two values next to the median.
-        isos = [quantile(amr, field, 0.49), quantile(amr, field, 0.51)]
+        # A moving isovalue: alternating between two distinct values next to the median.
+        isos = [quantile(amr, field, 0.45), quantile(amr, field, 0.55)]
+        if isos[0] == isos[1]:
+            isos[1] = isos[0] + 1e-6 * max(abs(isos[0]), 1e-30)
         routes.append(("samrvis smooth, new isovalue (kept filter)", samrvis_new_isovalue(reader, field, isos)))
         routes.append(("VTK per block, new isovalue (kept pipeline)", vtk_new_isovalue(amr, field, isos)))
         best, polys = best_of_interleaved(routes)
