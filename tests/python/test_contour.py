@@ -12,7 +12,7 @@ from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData,
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, scale_in_place
+from test_decomposition import DATA_DIR, DATASETS, read_dataset, scale_in_place
 from test_slice import domain_bounds
 
 
@@ -137,12 +137,7 @@ def test_vtk_route_cracks_where_samrvis_does_not():
 
 
 def test_several_values_and_errors():
-    path = DATA_DIR / DATASETS[2][1]
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = DATASETS[2][2](path)
-    reader.Update()
-    amr = reader.GetOutputDataObject(0)
+    reader, amr = read_dataset(2)
     lo, mid, hi = (quantile(amr, "phi", q) for q in (0.25, 0.5, 0.75))
     contour = samrvis.vtkSAMRContour()
     contour.SetInputConnection(reader.GetOutputPort())
@@ -171,12 +166,7 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
     # The filter keeps its converted input (and for Smooth its resampling) across executions
     # while the input is unchanged: new values must give what a fresh filter gives, and a
     # modified input must be converted again.
-    path = DATA_DIR / DATASETS[2][1]
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = DATASETS[2][2](path)
-    reader.Update()
-    amr = reader.GetOutputDataObject(0)  # changed in place below; the reader is not rerun
+    _, amr = read_dataset(2)  # changed in place below; the reader is not rerun
     lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
 
     def filt():
@@ -209,12 +199,7 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
 def test_contour_executes_again_only_for_a_new_value():
     # As vtkContourFilter: setting a value the filter already has (ParaView pushes every
     # property on Apply) must not execute it again; a new value, or more values, must.
-    path = DATA_DIR / DATASETS[2][1]
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = DATASETS[2][2](path)
-    reader.Update()
-    amr = reader.GetOutputDataObject(0)
+    reader, amr = read_dataset(2)
     lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
     c = samrvis.vtkSAMRContour()
     c.SetInputConnection(reader.GetOutputPort())

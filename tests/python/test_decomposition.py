@@ -292,6 +292,18 @@ DATASETS = [
 ]
 
 
+def read_dataset(index):
+    """The updated reader of DATASETS[index] and its vtkOverlappingAMR; skips the test if the
+    data set is missing."""
+    _, rel, make_reader, _ = DATASETS[index]
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = make_reader(path)
+    reader.Update()
+    return reader, reader.GetOutputDataObject(0)
+
+
 @pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
 def test_dataset(name, rel, make_reader, arrays):
     path = DATA_DIR / rel

@@ -13,7 +13,7 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, make_amr, run, scale_in_place, VALID
+from test_decomposition import DATA_DIR, DATASETS, VALID, make_amr, read_dataset, run, scale_in_place
 
 
 def polygon_areas(poly):
@@ -231,12 +231,7 @@ def test_dataset(name, rel, make_reader, arrays):
 def test_a_modified_input_is_sliced_again():
     # The filter keeps its converted input between executions (a moved plane reuses it);
     # changing the input's data must show in the next slice.
-    path = DATA_DIR / DATASETS[2][1]
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = DATASETS[2][2](path)
-    reader.Update()
-    amr = reader.GetOutputDataObject(0)  # changed in place below; the reader is not rerun
+    _, amr = read_dataset(2)  # changed in place below; the reader is not rerun
     name = DATASETS[2][3][0]
     f = samrvis.vtkSAMRSlice()
     f.SetInputData(amr)
