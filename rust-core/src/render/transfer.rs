@@ -600,6 +600,22 @@ mod tests {
         assert!(exp_neg(f64::NAN).is_nan());
     }
 
+    /// The largest difference, over the levels' steps and the colour and transparency of a
+    /// step, between the tables `t` and the exact classification of `tf` at value `v`.
+    fn step_error(tf: &TransferFunction, t: &Tables, steps: &[f64], v: f64) -> f64 {
+        let want = tf.coef(v);
+        let mut worst = 0.0_f64;
+        for (l, &len) in steps.iter().enumerate() {
+            let (wb, wt) = want.homogeneous(len);
+            let (gb, gt) = t.step_table(l).at(t, v);
+            worst = worst.max((wt - gt).abs());
+            for ch in 0..3 {
+                worst = worst.max((wb[ch] - gb[ch]).abs());
+            }
+        }
+        worst
+    }
+
     #[test]
     fn tables_match_the_transfer_function() {
         let tf = TransferFunction::new(
@@ -623,14 +639,7 @@ mod tests {
             let v = -1.5 + 4.0 * i as f64 / 30_000.0;
             let (want, got) = (tf.coef(v), t.coef(v));
             worst_c = worst_c.max((want.kappa - got.kappa).abs());
-            for (l, &len) in steps.iter().enumerate() {
-                let (wb, wt) = want.homogeneous(len);
-                let (gb, gt) = t.step_table(l).at(&t, v);
-                worst_s = worst_s.max((wt - gt).abs());
-                for ch in 0..3 {
-                    worst_s = worst_s.max((wb[ch] - gb[ch]).abs());
-                }
-            }
+            worst_s = worst_s.max(step_error(&tf, &t, &steps, v));
         }
         // The checked tolerance, up to what lies between the quarter points (the opacity
         // runs to 0.999, where interpolation fails and exact classification takes over).
@@ -679,15 +688,7 @@ mod tests {
             if t.locate(v) == Err(true) {
                 exact += 1;
             }
-            let want = tf.coef(v);
-            for (l, &len) in steps.iter().enumerate() {
-                let (wb, wt) = want.homogeneous(len);
-                let (gb, gt) = t.step_table(l).at(&t, v);
-                worst = worst.max((wt - gt).abs());
-                for ch in 0..3 {
-                    worst = worst.max((wb[ch] - gb[ch]).abs());
-                }
-            }
+            worst = worst.max(step_error(&tf, &t, &steps, v));
         }
         assert!(worst < 2e-6, "step error {worst:e}");
         // Without refinement the top ~10 % of the range needed the exact classification.
