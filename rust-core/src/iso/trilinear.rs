@@ -55,6 +55,7 @@ use super::polyhedra::{
     PolyScratch, Tri, CUBE_FACES, SP, TV,
 };
 use crate::decompose::Block;
+use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox};
 use crate::slice::hash::WeldMap;
 
@@ -186,7 +187,7 @@ impl Trilinear<'_> {
     #[inline]
     fn vertex_sample(&self, patch: usize, v: [i64; 3]) -> f64 {
         let cells = self.h.patch(patch).cells;
-        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let vb = vertex_box(&cells);
         self.field.data[patch].get(vb.linear_index(v))
     }
 
@@ -197,7 +198,7 @@ impl Trilinear<'_> {
         let clo = [0, 1, 2].map(|a| b.cells.lo[a].max(lo[a].div_euclid(sm[a])));
         let chi = [0, 1, 2].map(|a| (b.cells.hi[a] + 1).min(hi[a].div_euclid(sm[a])));
         let cells = self.h.patch(b.patch).cells;
-        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let vb = vertex_box(&cells);
         let data = &self.field.data[b.patch];
         IndexBox::new(clo, chi)
             .cells()
@@ -320,14 +321,14 @@ impl Trilinear<'_> {
         let l = b.level;
         let s = loc.kd().scale(l);
         let (lo, hi) = (b.cells.lo, b.cells.hi);
-        let vbox = IndexBox::new(sub.lo, sub.hi.map(|x| x + 1));
+        let vbox = vertex_box(sub);
         sc.vlo = vbox.lo;
         let nx = vbox.extent(0) as usize;
         sc.vstride = [nx, nx * vbox.extent(1) as usize];
         sc.vals.clear();
         sc.finer.clear();
         let cells = self.h.patch(b.patch).cells;
-        let patch_vertices = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+        let patch_vertices = vertex_box(&cells);
         let data = &self.field.data[b.patch];
         for v in vbox.cells() {
             if (0..3).all(|a| v[a] > lo[a] && v[a] <= hi[a]) {

@@ -141,12 +141,7 @@ impl Iterator for Cells {
     fn size_hint(&self) -> (usize, Option<usize>) {
         let n = match self.next {
             None => 0,
-            Some(c) => {
-                let s = self.b.shape();
-                let done = (c[0] - self.b.lo[0])
-                    + s[0] * ((c[1] - self.b.lo[1]) + s[1] * (c[2] - self.b.lo[2]));
-                (self.b.num_cells() as i64 - done) as usize
-            }
+            Some(c) => self.b.num_cells() as usize - self.b.linear_index(c),
         };
         (n, Some(n))
     }
