@@ -14,6 +14,7 @@ vtkCellDataToPointData output; each call alternates between the 0.45 and 0.55 qu
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_contour.py
 """
 
+import itertools
 import os
 import sys
 import time
@@ -123,11 +124,10 @@ def samrvis_new_isovalue(reader, field, isos):
     c.SetInputConnection(reader.GetOutputPort())
     c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, field)
     c.SetModeToSmooth()
-    turn = [0]
+    values = itertools.cycle(isos)
 
     def run():
-        c.SetValue(0, isos[turn[0] % len(isos)])
-        turn[0] += 1
+        c.SetValue(0, next(values))
         c.Update()
         return c.GetOutput()
 
@@ -153,12 +153,12 @@ def vtk_new_isovalue(amr, field, isos):
             cf.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, field)
             append.AddInputConnection(cf.GetOutputPort())
             contours.append(cf)
-    turn = [0]
+    values = itertools.cycle(isos)
 
     def run():
+        iso = next(values)
         for cf in contours:
-            cf.SetValue(0, isos[turn[0] % len(isos)])
-        turn[0] += 1
+            cf.SetValue(0, iso)
         append.Update()
         return append.GetOutput()
 
