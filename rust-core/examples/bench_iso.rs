@@ -4,7 +4,8 @@
 //! Reports triangles, time, triangles/s and open (boundary) edges for cell faces, vertex data
 //! and smooth (resampled) cell data; the last two with and without triangle reduction.
 //! Run: `cargo run --release -p samr --example bench_iso [threads]` (`BENCH_ISO_CASE=amrex`,
-//! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path).
+//! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path;
+//! `BENCH_ISO_REPEAT=n` times the best of n runs instead of 2).
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -42,6 +43,28 @@ fn edge_stats(m: &IsoMesh) -> (usize, usize) {
     )
 }
 
+/// A fingerprint of the whole mesh (FNV-1a over every coordinate, index, normal, value and
+/// level), so that a change meant to keep the output bit for bit can be checked.
+fn fingerprint(m: &IsoMesh) -> u64 {
+    let words = m
+        .points
+        .iter()
+        .flatten()
+        .chain(&m.values)
+        .map(|x| x.to_bits())
+        .chain(m.normals.iter().flatten().map(|x| x.to_bits() as u64))
+        .chain(
+            m.triangles
+                .iter()
+                .flatten()
+                .chain(&m.level)
+                .map(|&i| i as u64),
+        );
+    words.fold(0xcbf2_9ce4_8422_2325, |h, w| {
+        (h ^ w).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
 fn main() -> Result<(), samr::Error> {
     cases::threads_from_args()?;
     let cases: [(&str, cases::Case); 2] = [
@@ -73,6 +96,10 @@ fn main() -> Result<(), samr::Error> {
             h.leaf_cell_count()
         );
         let path = std::env::var("BENCH_ISO_PATH").ok();
+        let repeat: usize = std::env::var("BENCH_ISO_REPEAT")
+            .ok()
+            .and_then(|r| r.parse().ok())
+            .unwrap_or(2);
         for (field, mode, label) in [
             ("cell", IsoMode::Faces, "cell faces"),
             ("vertex", IsoMode::Faces, "vertex (trilinear)"),
@@ -113,10 +140,10 @@ fn main() -> Result<(), samr::Error> {
                     let top = h.finest_level();
                     contour_with_progress(&kd, field, &isos, mode, top, reduce, &mut |_| true)
                 };
-                // Warm-up, then the best of 2.
+                // Warm-up, then the best of `repeat`.
                 let mut m = run()?;
                 let mut best = f64::INFINITY;
-                for _ in 0..2 {
+                for _ in 0..repeat {
                     let t = Instant::now();
                     m = run()?;
                     best = best.min(t.elapsed().as_secs_f64());
@@ -128,11 +155,12 @@ fn main() -> Result<(), samr::Error> {
                     format!("{label}, no red.")
                 };
                 println!(
-                    "  {label:<29} 3 isovalues: {:>9} triangles {:>9} points {:>8.4} s {:>6.2} Mtri/s | open edges {open} (domain boundary), edges used > 2×: {over}",
+                    "  {label:<29} 3 isovalues: {:>9} triangles {:>9} points {:>8.4} s {:>6.2} Mtri/s | open edges {open} (domain boundary), edges used > 2×: {over} | {:016x}",
                     m.triangles.len(),
                     m.points.len(),
                     best,
-                    m.triangles.len() as f64 / best / 1e6
+                    m.triangles.len() as f64 / best / 1e6,
+                    fingerprint(&m)
                 );
             }
         }

@@ -14,8 +14,8 @@
 
 use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
 use super::mesh::LocalMesh;
-use crate::decompose::Block;
-use crate::model::{Field, Hierarchy, IndexBox};
+use crate::decompose::{Block, KdNode};
+use crate::model::{Field, Hierarchy, IndexBox, Samples};
 
 /// Per work unit: reusable buffers.
 #[derive(Default)]
@@ -23,6 +23,32 @@ pub(super) struct Scratch {
     lp: FaceLoop,
     buf: Vec<i64>,
     tris: Vec<[FacePt; 3]>,
+    /// The weld ids of the current face's points.
+    ids: Vec<(FacePt, u32)>,
+    /// The leaf blocks around the unit, of its level or coarser.
+    near: Vec<Block>,
+    /// The unit's neighbours across the block's sides, indexed `2a + up`.
+    halo: [Halo; 6],
+}
+
+/// The cells just outside one side of a unit, one per cell of the unit's side (same level):
+/// the sample and level of the leaf cell there, or `None` where finer cells (which emit the
+/// faces themselves) or the domain boundary lie beyond. Filled per neighbouring block, so the
+/// cells on a block's boundary need no point location per face.
+#[derive(Default)]
+struct Halo {
+    cells: Vec<Option<(f64, usize)>>,
+    /// The side's first cell on the in-plane axes `u = (a+1) % 3`, `v = (a+2) % 3`, and its
+    /// extent along `u`.
+    lo: [i64; 2],
+    nu: usize,
+}
+
+impl Halo {
+    #[inline]
+    fn at(&self, cu: i64, cv: i64) -> Option<(f64, usize)> {
+        self.cells[(cu - self.lo[0]) as usize + self.nu * (cv - self.lo[1]) as usize]
+    }
 }
 
 pub(super) struct Faces<'a> {
@@ -30,16 +56,14 @@ pub(super) struct Faces<'a> {
     pub field: &'a Field,
     pub isos: &'a [f64],
     pub pos: Positions,
+    /// [`crate::decompose::KdTree::scale`] per level.
+    pub scale: Vec<[i64; 3]>,
+    pub max_level: usize,
 }
 
 impl Faces<'_> {
-    #[inline]
-    fn value(&self, b: &Block, ci: [i64; 3]) -> f64 {
-        let cells = self.h.patch(b.patch).cells;
-        self.field.data[b.patch].get(cells.linear_index(ci))
-    }
-
-    /// The faces of the cells `sub` (⊆ block `b`) that these cells emit.
+    /// The faces of the cells `sub` (⊆ block `b`) that these cells emit, cell by cell in
+    /// raster order (x fastest).
     pub fn unit(
         &self,
         loc: &mut Loc,
@@ -48,93 +72,234 @@ impl Faces<'_> {
         sc: &mut Scratch,
         out: &mut [LocalMesh],
     ) {
+        // The blocks beyond the unit's sides, from one query: cut at the unit's level, so
+        // that finer leaves there (which emit the faces themselves) end the descent as their
+        // refined level-l block, which is left out.
         let kd = loc.kd();
         let l = b.level;
-        let s = kd.scale(l);
+        let s = self.scale[l];
+        let refined_is_finer = l < self.max_level;
+        sc.near.clear();
+        kd.touching(
+            [0, 1, 2].map(|d| (sub.lo[d] - 1) * s[d]),
+            [0, 1, 2].map(|d| (sub.hi[d] + 2) * s[d]),
+            l,
+            &mut |id, nb| {
+                if !(refined_is_finer && matches!(kd.nodes()[id as usize], KdNode::Refined { .. }))
+                {
+                    sc.near.push(*nb);
+                }
+            },
+        );
+        for a in 0..3 {
+            for up in [false, true] {
+                let on_side = if up {
+                    sub.hi[a] == b.cells.hi[a]
+                } else {
+                    sub.lo[a] == b.cells.lo[a]
+                };
+                if on_side {
+                    let halo = &mut sc.halo[2 * a + up as usize];
+                    self.fill_halo(&sc.near, b, sub, a, up, halo);
+                }
+            }
+        }
+        match &self.field.data[b.patch] {
+            Samples::F32(d) => self.unit_in(d, loc, b, sub, sc, out),
+            Samples::F64(d) => self.unit_in(d, loc, b, sub, sc, out),
+        }
+    }
+
+    /// The halo of `sub`'s side `(a, up)` on block `b`'s boundary, from the blocks `near`
+    /// (of `b`'s level or coarser) around the unit. Cells are refined completely or not at
+    /// all, so a neighbouring cell of the unit's level or coarser lies in one leaf block,
+    /// whose boundary is aligned with the unit's level: those blocks give every entry exactly.
+    fn fill_halo(
+        &self,
+        near: &[Block],
+        b: &Block,
+        sub: &IndexBox,
+        a: usize,
+        up: bool,
+        halo: &mut Halo,
+    ) {
+        let l = b.level;
+        let s = self.scale[l];
+        let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+        // The side's cells (inclusive), one layer outside the block.
+        let (mut lo, mut hi) = (sub.lo, sub.hi);
+        lo[a] = if up {
+            b.cells.hi[a] + 1
+        } else {
+            b.cells.lo[a] - 1
+        };
+        hi[a] = lo[a];
+        halo.lo = [lo[u], lo[v]];
+        halo.nu = (hi[u] - lo[u] + 1) as usize;
+        halo.cells.clear();
+        halo.cells
+            .resize(halo.nu * (hi[v] - lo[v] + 1) as usize, None);
+        for nb in near {
+            // The neighbour's cells in the unit's level: its scale is a multiple of `s`.
+            let sn = self.scale[nb.level];
+            let k = [0, 1, 2].map(|d| sn[d] / s[d]);
+            let olo = [0, 1, 2].map(|d| lo[d].max(nb.cells.lo[d] * k[d]));
+            let ohi = [0, 1, 2].map(|d| hi[d].min((nb.cells.hi[d] + 1) * k[d] - 1));
+            if (0..3).any(|d| olo[d] > ohi[d]) {
+                continue; // not beyond this side
+            }
+            let cells = self.h.patch(nb.patch).cells;
+            let data = &self.field.data[nb.patch];
+            let same_level = nb.level == l;
+            for cv in olo[v]..=ohi[v] {
+                let row = halo.nu * (cv - halo.lo[1]) as usize;
+                for cu in olo[u]..=ohi[u] {
+                    let mut c = [0; 3];
+                    c[a] = lo[a];
+                    c[u] = cu;
+                    c[v] = cv;
+                    if !same_level {
+                        c = [0, 1, 2].map(|d| c[d].div_euclid(k[d]));
+                    }
+                    let i = row + (cu - halo.lo[0]) as usize;
+                    halo.cells[i] = Some((data.get(cells.linear_index(c)), nb.level));
+                }
+            }
+        }
+    }
+
+    /// [`Self::unit`] on the patch's samples `d`, monomorphised per precision. A neighbour in
+    /// the block is read at a fixed stride, one across the block's boundary from the halo.
+    fn unit_in<T: Copy + Into<f64>>(
+        &self,
+        d: &[T],
+        loc: &mut Loc,
+        b: &Block,
+        sub: &IndexBox,
+        sc: &mut Scratch,
+        out: &mut [LocalMesh],
+    ) {
+        let l = b.level;
+        let cells = self.h.patch(b.patch).cells;
+        let nx = cells.extent(0) as usize;
+        let stride = [1, nx, nx * cells.extent(1) as usize];
         let (lo, hi) = (b.cells.lo, b.cells.hi);
-        for ci in sub.cells() {
-            let vc = self.value(b, ci);
-            // Strictly inside the block: the +a neighbours are this block's cells and no finer
-            // cell touches the cell's edges, so a face is a plain quad.
-            let interior = (0..3).all(|a| ci[a] > lo[a] && ci[a] < hi[a]);
-            for a in 0..3 {
-                for up in [true, false] {
-                    let mut r = Rect {
-                        a,
-                        w: (ci[a] + up as i64) * s[a],
-                        lo: [0; 2],
-                        hi: [0; 2],
-                    };
-                    let (u, v) = r.uv();
-                    r.lo = [ci[u] * s[u], ci[v] * s[v]];
-                    r.hi = [(ci[u] + 1) * s[u], (ci[v] + 1) * s[v]];
-                    let vn = if interior {
-                        if !up {
-                            continue;
-                        }
-                        let mut cn = ci;
-                        cn[a] += 1;
-                        self.value(b, cn)
-                    } else {
-                        let mut c = r.vertex(r.lo[0], r.lo[1]);
-                        if !up {
-                            c[a] -= 1;
-                        }
-                        let Some(nb) = loc.locate(c) else {
-                            continue; // domain boundary
-                        };
-                        // The finer side emits; on one level, the lower cell.
-                        if nb.level > l || (nb.level == l && !up) {
-                            continue;
-                        }
-                        let sn = kd.scale(nb.level);
-                        self.value(&nb, [0, 1, 2].map(|d| c[d].div_euclid(sn[d])))
-                    };
-                    let v_plus = if up { vn } else { vc };
-                    let v_minus = if up { vc } else { vn };
-                    let mut built = false;
-                    for (ii, &iso) in self.isos.iter().enumerate() {
-                        if (v_plus >= iso) == (v_minus >= iso) {
-                            continue;
-                        }
-                        if !built {
+        for z in sub.lo[2]..=sub.hi[2] {
+            for y in sub.lo[1]..=sub.hi[1] {
+                let inner_row = lo[1] < y && y < hi[1] && lo[2] < z && z < hi[2];
+                let row = cells.linear_index([sub.lo[0], y, z]);
+                for x in sub.lo[0]..=sub.hi[0] {
+                    let ci = [x, y, z];
+                    let i = row + (x - sub.lo[0]) as usize;
+                    let vc: f64 = d[i].into();
+                    // Strictly inside the block no finer cell touches the cell's edges, so its
+                    // faces are plain quads.
+                    let interior = inner_row && lo[0] < x && x < hi[0];
+                    for a in 0..3 {
+                        for up in [true, false] {
+                            let vn = if up && ci[a] < hi[a] {
+                                d[i + stride[a]].into()
+                            } else if !up && ci[a] > lo[a] {
+                                continue; // same block, same level: the lower cell emits
+                            } else {
+                                let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+                                // The finer side emits (no entry); on one level, the lower cell.
+                                match sc.halo[2 * a + up as usize].at(ci[u], ci[v]) {
+                                    Some((vn, nl)) if up || nl < l => vn,
+                                    _ => continue,
+                                }
+                            };
+                            if !self.crosses(vc, vn) {
+                                continue;
+                            }
+                            let r = self.face(l, ci, a, up);
                             if interior {
                                 sc.lp.corners_only(&r);
                             } else {
                                 sc.lp.build(loc, &r, &mut sc.buf);
                             }
-                            sc.tris.clear();
-                            triangulate(&sc.lp, &mut sc.tris);
-                            built = true;
+                            let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
+                            self.emit_face(&r, v_plus, v_minus, l, sc, out);
                         }
-                        self.emit(&r, sc, v_plus >= iso, l, &mut out[ii]);
                     }
                 }
             }
         }
     }
 
+    /// Whether some isovalue lies between two samples (one `≥ iso`, the other `< iso`).
+    #[inline]
+    fn crosses(&self, v: f64, w: f64) -> bool {
+        let (lo, hi) = if v < w { (v, w) } else { (w, v) };
+        self.isos.iter().any(|&iso| lo < iso && iso <= hi)
+    }
+
+    /// The face of cell `ci` (level `level`) normal to `a`, on its `+a` side if `up`.
+    fn face(&self, level: usize, ci: [i64; 3], a: usize, up: bool) -> Rect {
+        let s = self.scale[level];
+        let mut r = Rect {
+            a,
+            w: (ci[a] + up as i64) * s[a],
+            lo: [0; 2],
+            hi: [0; 2],
+        };
+        let (u, v) = r.uv();
+        r.lo = [ci[u] * s[u], ci[v] * s[v]];
+        r.hi = [(ci[u] + 1) * s[u], (ci[v] + 1) * s[v]];
+        r
+    }
+
+    /// Triangulates face `r` (its boundary in `sc.lp`) and emits it for every isovalue
+    /// between the samples on its `+a` side (`v_plus`) and its `−a` side (`v_minus`).
+    fn emit_face(
+        &self,
+        r: &Rect,
+        v_plus: f64,
+        v_minus: f64,
+        level: usize,
+        sc: &mut Scratch,
+        out: &mut [LocalMesh],
+    ) {
+        sc.tris.clear();
+        triangulate(&sc.lp, &mut sc.tris);
+        for (ii, &iso) in self.isos.iter().enumerate() {
+            if (v_plus >= iso) != (v_minus >= iso) {
+                self.emit(r, sc, v_plus >= iso, level, &mut out[ii]);
+            }
+        }
+    }
+
     /// The triangles of face `r`, facing `+a` if the `+a` side is the one ≥ iso.
-    fn emit(&self, r: &Rect, sc: &Scratch, plus_above: bool, level: usize, out: &mut LocalMesh) {
+    fn emit(
+        &self,
+        r: &Rect,
+        sc: &mut Scratch,
+        plus_above: bool,
+        level: usize,
+        out: &mut LocalMesh,
+    ) {
         let c00 = sc.lp.pts[sc.lp.corners[0]];
         let c11 = sc.lp.pts[sc.lp.corners[2]];
         let mut n = [0.0; 3];
         n[r.a] = if plus_above { 1.0 } else { -1.0 };
+        // A face's points recur in its triangles: their ids are looked up in the unit's weld
+        // once per face, in the order the triangles first use them.
+        sc.ids.clear();
         for t in &sc.tris {
-            let pt = |p: FacePt| {
+            let t = if plus_above { *t } else { [t[0], t[2], t[1]] };
+            let ids = t.map(|p| {
+                if let Some(&(_, id)) = sc.ids.iter().find(|(q, _)| *q == p) {
+                    return id;
+                }
                 let k = match p {
                     FacePt::Lattice(x) => x.map(|c| 2 * c),
                     FacePt::Centre => [0, 1, 2].map(|d| c00[d] + c11[d]),
                 };
-                (Key::point(k), self.pos.at(k))
-            };
-            let [p0, p1, p2] = t.map(pt);
-            let tri = if plus_above {
-                [p0, p1, p2]
-            } else {
-                [p0, p2, p1]
-            };
-            out.triangle(tri, n, level);
+                let id = out.point(Key::point(k), self.pos.at(k));
+                sc.ids.push((p, id));
+                id
+            });
+            out.triangle_of(ids, n, level);
         }
     }
 }

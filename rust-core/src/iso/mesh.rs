@@ -22,7 +22,8 @@ pub(super) struct LocalMesh {
 }
 
 impl LocalMesh {
-    fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
+    /// The unit-local id of the point with key `k` (added at `p` if new).
+    pub fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
         if let Some(&i) = self.map.get(&k) {
             return i;
         }
@@ -40,6 +41,11 @@ impl LocalMesh {
     /// edge in each direction, which keeps the mesh's edge balance.
     pub fn triangle(&mut self, pts: [(Key, [f64; 3]); 3], n: [f64; 3], level: usize) {
         let ids = pts.map(|(k, p)| self.point(k, p));
+        self.triangle_of(ids, n, level);
+    }
+
+    /// [`Self::triangle`] of points already added ([`Self::point`]).
+    pub fn triangle_of(&mut self, ids: [u32; 3], n: [f64; 3], level: usize) {
         if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
             return;
         }

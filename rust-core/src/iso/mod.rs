@@ -143,6 +143,8 @@ pub fn contour_with_progress(
                 field: f,
                 isos: isovalues,
                 pos: Positions::new(kd),
+                scale: (0..h.num_levels()).map(|l| kd.scale(l)).collect(),
+                max_level,
             };
             let leaves = Leaves::new(kd, max_level, &|b| {
                 sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false)
