@@ -68,11 +68,18 @@ pub(super) struct GlobalMesh {
 }
 
 impl GlobalMesh {
-    pub fn append(&mut self, m: LocalMesh) {
+    /// Appends a unit's mesh. `inside` tells the keys that lie strictly inside the unit's
+    /// box: every cell touching such a point is the unit's, so no other unit has it, and it
+    /// takes the next id without a lookup in the global weld (the same ids as with one).
+    pub fn append(&mut self, m: LocalMesh, inside: impl Fn(&Key) -> bool) {
         let mut remap = Vec::with_capacity(m.keys.len());
         for (i, k) in m.keys.iter().enumerate() {
             let next = self.pos.len() as u32;
-            let g = *self.map.entry(*k).or_insert(next);
+            let g = if inside(k) {
+                next
+            } else {
+                *self.map.entry(*k).or_insert(next)
+            };
             if g == next {
                 self.pos.push(m.pos[i]);
                 self.nrm.push([0.0; 3]);

@@ -288,9 +288,14 @@ where
                 },
             )
             .collect();
-        for unit in outs {
+        for (unit, (b, sub)) in outs.into_iter().zip(&units[start..end]) {
+            // The unit's box in doubled finest-lattice units, the keys' units.
+            let s = kd.scale(b.level);
+            let lo = [0, 1, 2].map(|a| 2 * sub.lo[a] * s[a]);
+            let hi = [0, 1, 2].map(|a| 2 * (sub.hi[a] + 1) * s[a]);
+            let strictly_in = |p: &[i64; 3]| (0..3).all(|a| lo[a] < p[a] && p[a] < hi[a]);
             for (g, m) in global.iter_mut().zip(unit) {
-                g.append(m);
+                g.append(m, |k| strictly_in(&k.a) && strictly_in(&k.b));
             }
         }
         done += cells;
