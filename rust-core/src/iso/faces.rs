@@ -23,6 +23,8 @@ pub(super) struct Scratch {
     lp: FaceLoop,
     buf: Vec<i64>,
     tris: Vec<[FacePt; 3]>,
+    /// Per row: which `+a` faces of the cells inside the block cross (bit `a`).
+    flags: Vec<u8>,
     /// The weld ids of the current face's points.
     ids: Vec<(FacePt, u32)>,
     /// The leaf blocks around the unit, of its level or coarser.
@@ -188,41 +190,112 @@ impl Faces<'_> {
             for y in sub.lo[1]..=sub.hi[1] {
                 let inner_row = lo[1] < y && y < hi[1] && lo[2] < z && z < hi[2];
                 let row = cells.linear_index([sub.lo[0], y, z]);
+                // The row's cells strictly inside the block: which of their `+a` faces cross,
+                // for the whole row at once (their `−a` faces are their lower neighbours').
+                let (x0, x1) = if inner_row {
+                    (sub.lo[0].max(lo[0] + 1), sub.hi[0].min(hi[0] - 1))
+                } else {
+                    (1, 0)
+                };
+                if x0 <= x1 {
+                    let i0 = row + (x0 - sub.lo[0]) as usize;
+                    self.row_crossings(d, i0, (x1 - x0 + 1) as usize, stride, &mut sc.flags);
+                }
                 for x in sub.lo[0]..=sub.hi[0] {
                     let ci = [x, y, z];
                     let i = row + (x - sub.lo[0]) as usize;
+                    if !(x0 <= x && x <= x1) {
+                        self.boundary_cell(d, i, stride, loc, b, ci, sc, out);
+                        continue;
+                    }
+                    let f = sc.flags[(x - x0) as usize];
+                    if f == 0 {
+                        continue;
+                    }
+                    // No finer cell touches the edges of a cell strictly inside the block, so
+                    // its faces are plain quads.
                     let vc: f64 = d[i].into();
-                    // Strictly inside the block no finer cell touches the cell's edges, so its
-                    // faces are plain quads.
-                    let interior = inner_row && lo[0] < x && x < hi[0];
-                    for a in 0..3 {
-                        for up in [true, false] {
-                            let vn = if up && ci[a] < hi[a] {
-                                d[i + stride[a]].into()
-                            } else if !up && ci[a] > lo[a] {
-                                continue; // same block, same level: the lower cell emits
-                            } else {
-                                let (u, v) = ((a + 1) % 3, (a + 2) % 3);
-                                // The finer side emits (no entry); on one level, the lower cell.
-                                match sc.halo[2 * a + up as usize].at(ci[u], ci[v]) {
-                                    Some((vn, nl)) if up || nl < l => vn,
-                                    _ => continue,
-                                }
-                            };
-                            if !self.crosses(vc, vn) {
-                                continue;
-                            }
-                            let r = self.face(l, ci, a, up);
-                            if interior {
-                                sc.lp.corners_only(&r);
-                            } else {
-                                sc.lp.build(loc, &r, &mut sc.buf);
-                            }
-                            let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
-                            self.emit_face(&r, v_plus, v_minus, l, sc, out);
+                    for (a, st) in stride.iter().enumerate() {
+                        if f & (1 << a) != 0 {
+                            let r = self.face(l, ci, a, true);
+                            sc.lp.corners_only(&r);
+                            self.emit_face(&r, d[i + st].into(), vc, l, sc, out);
                         }
                     }
                 }
+            }
+        }
+    }
+
+    /// A cell on the block's boundary: a neighbour in the block is read at a fixed stride,
+    /// one across the block's boundary from the halo, and a face's edges may carry the
+    /// corners of finer cells.
+    #[allow(clippy::too_many_arguments)]
+    fn boundary_cell<T: Copy + Into<f64>>(
+        &self,
+        d: &[T],
+        i: usize,
+        stride: [usize; 3],
+        loc: &mut Loc,
+        b: &Block,
+        ci: [i64; 3],
+        sc: &mut Scratch,
+        out: &mut [LocalMesh],
+    ) {
+        let l = b.level;
+        let (lo, hi) = (b.cells.lo, b.cells.hi);
+        let vc: f64 = d[i].into();
+        for a in 0..3 {
+            for up in [true, false] {
+                let vn = if up && ci[a] < hi[a] {
+                    d[i + stride[a]].into()
+                } else if !up && ci[a] > lo[a] {
+                    continue; // same block, same level: the lower cell emits
+                } else {
+                    let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+                    // The finer side emits (no entry); on one level, the lower cell.
+                    match sc.halo[2 * a + up as usize].at(ci[u], ci[v]) {
+                        Some((vn, nl)) if up || nl < l => vn,
+                        _ => continue,
+                    }
+                };
+                if !self.crosses(vc, vn) {
+                    continue;
+                }
+                let r = self.face(l, ci, a, up);
+                sc.lp.build(loc, &r, &mut sc.buf);
+                let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
+                self.emit_face(&r, v_plus, v_minus, l, sc, out);
+            }
+        }
+    }
+
+    /// For the `n` cells from sample `i` on, each with its three `+a` neighbours in the patch
+    /// (`stride`): bit `a` of `flags[j]` is set where the `+a` face of cell `j` crosses an
+    /// isovalue (one sample `≥ iso`, the other `< iso`). Branch-free, so that it vectorises.
+    fn row_crossings<T: Copy + Into<f64>>(
+        &self,
+        d: &[T],
+        i: usize,
+        n: usize,
+        stride: [usize; 3],
+        flags: &mut Vec<u8>,
+    ) {
+        flags.clear();
+        flags.resize(n, 0);
+        let c = &d[i..i + n];
+        let x = &d[i + 1..i + 1 + n];
+        let y = &d[i + stride[1]..i + stride[1] + n];
+        let z = &d[i + stride[2]..i + stride[2] + n];
+        for &iso in self.isos {
+            let above = |v: T| v.into() >= iso;
+            for (f, ((&c, &x), (&y, &z))) in
+                flags.iter_mut().zip(c.iter().zip(x).zip(y.iter().zip(z)))
+            {
+                let a = above(c);
+                *f |= (a != above(x)) as u8
+                    | ((a != above(y)) as u8) << 1
+                    | ((a != above(z)) as u8) << 2;
             }
         }
     }

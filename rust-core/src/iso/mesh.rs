@@ -9,6 +9,9 @@ use super::lattice::Key;
 use super::IsoMesh;
 use crate::slice::hash::WeldMap;
 
+/// Initial capacity of a unit's weld.
+const POINTS_PER_UNIT: usize = 256;
+
 /// The triangles of one isovalue from one work unit, points welded within the unit.
 #[derive(Default)]
 pub(super) struct LocalMesh {
@@ -24,11 +27,21 @@ pub(super) struct LocalMesh {
 impl LocalMesh {
     /// The unit-local id of the point with key `k` (added at `p` if new).
     pub fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
-        if let Some(&i) = self.map.get(&k) {
+        let next = self.keys.len() as u32;
+        if next == 0 {
+            // A unit with a surface has a few hundred points: start there rather than grow
+            // (and rehash) from nothing; units without one allocate nothing.
+            self.map.reserve(POINTS_PER_UNIT);
+            self.keys.reserve(POINTS_PER_UNIT);
+            self.pos.reserve(POINTS_PER_UNIT);
+            self.nrm.reserve(POINTS_PER_UNIT);
+            self.tris.reserve(2 * POINTS_PER_UNIT);
+            self.level.reserve(2 * POINTS_PER_UNIT);
+        }
+        let i = *self.map.entry(k).or_insert(next);
+        if i != next {
             return i;
         }
-        let i = self.keys.len() as u32;
-        self.map.insert(k, i);
         self.keys.push(k);
         self.pos.push(p);
         self.nrm.push([0.0; 3]);
