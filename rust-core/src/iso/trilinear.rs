@@ -54,7 +54,7 @@ use super::polyhedra::{
     crossing, fitted_gradient, polyhedron, reduce_group, reduce_split_cell, trilinear_gradient,
     PolyScratch, Tri, CUBE_FACES, SP, TV,
 };
-use crate::decompose::Block;
+use crate::decompose::{Block, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox};
 use crate::slice::hash::WeldMap;
@@ -66,9 +66,13 @@ pub(super) struct Scratch {
     buf: Vec<i64>,
     segs: Vec<Rect>,
     tris: Vec<[FacePt; 3]>,
-    /// Levels around and values of the block-boundary lattice vertices met so far (by this
-    /// thread: results only, so reuse across units changes nothing).
+    /// Levels around and values of the lattice points on split cells' faces met so far (by
+    /// this thread: results only, so reuse across units changes nothing).
     cache: WeldMap<VKey, VInfo>,
+    /// The leaf blocks around the current unit, and the leaves just outside each side of its
+    /// block that it reaches, indexed `2a + up` ([`Trilinear::fill_sides`]).
+    near: Vec<Block>,
+    sides: [Side; 6],
     /// The current unit's lattice vertices (its cells' corners, x fastest from `vlo` with
     /// strides 1, `vstride[0]`, `vstride[1]`): value, and the octants around each that hold a
     /// finer leaf ([`Trilinear::corners`]).
@@ -157,6 +161,67 @@ const FACE_OR_EDGE: [u8; 8] = {
 struct VInfo {
     levels: [u16; 8],
     val: f64,
+}
+
+/// The finest cells just outside one side `(a, up)` of a unit's block, at the octants of the
+/// unit's vertices there: per in-plane axis `u = (a+1) % 3`, `w = (a+2) % 3`, position
+/// `2k + e` is the cell `(vlo + k)·s − 1 + e` (the two around the unit's `k`-th vertex);
+/// each entry the level and patch of the leaf holding that cell, `None` outside the domain.
+#[derive(Default)]
+struct Side {
+    cells: Vec<Option<(usize, usize)>>,
+    /// Positions along `u`.
+    nu: usize,
+}
+
+impl Side {
+    fn fill(
+        &mut self,
+        kd: &KdTree,
+        own: &Own,
+        vbox: &IndexBox,
+        a: usize,
+        up: bool,
+        near: &[Block],
+    ) {
+        let s = kd.scale(own.block.level);
+        let (u, w) = ((a + 1) % 3, (a + 2) % 3);
+        let cell = if up { own.hi[a] } else { own.lo[a] - 1 };
+        let n = [u, w].map(|d| 2 * vbox.extent(d) as usize);
+        self.nu = n[0];
+        self.cells.clear();
+        self.cells.resize(n[0] * n[1], None);
+        // Position i along axis d; non-decreasing in i.
+        let at = |d: usize, i: usize| (vbox.lo[d] + (i / 2) as i64) * s[d] - 1 + (i % 2) as i64;
+        // The positions in [from, to) on axis d (index range).
+        let range = |d: usize, len: usize, from: i64, to: i64| {
+            let first = |x: i64| {
+                let (mut lo, mut hi) = (0, len);
+                while lo < hi {
+                    let mid = (lo + hi) / 2;
+                    if at(d, mid) < x {
+                        lo = mid + 1;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                lo
+            };
+            first(from)..first(to)
+        };
+        for nb in near {
+            let sn = kd.scale(nb.level);
+            let blo = [0, 1, 2].map(|d| nb.cells.lo[d] * sn[d]);
+            let bhi = [0, 1, 2].map(|d| (nb.cells.hi[d] + 1) * sn[d]);
+            if !(blo[a] <= cell && cell < bhi[a]) {
+                continue;
+            }
+            let ru = range(u, n[0], blo[u], bhi[u]);
+            for j in range(w, n[1], blo[w], bhi[w]) {
+                self.cells[j * n[0] + ru.start..j * n[0] + ru.end].fill(Some((nb.level, nb.patch)));
+            }
+        }
+    }
 }
 
 /// A finest-lattice vertex as a map key, hashed one word per coordinate.
@@ -312,14 +377,12 @@ impl Trilinear<'_> {
 
     /// The values of the lattice vertices of the unit (the corners of the cells of `sub`)
     /// into `sc.vals`, and per vertex the octants around it that hold a finer leaf into
-    /// `sc.finer`: each vertex is read once, not once per cell corner (up to 8 times, most of
-    /// them hash lookups in the small blocks of real hierarchies). A vertex strictly inside
+    /// `sc.finer`: each vertex is read once, not once per cell corner (up to 8 times). A vertex strictly inside
     /// the block (lo < v ≤ hi) is surrounded by the block's own cells: its patch sample, no
-    /// finer octant. Any other comes through the thread's cache ([`Trilinear::cached_info`]).
+    /// finer octant. Any other is on the block's boundary ([`Trilinear::side_info`]).
     fn corners(&self, loc: &mut Loc, own: &Own, sub: &IndexBox, sc: &mut Scratch) {
         let b = &own.block;
         let l = b.level;
-        let s = loc.kd().scale(l);
         let (lo, hi) = (b.cells.lo, b.cells.hi);
         let vbox = vertex_box(sub);
         sc.vlo = vbox.lo;
@@ -327,6 +390,7 @@ impl Trilinear<'_> {
         sc.vstride = [nx, nx * vbox.extent(1) as usize];
         sc.vals.clear();
         sc.finer.clear();
+        self.fill_sides(loc, own, &vbox, sc);
         let cells = self.h.patch(b.patch).cells;
         let patch_vertices = vertex_box(&cells);
         let data = &self.field.data[b.patch];
@@ -336,14 +400,96 @@ impl Trilinear<'_> {
                 sc.finer.push(0);
                 continue;
             }
-            let vf = [0, 1, 2].map(|a| v[a] * s[a]);
-            let info = self.cached_info(loc, own, &mut sc.cache, vf);
+            let info = self.side_info(loc.kd(), own, &vbox, v, sc);
             let finer = info.levels.iter().enumerate().fold(0u8, |m, (o, &lv)| {
                 m | (u8::from(lv != OUTSIDE && usize::from(lv) > l) << o)
             });
             sc.vals.push(info.val);
             sc.finer.push(finer);
         }
+    }
+
+    /// For every side of the block that the unit's vertex box `vbox` reaches, the leaves
+    /// just outside it ([`Side`]), rasterised from the blocks around the unit (one kd query
+    /// per unit instead of a point location per octant of every boundary vertex).
+    fn fill_sides(&self, loc: &mut Loc, own: &Own, vbox: &IndexBox, sc: &mut Scratch) {
+        let kd = loc.kd();
+        let b = &own.block;
+        let s = kd.scale(b.level);
+        let reaches = |a: usize, up: bool| {
+            if up {
+                vbox.hi[a] == b.cells.hi[a] + 1
+            } else {
+                vbox.lo[a] == b.cells.lo[a]
+            }
+        };
+        if !(0..3).any(|a| reaches(a, false) || reaches(a, true)) {
+            return;
+        }
+        sc.near.clear();
+        kd.touching(
+            [0, 1, 2].map(|a| vbox.lo[a] * s[a] - 1),
+            [0, 1, 2].map(|a| vbox.hi[a] * s[a] + 1),
+            self.max_level,
+            &mut |_, nb| sc.near.push(*nb),
+        );
+        for a in 0..3 {
+            for up in [false, true] {
+                if reaches(a, up) {
+                    let side = &mut sc.sides[2 * a + up as usize];
+                    side.fill(kd, own, vbox, a, up, &sc.near);
+                }
+            }
+        }
+    }
+
+    /// [`Trilinear::vertex_info`] of the unit's vertex `v` (level-`l` index, scale `s`) on
+    /// the block's boundary: its octants in the block are the block's, the others are read
+    /// from the side they lie beyond ([`Trilinear::fill_sides`]).
+    fn side_info(
+        &self,
+        kd: &KdTree,
+        own: &Own,
+        vbox: &IndexBox,
+        v: [i64; 3],
+        sc: &Scratch,
+    ) -> VInfo {
+        let s = kd.scale(own.block.level);
+        let vf = [0, 1, 2].map(|a| v[a] * s[a]);
+        let mut best: Option<(usize, usize)> = None;
+        let mut levels = [OUTSIDE; 8];
+        for (oct, lv) in levels.iter_mut().enumerate() {
+            let bit = [0, 1, 2].map(|a| ((oct >> a) & 1) as i64);
+            let c = [0, 1, 2].map(|a| vf[a] - 1 + bit[a]);
+            let found = match (0..3).find(|&a| c[a] < own.lo[a] || c[a] >= own.hi[a]) {
+                None => Some((own.block.level, own.block.patch)),
+                Some(a) => {
+                    let (u, w) = ((a + 1) % 3, (a + 2) % 3);
+                    let side = &sc.sides[2 * a + usize::from(c[a] >= own.hi[a])];
+                    let iu = 2 * (v[u] - vbox.lo[u]) + bit[u];
+                    let iw = 2 * (v[w] - vbox.lo[w]) + bit[w];
+                    side.cells[iw as usize * side.nu + iu as usize]
+                }
+            };
+            if let Some((level, patch)) = found {
+                *lv = u16::try_from(level).unwrap_or(OUTSIDE - 1).min(OUTSIDE - 1);
+                let better = match best {
+                    None => true,
+                    Some((bl, bp)) => level > bl || (level == bl && patch < bp),
+                };
+                if better {
+                    best = Some((level, patch));
+                }
+            }
+        }
+        let val = match best {
+            Some((bl, p)) => {
+                let sb = kd.scale(bl);
+                self.vertex_sample(p, [0, 1, 2].map(|a| vf[a].div_euclid(sb[a])))
+            }
+            None => f64::NAN,
+        };
+        VInfo { levels, val }
     }
 
     /// The cells of top group `gbox` (at most [`GROUP`] per axis, aligned at its `lo`),
