@@ -18,6 +18,8 @@ use crate::decompose::{Block, KdTree, NodeKind};
 pub(super) struct Leaves {
     pub blocks: Vec<Block>,
     pub own: Vec<(f64, f64)>,
+    /// Per kd node id, the index of its block in `blocks` (`u32::MAX` for other nodes).
+    index: Vec<u32>,
 }
 
 impl Leaves {
@@ -26,14 +28,19 @@ impl Leaves {
         max_level: usize,
         range: &(dyn Fn(&Block) -> (f64, f64) + Sync),
     ) -> Self {
+        let mut index = vec![u32::MAX; kd.nodes().len()];
         let blocks: Vec<Block> = kd
             .blocks(max_level)
             .into_iter()
             .filter(|(_, kind, b)| *kind == NodeKind::Leaf || b.level >= max_level)
-            .map(|(_, _, b)| b)
+            .enumerate()
+            .map(|(i, (id, _, b))| {
+                index[id as usize] = i as u32;
+                b
+            })
             .collect();
         let own = blocks.par_iter().map(range).collect();
-        Leaves { blocks, own }
+        Leaves { blocks, own, index }
     }
 }
 
@@ -292,40 +299,34 @@ pub(super) fn segments(loc: &mut Loc, f: &Rect, side: i64, level: usize, out: &m
 /// touches its closure (itself included). Every value a cell of the block can use — its own
 /// samples, its neighbours' across faces, the lattice vertices on its faces and edges (each
 /// the sample of a leaf touching the vertex), and means of those — lies in it, so a block
-/// whose interval holds no isovalue is skipped without changing the output. Touching pairs
-/// come from a sort-and-sweep along x over the blocks' finest-lattice boxes.
+/// whose interval holds no isovalue is skipped without changing the output. The touching
+/// blocks come from a kd query per block (in parallel; the tree cut at `max_level`, as for
+/// [`Leaves`]), which costs the blocks around it rather than a sweep over all blocks.
 pub(super) fn neighbourhood_ranges(
     kd: &KdTree,
-    blocks: &[Block],
-    own: &[(f64, f64)],
+    max_level: usize,
+    leaves: &Leaves,
 ) -> Vec<(f64, f64)> {
-    let boxes: Vec<([i64; 3], [i64; 3])> = blocks
-        .iter()
+    leaves
+        .blocks
+        .par_iter()
         .map(|b| {
             let s = kd.scale(b.level);
-            (
-                [0, 1, 2].map(|a| b.cells.lo[a] * s[a]),
-                [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * s[a]),
-            )
+            let lo = [0, 1, 2].map(|a| b.cells.lo[a] * s[a]);
+            let hi = [0, 1, 2].map(|a| (b.cells.hi[a] + 1) * s[a]);
+            let mut r = (f64::INFINITY, f64::NEG_INFINITY);
+            kd.touching(lo, hi, max_level, &mut |id, _| {
+                if let Some(&(a, b)) = leaves
+                    .index
+                    .get(id as usize)
+                    .and_then(|&i| leaves.own.get(i as usize))
+                {
+                    r = (r.0.min(a), r.1.max(b));
+                }
+            });
+            r
         })
-        .collect();
-    let mut order: Vec<usize> = (0..blocks.len()).collect();
-    order.sort_by_key(|&i| (boxes[i].0[0], i));
-    let mut out = own.to_vec();
-    for (n, &i) in order.iter().enumerate() {
-        let (lo, hi) = boxes[i];
-        for &j in &order[n + 1..] {
-            let (lo2, hi2) = boxes[j];
-            if lo2[0] > hi[0] {
-                break;
-            }
-            if (0..3).all(|a| lo[a] <= hi2[a] && lo2[a] <= hi[a]) {
-                out[i] = (out[i].0.min(own[j].0), out[i].1.max(own[j].1));
-                out[j] = (out[j].0.min(own[i].0), out[j].1.max(own[i].1));
-            }
-        }
-    }
-    out
+        .collect()
 }
 
 #[cfg(test)]

@@ -236,7 +236,7 @@ where
     S: Default,
     W: Fn(&mut Loc, &mut S, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
 {
-    let near = neighbourhood_ranges(kd, &leaves.blocks, &leaves.own);
+    let near = neighbourhood_ranges(kd, max_level, leaves);
     let mut units: Vec<(Block, IndexBox)> = Vec::new();
     for (&b, (lo, hi)) in leaves.blocks.iter().zip(near) {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
