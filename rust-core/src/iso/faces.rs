@@ -27,8 +27,10 @@ pub(super) struct Scratch {
     flags: Vec<u8>,
     /// The weld ids of the current face's points.
     ids: Vec<(FacePt, u32)>,
-    /// The leaf blocks around the unit, of its level or coarser.
+    /// The leaf blocks around the unit, of its level or coarser, and whether finer leaves
+    /// lie around it too (else no finer cell touches an edge of its faces: all are quads).
     near: Vec<Block>,
+    finer_near: bool,
     /// The unit's neighbours across the block's sides, indexed `2a + up`.
     halo: [Halo; 6],
 }
@@ -82,13 +84,15 @@ impl Faces<'_> {
         let s = self.scale[l];
         let refined_is_finer = l < self.max_level;
         sc.near.clear();
+        sc.finer_near = false;
         kd.touching(
             [0, 1, 2].map(|d| (sub.lo[d] - 1) * s[d]),
             [0, 1, 2].map(|d| (sub.hi[d] + 2) * s[d]),
             l,
             &mut |id, nb| {
-                if !(refined_is_finer && matches!(kd.nodes()[id as usize], KdNode::Refined { .. }))
-                {
+                if refined_is_finer && matches!(kd.nodes()[id as usize], KdNode::Refined { .. }) {
+                    sc.finer_near = true;
+                } else {
                     sc.near.push(*nb);
                 }
             },
@@ -263,7 +267,11 @@ impl Faces<'_> {
                     continue;
                 }
                 let r = self.face(l, ci, a, up);
-                sc.lp.build(loc, &r, &mut sc.buf);
+                if sc.finer_near {
+                    sc.lp.build(loc, &r, &mut sc.buf);
+                } else {
+                    sc.lp.corners_only(&r);
+                }
                 let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
                 self.emit_face(&r, v_plus, v_minus, l, sc, out);
             }
