@@ -156,19 +156,28 @@ impl Faces<'_> {
             }
             let cells = self.h.patch(nb.patch).cells;
             let data = &self.field.data[nb.patch];
-            let same_level = nb.level == l;
+            // The neighbour's cell under side cell (cu, cv) steps by one every k[u] (k[v])
+            // side cells: counted, not divided, per cell.
+            let shape = cells.shape();
+            let step_u = [1, shape[0], shape[0] * shape[1]][u] as usize;
+            let mut c0 = [0; 3];
+            c0[a] = lo[a];
+            c0[u] = olo[u];
             for cv in olo[v]..=ohi[v] {
+                c0[v] = cv;
+                let nc = [0, 1, 2].map(|d| c0[d].div_euclid(k[d]));
+                let mut i = cells.linear_index(nc);
+                let mut left = k[u] - olo[u].rem_euclid(k[u]);
                 let row = halo.nu * (cv - halo.lo[1]) as usize;
-                for cu in olo[u]..=ohi[u] {
-                    let mut c = [0; 3];
-                    c[a] = lo[a];
-                    c[u] = cu;
-                    c[v] = cv;
-                    if !same_level {
-                        c = [0, 1, 2].map(|d| c[d].div_euclid(k[d]));
+                let slots = &mut halo.cells
+                    [row + (olo[u] - halo.lo[0]) as usize..=row + (ohi[u] - halo.lo[0]) as usize];
+                for slot in slots {
+                    *slot = Some((data.get(i), nb.level));
+                    left -= 1;
+                    if left == 0 {
+                        i += step_u;
+                        left = k[u];
                     }
-                    let i = row + (cu - halo.lo[0]) as usize;
-                    halo.cells[i] = Some((data.get(cells.linear_index(c)), nb.level));
                 }
             }
         }

@@ -56,10 +56,12 @@ pub(super) struct Key {
 impl Hash for Key {
     #[inline]
     fn hash<H: Hasher>(&self, state: &mut H) {
-        // One word per coordinate (the derived impl would feed the hasher byte by byte).
-        for x in self.a.iter().chain(self.b.iter()) {
-            state.write_u64(*x as u64);
-        }
+        // One word per end, its coordinates folded in at 21-bit offsets (the derived impl
+        // would feed the hasher byte by byte, and a word per coordinate costs six rounds):
+        // distinct keys may share the words, which equality then tells apart.
+        let fold = |p: &[i64; 3]| (p[0] as u64) ^ ((p[1] as u64) << 21) ^ ((p[2] as u64) << 42);
+        state.write_u64(fold(&self.a));
+        state.write_u64(fold(&self.b));
     }
 }
 
