@@ -231,8 +231,7 @@ impl Faces<'_> {
                     for (a, st) in stride.iter().enumerate() {
                         if f & (1 << a) != 0 {
                             let r = self.face(l, ci, a, true);
-                            sc.lp.corners_only(&r);
-                            self.emit_face(&r, d[i + st].into(), vc, l, sc, out);
+                            self.emit_quad(&r, d[i + st].into(), vc, l, out);
                         }
                     }
                 }
@@ -276,13 +275,13 @@ impl Faces<'_> {
                     continue;
                 }
                 let r = self.face(l, ci, a, up);
+                let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
                 if sc.finer_near {
                     sc.lp.build(loc, &r, &mut sc.buf);
+                    self.emit_face(&r, v_plus, v_minus, l, sc, out);
                 } else {
-                    sc.lp.corners_only(&r);
+                    self.emit_quad(&r, v_plus, v_minus, l, out);
                 }
-                let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
-                self.emit_face(&r, v_plus, v_minus, l, sc, out);
             }
         }
     }
@@ -337,6 +336,40 @@ impl Faces<'_> {
         r.lo = [ci[u] * s[u], ci[v] * s[v]];
         r.hi = [(ci[u] + 1) * s[u], (ci[v] + 1) * s[v]];
         r
+    }
+
+    /// [`Self::emit_face`] of a face without points inside its edges, a plain quad: the two
+    /// triangles [`triangulate`] gives it (the fan from `c00`), its points added in the order
+    /// those triangles first use them, without the face loop.
+    fn emit_quad(&self, r: &Rect, v_plus: f64, v_minus: f64, level: usize, out: &mut [LocalMesh]) {
+        let keys = [
+            r.vertex(r.lo[0], r.lo[1]),
+            r.vertex(r.hi[0], r.lo[1]),
+            r.vertex(r.hi[0], r.hi[1]),
+            r.vertex(r.lo[0], r.hi[1]),
+        ]
+        .map(|x| x.map(|c| 2 * c));
+        for (ii, &iso) in self.isos.iter().enumerate() {
+            let plus_above = v_plus >= iso;
+            if plus_above == (v_minus >= iso) {
+                continue;
+            }
+            let mesh = &mut out[ii];
+            let mut n = [0.0; 3];
+            n[r.a] = if plus_above { 1.0 } else { -1.0 };
+            let (order, tris) = if plus_above {
+                ([0, 1, 2, 3], [[0, 1, 2], [0, 2, 3]])
+            } else {
+                ([0, 2, 1, 3], [[0, 2, 1], [0, 3, 2]])
+            };
+            let mut ids = [0u32; 4];
+            for j in order {
+                ids[j] = mesh.point(Key::point(keys[j]), self.pos.at(keys[j]));
+            }
+            for t in tris {
+                mesh.triangle_of(t.map(|j| ids[j]), n, level);
+            }
+        }
     }
 
     /// Triangulates face `r` (its boundary in `sc.lp`) and emits it for every isovalue

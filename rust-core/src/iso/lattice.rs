@@ -204,18 +204,6 @@ impl FaceLoop {
         self.pts
             .extend(buf.iter().rev().map(|&t| r.vertex(r.lo[0], t)));
     }
-
-    /// The 4 plain corners of `r` (a face whose edges are known to hold no other vertex).
-    pub fn corners_only(&mut self, r: &Rect) {
-        self.pts.clear();
-        self.pts.extend([
-            r.vertex(r.lo[0], r.lo[1]),
-            r.vertex(r.hi[0], r.lo[1]),
-            r.vertex(r.hi[0], r.hi[1]),
-            r.vertex(r.lo[0], r.hi[1]),
-        ]);
-        self.corners = [0, 1, 2, 3];
-    }
 }
 
 /// A vertex of a face triangle: a lattice vertex (finest units) or the face's centre.
@@ -347,8 +335,15 @@ mod tests {
             lo: [0, 0],
             hi: [2, 2],
         };
-        let mut lp = FaceLoop::default();
-        lp.corners_only(&r);
+        let lp = face(
+            vec![
+                r.vertex(r.lo[0], r.lo[1]),
+                r.vertex(r.hi[0], r.lo[1]),
+                r.vertex(r.hi[0], r.hi[1]),
+                r.vertex(r.lo[0], r.hi[1]),
+            ],
+            [0, 1, 2, 3],
+        );
         let mut t = Vec::new();
         triangulate(&lp, &mut t);
         let c00 = FacePt::Lattice([0, 0, 0]);
