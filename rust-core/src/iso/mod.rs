@@ -66,6 +66,7 @@ mod trilinear;
 use rayon::prelude::*;
 
 use crate::decompose::{Block, KdTree};
+use crate::interp::canonical::vertex_box;
 use crate::interp::cell_to_vertex;
 use crate::model::{Centering, IndexBox, Samples};
 use crate::Error;
@@ -202,19 +203,32 @@ fn vertex_path(
 }
 
 /// Smallest and largest sample of the cells (or, with `vertices`, the cell vertices) of
-/// `part` in a patch with box `patch`.
+/// `part` in a patch with box `patch`, row by row over the patch's array.
 fn sample_range(data: &Samples, patch: &IndexBox, part: &IndexBox, vertices: bool) -> (f64, f64) {
-    let grow = |b: &IndexBox| IndexBox::new(b.lo, b.hi.map(|x| x + 1));
     let (whole, part) = if vertices {
-        (grow(patch), grow(part))
+        (vertex_box(patch), vertex_box(part))
     } else {
         (*patch, *part)
     };
-    part.cells()
-        .map(|c| data.get(whole.linear_index(c)))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
+    match data {
+        Samples::F32(d) => rows_range(d, &whole, &part),
+        Samples::F64(d) => rows_range(d, &whole, &part),
+    }
+}
+
+fn rows_range<T: Copy + Into<f64>>(d: &[T], whole: &IndexBox, part: &IndexBox) -> (f64, f64) {
+    let n = part.extent(0) as usize;
+    let mut r = (f64::INFINITY, f64::NEG_INFINITY);
+    for z in part.lo[2]..=part.hi[2] {
+        for y in part.lo[1]..=part.hi[1] {
+            let i = whole.linear_index([part.lo[0], y, z]);
+            r = d[i..i + n].iter().fold(r, |(a, b), &v| {
+                let v: f64 = v.into();
+                (a.min(v), b.max(v))
+            });
+        }
+    }
+    r
 }
 
 /// Cells per work unit: enough to amortise the per-unit weld map, small enough to balance.
