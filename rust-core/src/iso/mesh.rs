@@ -7,7 +7,14 @@
 
 use super::lattice::Key;
 use super::IsoMesh;
-use crate::slice::hash::WeldMap;
+use crate::slice::hash::{WeldHasher, WeldMap};
+use hashbrown::HashTable;
+use std::hash::BuildHasher;
+
+#[inline]
+fn key_hash(k: &Key) -> u64 {
+    std::hash::BuildHasherDefault::<WeldHasher>::default().hash_one(k)
+}
 
 /// Initial capacity of a unit's weld.
 const POINTS_PER_UNIT: usize = 256;
@@ -15,7 +22,8 @@ const POINTS_PER_UNIT: usize = 256;
 /// The triangles of one isovalue from one work unit, points welded within the unit.
 #[derive(Default)]
 pub(super) struct LocalMesh {
-    map: WeldMap<Key, u32>,
+    /// Ids into `keys`, hashed by their key.
+    map: HashTable<u32>,
     keys: Vec<Key>,
     pos: Vec<[f64; 3]>,
     /// Sum of the field-derived unit normals (gradient or face normal) of incident triangles.
@@ -31,17 +39,21 @@ impl LocalMesh {
         if next == 0 {
             // A unit with a surface has a few hundred points: start there rather than grow
             // (and rehash) from nothing; units without one allocate nothing.
-            self.map.reserve(POINTS_PER_UNIT);
+            self.map.reserve(POINTS_PER_UNIT, |_| 0); // empty: nothing to rehash
             self.keys.reserve(POINTS_PER_UNIT);
             self.pos.reserve(POINTS_PER_UNIT);
             self.nrm.reserve(POINTS_PER_UNIT);
             self.tris.reserve(2 * POINTS_PER_UNIT);
             self.level.reserve(2 * POINTS_PER_UNIT);
         }
-        let i = *self.map.entry(k).or_insert(next);
-        if i != next {
+        let h = key_hash(&k);
+        let keys = &self.keys;
+        if let Some(&i) = self.map.find(h, |&i| keys[i as usize] == k) {
             return i;
         }
+        self.map
+            .insert_unique(h, next, |&i| key_hash(&keys[i as usize]));
+        let i = next;
         self.keys.push(k);
         self.pos.push(p);
         self.nrm.push([0.0; 3]);
