@@ -23,7 +23,7 @@ pub(super) struct Scratch {
     lp: FaceLoop,
     buf: Vec<i64>,
     tris: Vec<[FacePt; 3]>,
-    /// Per row: which `+a` faces of the cells inside the block cross (bit `a`).
+    /// Per cell of the unit: which of its faces cross (bit `2a` for `+a`, `2a + 1` for `−a`).
     flags: Vec<u8>,
     /// The weld ids of the current face's points.
     ids: Vec<(FacePt, u32)>,
@@ -183,8 +183,12 @@ impl Faces<'_> {
         }
     }
 
-    /// [`Self::unit`] on the patch's samples `d`, monomorphised per precision. A neighbour in
-    /// the block is read at a fixed stride, one across the block's boundary from the halo.
+    /// [`Self::unit`] on the patch's samples `d`, monomorphised per precision, in two passes.
+    /// First the faces that cross an isovalue are flagged per cell (bit `2a` for `+a`,
+    /// `2a + 1` for `−a`): a neighbour in the block is read at a fixed stride, row by row
+    /// without branches, one across the block's boundary from the halo. Then the flagged
+    /// faces are emitted cell by cell in raster order (x fastest), each cell's in the order
+    /// `+x, −x, +y, −y, +z, −z`.
     fn unit_in<T: Copy + Into<f64>>(
         &self,
         d: &[T],
@@ -199,119 +203,106 @@ impl Faces<'_> {
         let nx = cells.extent(0) as usize;
         let stride = [1, nx, nx * cells.extent(1) as usize];
         let (lo, hi) = (b.cells.lo, b.cells.hi);
+        let ext = [0, 1, 2].map(|a| sub.extent(a) as usize);
+        let flag_index = |c: [i64; 3]| {
+            let k = [0, 1, 2].map(|a| (c[a] - sub.lo[a]) as usize);
+            k[0] + ext[0] * (k[1] + ext[1] * k[2])
+        };
+        let mut flags = std::mem::take(&mut sc.flags);
+        flags.clear();
+        flags.resize(ext[0] * ext[1] * ext[2], 0);
+        // Faces to neighbours in the block (the `−a` ones are the lower cells' `+a` faces).
+        let nx_in = (sub.hi[0].min(hi[0] - 1) - sub.lo[0] + 1).max(0) as usize;
         for z in sub.lo[2]..=sub.hi[2] {
             for y in sub.lo[1]..=sub.hi[1] {
-                let inner_row = lo[1] < y && y < hi[1] && lo[2] < z && z < hi[2];
-                let row = cells.linear_index([sub.lo[0], y, z]);
-                // The row's cells strictly inside the block: which of their `+a` faces cross,
-                // for the whole row at once (their `−a` faces are their lower neighbours').
-                let (x0, x1) = if inner_row {
-                    (sub.lo[0].max(lo[0] + 1), sub.hi[0].min(hi[0] - 1))
-                } else {
-                    (1, 0)
-                };
-                if x0 <= x1 {
-                    let i0 = row + (x0 - sub.lo[0]) as usize;
-                    self.row_crossings(d, i0, (x1 - x0 + 1) as usize, stride, &mut sc.flags);
+                let i = cells.linear_index([sub.lo[0], y, z]);
+                let k = flag_index([sub.lo[0], y, z]);
+                let f = &mut flags[k..k + ext[0]];
+                self.mark(&mut f[..nx_in], &d[i..], &d[i + 1..], 0);
+                if y < hi[1] {
+                    self.mark(f, &d[i..], &d[i + stride[1]..], 2);
                 }
-                for x in sub.lo[0]..=sub.hi[0] {
-                    let ci = [x, y, z];
-                    let i = row + (x - sub.lo[0]) as usize;
-                    if !(x0 <= x && x <= x1) {
-                        self.boundary_cell(d, i, stride, loc, b, ci, sc, out);
-                        continue;
-                    }
-                    let f = sc.flags[(x - x0) as usize];
-                    if f == 0 {
-                        continue;
-                    }
-                    // No finer cell touches the edges of a cell strictly inside the block, so
-                    // its faces are plain quads.
-                    let vc: f64 = d[i].into();
-                    for (a, st) in stride.iter().enumerate() {
-                        if f & (1 << a) != 0 {
-                            let r = self.face(l, ci, a, true);
-                            self.emit_quad(&r, d[i + st].into(), vc, l, out);
+                if z < hi[2] {
+                    self.mark(f, &d[i..], &d[i + stride[2]..], 4);
+                }
+            }
+        }
+        // Faces across the block's sides: the finer side emits (no entry), on one level the
+        // lower cell.
+        for a in 0..3 {
+            let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+            for up in [true, false] {
+                let w = if up { hi[a] } else { lo[a] };
+                if (up && sub.hi[a] != w) || (!up && sub.lo[a] != w) {
+                    continue;
+                }
+                let halo = &sc.halo[2 * a + usize::from(up)];
+                for cv in sub.lo[v]..=sub.hi[v] {
+                    for cu in sub.lo[u]..=sub.hi[u] {
+                        let mut c = [0; 3];
+                        c[a] = w;
+                        c[u] = cu;
+                        c[v] = cv;
+                        if let Some((vn, nl)) = halo.at(cu, cv) {
+                            if (up || nl < l) && self.crosses(d[cells.linear_index(c)].into(), vn) {
+                                flags[flag_index(c)] |= 1 << (2 * a + usize::from(!up));
+                            }
                         }
                     }
                 }
             }
         }
-    }
-
-    /// A cell on the block's boundary: a neighbour in the block is read at a fixed stride,
-    /// one across the block's boundary from the halo, and a face's edges may carry the
-    /// corners of finer cells.
-    #[allow(clippy::too_many_arguments)]
-    fn boundary_cell<T: Copy + Into<f64>>(
-        &self,
-        d: &[T],
-        i: usize,
-        stride: [usize; 3],
-        loc: &mut Loc,
-        b: &Block,
-        ci: [i64; 3],
-        sc: &mut Scratch,
-        out: &mut [LocalMesh],
-    ) {
-        let l = b.level;
-        let (lo, hi) = (b.cells.lo, b.cells.hi);
-        let vc: f64 = d[i].into();
-        for a in 0..3 {
-            for up in [true, false] {
-                let vn = if up && ci[a] < hi[a] {
-                    d[i + stride[a]].into()
-                } else if !up && ci[a] > lo[a] {
-                    continue; // same block, same level: the lower cell emits
-                } else {
-                    let (u, v) = ((a + 1) % 3, (a + 2) % 3);
-                    // The finer side emits (no entry); on one level, the lower cell.
-                    match sc.halo[2 * a + up as usize].at(ci[u], ci[v]) {
-                        Some((vn, nl)) if up || nl < l => vn,
-                        _ => continue,
+        for (k, &f) in flags.iter().enumerate() {
+            if f == 0 {
+                continue;
+            }
+            let ci = [
+                sub.lo[0] + (k % ext[0]) as i64,
+                sub.lo[1] + ((k / ext[0]) % ext[1]) as i64,
+                sub.lo[2] + (k / (ext[0] * ext[1])) as i64,
+            ];
+            let i = cells.linear_index(ci);
+            let vc: f64 = d[i].into();
+            // No finer cell touches the edges of a cell strictly inside the block (or of any
+            // cell of a unit without finer leaves around it), so its faces are plain quads.
+            let plain = !sc.finer_near || (0..3).all(|a| lo[a] < ci[a] && ci[a] < hi[a]);
+            for a in 0..3 {
+                let (u, v) = ((a + 1) % 3, (a + 2) % 3);
+                for up in [true, false] {
+                    if f & (1 << (2 * a + usize::from(!up))) == 0 {
+                        continue;
                     }
-                };
-                if !self.crosses(vc, vn) {
-                    continue;
-                }
-                let r = self.face(l, ci, a, up);
-                let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
-                if sc.finer_near {
-                    sc.lp.build(loc, &r, &mut sc.buf);
-                    self.emit_face(&r, v_plus, v_minus, l, sc, out);
-                } else {
-                    self.emit_quad(&r, v_plus, v_minus, l, out);
+                    let vn = if up && ci[a] < hi[a] {
+                        d[i + stride[a]].into()
+                    } else {
+                        match sc.halo[2 * a + usize::from(up)].at(ci[u], ci[v]) {
+                            Some((vn, _)) => vn,
+                            None => continue, // flagged only with an entry
+                        }
+                    };
+                    let r = self.face(l, ci, a, up);
+                    let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
+                    if plain {
+                        self.emit_quad(&r, v_plus, v_minus, l, out);
+                    } else {
+                        sc.lp.build(loc, &r, &mut sc.buf);
+                        self.emit_face(&r, v_plus, v_minus, l, sc, out);
+                    }
                 }
             }
         }
+        sc.flags = flags;
     }
 
-    /// For the `n` cells from sample `i` on, each with its three `+a` neighbours in the patch
-    /// (`stride`): bit `a` of `flags[j]` is set where the `+a` face of cell `j` crosses an
-    /// isovalue (one sample `≥ iso`, the other `< iso`). Branch-free, so that it vectorises.
-    fn row_crossings<T: Copy + Into<f64>>(
-        &self,
-        d: &[T],
-        i: usize,
-        n: usize,
-        stride: [usize; 3],
-        flags: &mut Vec<u8>,
-    ) {
-        flags.clear();
-        flags.resize(n, 0);
-        let c = &d[i..i + n];
-        let x = &d[i + 1..i + 1 + n];
-        let y = &d[i + stride[1]..i + stride[1] + n];
-        let z = &d[i + stride[2]..i + stride[2] + n];
+    /// Sets bit `bit` of `f[j]` where samples `c[j]` and `n[j]` lie on different sides of an
+    /// isovalue (one `≥ iso`, the other `< iso`), for every `j < f.len()`. Branch-free, so
+    /// that it vectorises.
+    fn mark<T: Copy + Into<f64>>(&self, f: &mut [u8], c: &[T], n: &[T], bit: u8) {
+        let m = f.len();
+        let (c, n) = (&c[..m], &n[..m]);
         for &iso in self.isos {
-            let above = |v: T| v.into() >= iso;
-            for (f, ((&c, &x), (&y, &z))) in
-                flags.iter_mut().zip(c.iter().zip(x).zip(y.iter().zip(z)))
-            {
-                let a = above(c);
-                *f |= (a != above(x)) as u8
-                    | ((a != above(y)) as u8) << 1
-                    | ((a != above(z)) as u8) << 2;
+            for ((f, &c), &n) in f.iter_mut().zip(c).zip(n) {
+                *f |= u8::from((c.into() >= iso) != (n.into() >= iso)) << bit;
             }
         }
     }
