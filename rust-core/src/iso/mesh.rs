@@ -16,8 +16,8 @@ fn key_hash(k: &Key) -> u64 {
     std::hash::BuildHasherDefault::<WeldHasher>::default().hash_one(k)
 }
 
-/// Initial capacity of a unit's weld.
-const POINTS_PER_UNIT: usize = 256;
+/// Initial capacity of a unit's weld, in points.
+const POINTS_PER_UNIT: usize = 64;
 
 /// The triangles of one isovalue from one work unit, points welded within the unit.
 #[derive(Default)]
@@ -37,8 +37,10 @@ impl LocalMesh {
     pub fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
         let next = self.keys.len() as u32;
         if next == 0 {
-            // A unit with a surface has a few hundred points: start there rather than grow
-            // (and rehash) from nothing; units without one allocate nothing.
+            // Start with room for a small surface rather than grow (and rehash) from nothing;
+            // units without one allocate nothing. Not more: every unit's buffers live until
+            // the weld, and reserving hundreds of points each cost more in page faults than
+            // the growth it saved.
             self.map.reserve(POINTS_PER_UNIT, |_| 0); // empty: nothing to rehash
             self.keys.reserve(POINTS_PER_UNIT);
             self.pos.reserve(POINTS_PER_UNIT);
