@@ -93,6 +93,17 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
     b.build()
 }
 
+/// A cell of a patch or of the ring around it, as the vertices of the patch see it.
+#[derive(Clone, Copy)]
+enum RingCell {
+    /// A leaf cell of the patch's level, with its sample.
+    Leaf(f64),
+    /// Outside the domain.
+    Outside,
+    /// Covered by a finer level, or in a leaf of another level.
+    Other,
+}
+
 struct Resampler<'a> {
     kd: &'a KdTree,
     field: &'a Field,
@@ -165,33 +176,51 @@ impl Resampler<'_> {
             Some(sum / 8.0)
         };
         // The patch's cells and the ring of cells around it: the sample of each that is a
-        // leaf cell of level l, None where it is covered, outside the domain or in a leaf of
-        // another level. A located level-l leaf block holds whole level-l cells, so the cell
-        // is a leaf for every vertex it touches.
+        // leaf cell of level l, or that it lies outside the domain, or in neither case that it
+        // is covered or in a leaf of another level. A located level-l leaf block holds whole
+        // level-l cells, so the cell is a leaf for every vertex it touches.
         let grown = IndexBox::new(cells.lo.map(|x| x - 1), cells.hi.map(|x| x + 1));
         let s = self.kd.scale(l);
         let mut loc = Locator::new(self.kd, self.finest);
-        let leaves: Vec<Option<f64>> = grown
+        let leaves: Vec<RingCell> = grown
             .cells()
             .map(|c| {
                 if cells.contains_cell(c) {
                     let i = cells.linear_index(c);
-                    (!covered[i]).then(|| self.field.data[pid].get(i))
+                    if covered[i] {
+                        RingCell::Other
+                    } else {
+                        RingCell::Leaf(self.field.data[pid].get(i))
+                    }
                 } else {
-                    loc.locate([0, 1, 2].map(|a| c[a] * s[a]))
-                        .filter(|b| b.level == l && b.cells.contains_cell(c))
-                        .map(|b| self.cell_sample(b.patch, c))
+                    match loc.locate([0, 1, 2].map(|a| c[a] * s[a])) {
+                        None => RingCell::Outside,
+                        Some(b) if b.level == l && b.cells.contains_cell(c) => {
+                            RingCell::Leaf(self.cell_sample(b.patch, c))
+                        }
+                        Some(_) => RingCell::Other,
+                    }
                 }
             })
             .collect();
         let in_ring = octant_offsets(&grown);
+        // Eq. 5.1 where every cell around v inside the domain is a level-l leaf: their mean,
+        // in octant order (on the root boundary the ones outside are skipped, as the general
+        // path does).
         let same_level = |v: [i64; 3]| {
             let base = grown.linear_index(octant_cell(v, 0));
-            let mut sum = 0.0;
+            let (mut sum, mut n) = (0.0, 0u32);
             for &o in &in_ring {
-                sum += leaves[base + o]?;
+                match leaves[base + o] {
+                    RingCell::Leaf(x) => {
+                        sum += x;
+                        n += 1;
+                    }
+                    RingCell::Outside => {}
+                    RingCell::Other => return None,
+                }
             }
-            Some(sum / 8.0)
+            (n > 0).then(|| sum / f64::from(n))
         };
         let shape = vb.shape();
         let plane = (shape[0] * shape[1]) as usize;
