@@ -6,12 +6,15 @@ all routes alike), triangles, and
 open edges away from the domain boundary after merging coincident points (cracks), and the
 "marching cubes reference": VTK's per-block triangles whose centroid lies in a cell not
 covered by a finer level, i.e. plain marching cubes on the leaf cells (what the triangle
-overhead of the crack-free routes is measured against). Two more routes keep their
+overhead of the crack-free routes is measured against). Three more routes keep their
 pipeline across calls, as ParaView does while the isovalue moves: samrvis's vtkSAMRContour
-(Smooth) keeps its converted input and resampling, VTK's route keeps each block's
-vtkCellDataToPointData output; each call alternates between the 0.45 and 0.55 quantiles.
+(Faces, and Smooth) keeps its converted input (and resampling), VTK's route keeps each
+block's vtkCellDataToPointData output; each call alternates between the 0.45 and 0.55
+quantiles.
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_contour.py
+
+With RAYON_NUM_THREADS=1 every samrvis route runs on one core (VTK's always does).
 """
 
 import itertools
@@ -116,14 +119,15 @@ def samrvis_route(reader, field, iso, mode):
     return run
 
 
-def samrvis_new_isovalue(reader, field, isos):
-    """One vtkSAMRContour (Smooth) kept across calls, as in ParaView when the isovalue moves:
-    each call sets the next of `isos` and updates (the converted input and its resampling are
-    kept)."""
+def samrvis_new_isovalue(reader, field, isos, smooth):
+    """One vtkSAMRContour kept across calls, as in ParaView when the isovalue moves: each call
+    sets the next of `isos` and updates (the converted input, and for Smooth its resampling,
+    are kept)."""
     c = samrvis.vtkSAMRContour()
     c.SetInputConnection(reader.GetOutputPort())
     c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, field)
-    c.SetModeToSmooth()
+    if smooth:
+        c.SetModeToSmooth()
     values = itertools.cycle(isos)
 
     def run():
@@ -182,7 +186,8 @@ def main():
         isos = [quantile(amr, field, 0.45), quantile(amr, field, 0.55)]
         if isos[0] == isos[1]:
             isos[1] = isos[0] + 1e-6 * max(abs(isos[0]), 1e-30)
-        routes.append(("samrvis smooth, new isovalue (kept filter)", samrvis_new_isovalue(reader, field, isos)))
+        routes.append(("samrvis faces, new isovalue (kept filter)", samrvis_new_isovalue(reader, field, isos, False)))
+        routes.append(("samrvis smooth, new isovalue (kept filter)", samrvis_new_isovalue(reader, field, isos, True)))
         routes.append(("VTK per block, new isovalue (kept pipeline)", vtk_new_isovalue(amr, field, isos)))
         best, polys = best_of_interleaved(routes)
         for label, _ in routes:

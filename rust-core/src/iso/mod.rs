@@ -233,8 +233,12 @@ fn rows_range<T: Copy + Into<f64>>(d: &[T], whole: &IndexBox, part: &IndexBox) -
 
 /// Cells per work unit: enough to amortise the per-unit weld map, small enough to balance.
 const UNIT_CELLS: u64 = 4096;
-/// Progress reports (and abort checks) per run.
+/// Progress reports (and abort checks) per run, at most.
 const CHUNKS: u64 = 32;
+/// Cells per progress chunk, at least: each chunk is a parallel call that wakes the threads and
+/// waits for them (some 10 µs), which small data would otherwise pay 32 times for reports
+/// nobody sees.
+const MIN_CHUNK_CELLS: u64 = 1 << 18;
 
 /// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
 /// on them in parallel chunks, and welds the unit meshes in unit order.
@@ -274,7 +278,7 @@ where
         }
     }
     let total: u64 = units.iter().map(|u| u.1.num_cells()).sum::<u64>().max(1);
-    let per_chunk = total.div_ceil(CHUNKS);
+    let per_chunk = total.div_ceil(CHUNKS).max(MIN_CHUNK_CELLS);
     // A chunk also holds a few units per thread: one unit per chunk (small data, whose units
     // are bigger than a 1/CHUNKS share) would run the threads one at a time. Chunks only pace
     // the progress reports; the units and their welding order fix the output.
