@@ -123,25 +123,44 @@ impl GlobalMesh {
         self.pos.len()
     }
 
+    pub fn num_triangles(&self) -> usize {
+        self.tris.len()
+    }
+
     /// Moves the weld into `out` (after the points already there), with isovalue `iso`.
     /// Normals: the normalised sum of the field normals; where that sum cancels, the
     /// normalised sum of the incident triangles' area vectors.
     pub fn finish_into(self, iso: f64, out: &mut IsoMesh) {
         let base = out.points.len() as u32;
-        let mut geo = vec![[0.0f64; 3]; self.pos.len()];
-        for t in &self.tris {
-            let [a, b, c] = t.map(|i| self.pos[i as usize]);
-            let n = cross(sub(b, a), sub(c, a));
-            for &i in t {
-                add(&mut geo[i as usize], n);
+        let first = out.normals.len();
+        out.normals
+            .extend(self.nrm.iter().map(|&n| unit(n).unwrap_or([0.0; 3])));
+        // The area vectors only where the field normals cancel (rare): summed over the
+        // incident triangles in triangle order, as for every point.
+        let cancelled: Vec<bool> = out.normals[first..]
+            .iter()
+            .map(|n| *n == [0.0; 3])
+            .collect();
+        if cancelled.contains(&true) {
+            let mut geo = vec![[0.0f64; 3]; self.pos.len()];
+            for t in &self.tris {
+                if !t.iter().any(|&i| cancelled[i as usize]) {
+                    continue;
+                }
+                let [a, b, c] = t.map(|i| self.pos[i as usize]);
+                let n = cross(sub(b, a), sub(c, a));
+                for &i in t {
+                    add(&mut geo[i as usize], n);
+                }
+            }
+            for (i, g) in geo.iter().enumerate() {
+                if cancelled[i] {
+                    out.normals[first + i] = unit(*g).unwrap_or([0.0; 3]);
+                }
             }
         }
         out.points.extend_from_slice(&self.pos);
         out.values.extend(std::iter::repeat_n(iso, self.pos.len()));
-        for (n, g) in self.nrm.iter().zip(&geo) {
-            out.normals
-                .push(unit(*n).or_else(|| unit(*g)).unwrap_or([0.0; 3]));
-        }
         out.triangles
             .extend(self.tris.iter().map(|t| t.map(|i| i + base)));
         out.level.extend(self.level);

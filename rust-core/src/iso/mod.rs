@@ -329,6 +329,12 @@ where
             "the isosurface has {n} points, more than 32-bit indices can address"
         )));
     }
+    let t: usize = global.iter().map(|g| g.num_triangles()).sum();
+    mesh.points.reserve_exact(n);
+    mesh.normals.reserve_exact(n);
+    mesh.values.reserve_exact(n);
+    mesh.triangles.reserve_exact(t);
+    mesh.level.reserve_exact(t);
     for (g, &iso) in global.into_iter().zip(isovalues) {
         g.finish_into(iso, &mut mesh);
     }
