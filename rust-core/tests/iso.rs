@@ -407,7 +407,8 @@ fn output_does_not_depend_on_the_thread_count() {
 
 #[test]
 fn progress_is_reported_and_abort_stops() {
-    let h = &hierarchies()[0];
+    // The largest of the set (1.1 M cells): small data makes a single progress step.
+    let h = &hierarchies()[3];
     let kd = KdTree::build(h).unwrap();
     let isos = isovalues(h, "vertex", 2);
     let main = std::thread::current().id();

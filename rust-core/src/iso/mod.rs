@@ -238,7 +238,7 @@ const CHUNKS: u64 = 32;
 /// Cells per progress chunk, at least: each chunk is a parallel call that wakes the threads and
 /// waits for them (some 10 µs), which small data would otherwise pay 32 times for reports
 /// nobody sees.
-const MIN_CHUNK_CELLS: u64 = 1 << 18;
+const MIN_CHUNK_CELLS: u64 = 1 << 16;
 
 /// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
 /// on them in parallel chunks, and welds the unit meshes in unit order.
