@@ -8,6 +8,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkInformation.h"
 #include "vtkNew.h"
@@ -19,6 +20,7 @@
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -380,13 +382,12 @@ void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<do
   const vtkIdType numCells = offsets
     ? (offsets->empty() ? 0 : static_cast<vtkIdType>(offsets->size() - 1))
     : static_cast<vtkIdType>(connectivity.size() / 3);
+  vtkNew<vtkDoubleArray> coords;
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(numPoints);
+  std::copy(points.begin(), points.begin() + 3 * numPoints, coords->GetPointer(0));
   vtkNew<vtkPoints> pts;
-  pts->SetDataTypeToDouble();
-  pts->SetNumberOfPoints(numPoints);
-  for (vtkIdType i = 0; i < numPoints; ++i)
-  {
-    pts->SetPoint(i, points.data() + 3 * i);
-  }
+  pts->SetData(coords);
   vtkNew<vtkIdTypeArray> off;
   off->SetNumberOfValues(numCells + 1);
   for (vtkIdType i = 0; i <= numCells; ++i)
