@@ -24,6 +24,9 @@ the routes
                       raycaster of your own on the finest-level grid", at the same sample
                       distance as the hierarchy's finest level (half its spacing); axes
                       with more than FLAT_CAP finest cells (Enzo: 2048) are capped there
+  cost                samrvis fixed and flat in one process, their frames interleaved
+                      (COST_ROUNDS rounds, the best frame of each): the cost-per-sample
+                      comparison without the noise of measuring in two processes
 
 are measured:
 
@@ -84,6 +87,8 @@ SIZE = 512
 # Most cells per axis of the flat route's grid (Enzo's finest level is 2048³).
 FLAT_CAP = 128
 REPEAT = 7
+# Rounds of the interleaved cost-per-sample route (one frame of each pipeline per round).
+COST_ROUNDS = 15
 # Fresh pipelines per first-image measurement (the best counts): samrvis always, VTK for
 # N <= FIRST_REPEAT_MAX_N (a 256³ resample takes 20-30 s; its ratios are in the hundreds).
 FIRST_REPEAT = 3
@@ -114,6 +119,7 @@ ROUTES = {
     "vtk_128": "VTK resample 128³ + FixedPoint",
     "vtk_256": "VTK resample 256³ + FixedPoint",
     "flat": "samrvis flat (finest-level grid, one level)",
+    "cost": "samrvis fixed and flat in one process, frames interleaved",
 }
 
 
@@ -228,37 +234,54 @@ def resample(amr, samples, to_nodes):
 # --------------------------------------------------------------------------- routes
 
 
-def run_samrvis(ctx, amr_input, configure):
-    """Fresh vtkSAMRVolumeMapper on `amr_input` (a reader port or a data object); the first
-    image is the best of FIRST_REPEAT fresh mappers, the frames those of the last."""
+def samrvis_pipeline(ctx, amr_input, configure):
+    """A fresh vtkSAMRVolumeMapper on `amr_input` (an algorithm), set up by `configure`, and a
+    function rendering one frame of the benchmark's view into the returned vtkImageData."""
     import samrvis
 
     vtk = _vtk()
+    mapper = samrvis.vtkSAMRVolumeMapper()
+    mapper.SetInputConnection(amr_input.GetOutputPort())
+    mapper.SelectScalarArray(ctx["array"])
+    configure(mapper)
+    volume = vtk.vtkVolume()
+    volume.SetMapper(mapper)
+    volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
+    ren = setup_renderer(volume, ctx["bounds"])
+    cam = ren.GetActiveCamera()
+    image = vtk.vtkImageData()
+
+    def frame():
+        if not mapper.RenderImage(cam, volume, SIZE, SIZE, image):
+            raise RuntimeError("RenderImage failed")
+        return image
+
+    return mapper, frame
+
+
+def producer_of(amr):
+    vtk = _vtk()
+    producer = vtk.vtkTrivialProducer()
+    producer.SetOutput(amr)
+    return producer
+
+
+def run_samrvis(ctx, amr_input, configure):
+    """Fresh vtkSAMRVolumeMapper on `amr_input` (a reader port or a data object); the first
+    image is the best of FIRST_REPEAT fresh mappers, the frames those of the last."""
+    vtk = _vtk()
     if not isinstance(amr_input, vtk.vtkAlgorithm):
-        producer = vtk.vtkTrivialProducer()
-        producer.SetOutput(amr_input)
-        amr_input = producer
+        amr_input = producer_of(amr_input)
     first = math.inf
     for _ in range(FIRST_REPEAT):
-        mapper = samrvis.vtkSAMRVolumeMapper()
-        mapper.SetInputConnection(amr_input.GetOutputPort())
-        mapper.SelectScalarArray(ctx["array"])
-        configure(mapper)
-        volume = vtk.vtkVolume()
-        volume.SetMapper(mapper)
-        volume.SetProperty(volume_property(ctx["bounds"], ctx["tf_range"]))
-        ren = setup_renderer(volume, ctx["bounds"])
-        cam = ren.GetActiveCamera()
-        image = vtk.vtkImageData()
+        mapper, frame = samrvis_pipeline(ctx, amr_input, configure)
         t0 = time.perf_counter()
-        ok = mapper.RenderImage(cam, volume, SIZE, SIZE, image)
+        image = frame()
         first = min(first, time.perf_counter() - t0)
-        if not ok:
-            raise RuntimeError("RenderImage failed")
     frames = []
     for _ in range(REPEAT):
         t0 = time.perf_counter()
-        mapper.RenderImage(cam, volume, SIZE, SIZE, image)
+        frame()
         frames.append(time.perf_counter() - t0)
     return {
         "first": first,
@@ -354,9 +377,10 @@ def finest_cells(amr, cap):
     return [min(cap, max(1, round((b[2 * a + 1] - b[2 * a]) / h[a]))) for a in range(3)]
 
 
-def route_flat(ctx):
-    """samrvis on a one-level vtkOverlappingAMR made of the hierarchy resampled to its finest
-    level's grid (cell data; at most FLAT_CAP cells per axis)."""
+def flat_input(ctx):
+    """The hierarchy resampled to its finest level's grid (cell data; at most FLAT_CAP cells
+    per axis) as a one-level vtkOverlappingAMR, with the resample's time, grid dimensions and
+    data association."""
     vtk = _vtk()
     cells = finest_cells(ctx["amr"], FLAT_CAP)
     grid, t_resample = resample(ctx["amr"], [c + 1 for c in cells], to_nodes=False)
@@ -383,9 +407,44 @@ def route_flat(ctx):
     flat.SetGridDescription(vtk.VTK_XYZ_GRID)
     flat.SetAMRBox(0, 0, vtk.vtkAMRBox([0, 0, 0], hi))
     flat.SetDataSet(0, 0, clean)
+    return flat, t_resample, list(dims), where
+
+
+def route_flat(ctx):
+    """samrvis on the one-level vtkOverlappingAMR of flat_input."""
+    flat, t_resample, dims, where = flat_input(ctx)
     result, rgb = run_samrvis(ctx, flat, lambda m: None)
-    result.update({"resample": t_resample, "dims": list(dims), "data": where})
+    result.update({"resample": t_resample, "dims": dims, "data": where})
     return result, rgb
+
+
+def route_cost(ctx):
+    """The cost per sample of the hierarchy (fixed steps) and of the flat level in one process:
+    COST_ROUNDS rounds, each rendering one frame of either, the best frame of each counting,
+    so that load from other work on the machine hits both alike (the separate routes run in
+    different processes at different moments)."""
+    flat, t_resample, dims, where = flat_input(ctx)
+    pipes = [samrvis_pipeline(ctx, ctx["reader"], lambda m: None),
+             samrvis_pipeline(ctx, producer_of(flat), lambda m: None)]
+    t0 = time.perf_counter()
+    image = pipes[0][1]()
+    first = time.perf_counter() - t0
+    pipes[1][1]()
+    best = [math.inf, math.inf]
+    for _ in range(COST_ROUNDS):
+        for k, (_, frame) in enumerate(pipes):
+            t0 = time.perf_counter()
+            frame()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    (mapper, _), (flat_mapper, _) = pipes
+    return {
+        "first": first,
+        "frame": best[0],
+        "evaluations": int(mapper.GetLastEvaluations()),
+        "flat_frame": best[1],
+        "flat_evaluations": int(flat_mapper.GetLastEvaluations()),
+        "resample": t_resample, "dims": dims, "data": where,
+    }, rgba_over_black(image)
 
 
 def child(args):
@@ -399,6 +458,8 @@ def child(args):
         result, rgb = route_vtk(ctx, int(route.split("_")[1]))
     elif route == "flat":
         result, rgb = route_flat(ctx)
+    elif route == "cost":
+        result, rgb = route_cost(ctx)
     else:
         result, rgb = route_samrvis(ctx, route)
     result.update({"input_bytes": 1024 * amr.GetActualMemorySize(), "rss_read": rss_read, "rss_peak": maxrss_mib(), "hwm_peak": vmhwm_mib(), "tf_range": list(tf_range),
@@ -610,13 +671,21 @@ def report(args, results):
     out.append("Cost per sample, hierarchy against one flat level (samrvis fixed steps on the "
                "hierarchy; samrvis fixed steps on a one-level vtkOverlappingAMR built from "
                f"vtkAMRResampleFilter to the finest level's grid, at most {FLAT_CAP} cells per "
-               "axis, with TransferToNodes off; grids in the notes above):\n")
+               "axis, with TransferToNodes off; grids in the notes above). From the interleaved "
+               f"route where it ran (best of {COST_ROUNDS} frames of each, alternating, in one "
+               "process), else from the fixed and flat routes' own processes:\n")
     out.append("| data set | hierarchy ns / sample | flat ns / sample | ratio |")
     out.append("|---|---|---|---|")
     ratios = []
     for ds, (ds_label, _, array, _) in shown.items():
-        f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
-        u = results.get((ds, "flat"), ({}, None))[0]
+        c = results.get((ds, "cost"), ({}, None))[0]
+        if c.get("evaluations") and c.get("flat_evaluations"):
+            # One process, frames interleaved: the steadier measurement.
+            f = {"frame": c["frame"], "evaluations": c["evaluations"]}
+            u = {"frame": c["flat_frame"], "evaluations": c["flat_evaluations"]}
+        else:
+            f = results.get((ds, "samrvis_fixed"), ({}, None))[0]
+            u = results.get((ds, "flat"), ({}, None))[0]
         if not f.get("evaluations") or not u.get("evaluations"):
             out.append(f"| {ds_label} `{array}` | n/a | | |")
             continue
