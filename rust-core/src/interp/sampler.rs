@@ -3,10 +3,10 @@
 
 use rayon::prelude::*;
 
-use super::canonical::{canonical, finest_sample, trilinear_weights, Around};
+use super::canonical::{canonical, finest_sample, trilinear_weights, vertex_box, Around};
 use crate::decompose::Locator;
 use crate::decompose::{Block, KdTree};
-use crate::model::{Centering, Field, IndexBox};
+use crate::model::{Centering, Field};
 use crate::Error;
 
 /// Evaluates one field of a hierarchy, reading the cells of levels ≤ `max_level` only.
@@ -110,8 +110,7 @@ impl<'a> Sampler<'a> {
     #[inline]
     fn vertex_sample(&self, patch: usize, v: [i64; 3]) -> f64 {
         let cells = self.kd.hierarchy().patch(patch).cells;
-        let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
-        self.field.data[patch].get(vb.linear_index(v))
+        self.field.data[patch].get(vertex_box(&cells).linear_index(v))
     }
 
     /// The value of a non-dangling vertex (see [`finest_sample`]).

@@ -26,8 +26,8 @@ use super::transfer::{Coef, StepTable, Tables};
 use crate::decompose::Block;
 use crate::decompose::KdTree;
 use crate::decompose::Locator;
-use crate::interp::canonical::vertex_field_value;
-use crate::model::{Centering, Field, Hierarchy, IndexBox, Samples};
+use crate::interp::canonical::{vertex_box, vertex_field_value};
+use crate::model::{Centering, Field, Hierarchy, Samples};
 
 use super::Classification;
 
@@ -176,7 +176,7 @@ fn canonical_values(kd: &KdTree, field: &Field, patch: usize, depth: usize) -> V
     let h = kd.hierarchy();
     let p = h.patch(patch);
     let cells = p.cells;
-    let vb = IndexBox::new(cells.lo, cells.hi.map(|x| x + 1));
+    let vb = vertex_box(&cells);
     let data = &field.data[patch];
     let mut out: Vec<f64> = (0..data.len()).map(|i| data.get(i)).collect();
     let covered = if p.level < depth {
@@ -538,7 +538,7 @@ mod tests {
             for &p in &lv.patches {
                 let bx = like.patch(p).cells;
                 let m = b.add_patch(l, bx).unwrap();
-                let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
+                let vb = vertex_box(&bx);
                 let vals = vb
                     .cells()
                     .map(|v| {
@@ -579,7 +579,7 @@ mod tests {
                     } else {
                         vec![false; p.cells.num_cells() as usize]
                     };
-                    let vb = IndexBox::new(p.cells.lo, p.cells.hi.map(|x| x + 1));
+                    let vb = vertex_box(&p.cells);
                     let hl = h.level(p.level).spacing;
                     for (i, v) in vb.cells().enumerate() {
                         // Vertices of uncovered cells only (the ones rays read).
