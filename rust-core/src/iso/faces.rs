@@ -14,7 +14,7 @@
 
 use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
 use super::mesh::LocalMesh;
-use crate::decompose::{Block, KdNode};
+use crate::decompose::{Block, KdNode, KdTree};
 use crate::model::{Field, Hierarchy, IndexBox, Samples};
 
 /// Per work unit: reusable buffers.
@@ -60,8 +60,7 @@ pub(super) struct Faces<'a> {
     pub field: &'a Field,
     pub isos: &'a [f64],
     pub pos: Positions,
-    /// [`crate::decompose::KdTree::scale`] per level.
-    pub scale: Vec<[i64; 3]>,
+    pub kd: &'a KdTree,
     pub max_level: usize,
 }
 
@@ -79,9 +78,9 @@ impl Faces<'_> {
         // The blocks beyond the unit's sides, from one query: cut at the unit's level, so
         // that finer leaves there (which emit the faces themselves) end the descent as their
         // refined level-l block, which is left out.
-        let kd = loc.kd();
+        let kd = self.kd;
         let l = b.level;
-        let s = self.scale[l];
+        let s = kd.scale(l);
         let refined_is_finer = l < self.max_level;
         sc.near.clear();
         sc.finer_near = false;
@@ -130,7 +129,7 @@ impl Faces<'_> {
         halo: &mut Halo,
     ) {
         let l = b.level;
-        let s = self.scale[l];
+        let s = self.kd.scale(l);
         let (u, v) = ((a + 1) % 3, (a + 2) % 3);
         // The side's cells (inclusive), one layer outside the block.
         let (mut lo, mut hi) = (sub.lo, sub.hi);
@@ -147,7 +146,7 @@ impl Faces<'_> {
             .resize(halo.nu * (hi[v] - lo[v] + 1) as usize, None);
         for nb in near {
             // The neighbour's cells in the unit's level: its scale is a multiple of `s`.
-            let sn = self.scale[nb.level];
+            let sn = self.kd.scale(nb.level);
             let k = [0, 1, 2].map(|d| sn[d] / s[d]);
             let olo = [0, 1, 2].map(|d| lo[d].max(nb.cells.lo[d] * k[d]));
             let ohi = [0, 1, 2].map(|d| hi[d].min((nb.cells.hi[d] + 1) * k[d] - 1));
@@ -316,7 +315,7 @@ impl Faces<'_> {
 
     /// The face of cell `ci` (level `level`) normal to `a`, on its `+a` side if `up`.
     fn face(&self, level: usize, ci: [i64; 3], a: usize, up: bool) -> Rect {
-        let s = self.scale[level];
+        let s = self.kd.scale(level);
         let mut r = Rect {
             a,
             w: (ci[a] + up as i64) * s[a],

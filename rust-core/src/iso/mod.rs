@@ -144,7 +144,7 @@ pub fn contour_with_progress(
                 field: f,
                 isos: isovalues,
                 pos: Positions::new(kd),
-                scale: (0..h.num_levels()).map(|l| kd.scale(l)).collect(),
+                kd,
                 max_level,
             };
             let leaves = Leaves::new(kd, max_level, &|b| {

@@ -279,33 +279,44 @@ impl Trilinear<'_> {
     /// level holds a sample. NaN only if no cell around it is in the domain (never for a leaf
     /// cell's vertex).
     fn vertex_info(&self, loc: &mut Loc, own: &Own, vf: [i64; 3]) -> VInfo {
+        let kd = loc.kd();
+        self.info_from_octants(kd, vf, |oct| {
+            let c = [0, 1, 2].map(|a| vf[a] - 1 + ((oct >> a) & 1) as i64);
+            // Octants in the unit's own block need no search.
+            if (0..3).all(|a| own.lo[a] <= c[a] && c[a] < own.hi[a]) {
+                Some((own.block.level, own.block.patch))
+            } else {
+                loc.locate(c).map(|b| (b.level, b.patch))
+            }
+        })
+    }
+
+    /// [`Trilinear::vertex_info`] of finest-lattice vertex `vf` from the level and patch of
+    /// the leaf in each octant (`None` outside the domain).
+    fn info_from_octants(
+        &self,
+        kd: &KdTree,
+        vf: [i64; 3],
+        mut leaf: impl FnMut(usize) -> Option<(usize, usize)>,
+    ) -> VInfo {
         let mut best: Option<(usize, usize)> = None;
         let mut levels = [OUTSIDE; 8];
         for (oct, lv) in levels.iter_mut().enumerate() {
-            let c = [0, 1, 2].map(|a| vf[a] - 1 + ((oct >> a) & 1) as i64);
-            // Octants in the unit's own block need no search.
-            let found = if (0..3).all(|a| own.lo[a] <= c[a] && c[a] < own.hi[a]) {
-                Some(own.block)
-            } else {
-                loc.locate(c)
-            };
-            if let Some(b) = found {
-                *lv = u16::try_from(b.level)
-                    .unwrap_or(OUTSIDE - 1)
-                    .min(OUTSIDE - 1);
+            if let Some((level, patch)) = leaf(oct) {
+                *lv = u16::try_from(level).unwrap_or(OUTSIDE - 1).min(OUTSIDE - 1);
                 let better = match best {
                     None => true,
-                    Some((l, p)) => b.level > l || (b.level == l && b.patch < p),
+                    Some((bl, bp)) => level > bl || (level == bl && patch < bp),
                 };
                 if better {
-                    best = Some((b.level, b.patch));
+                    best = Some((level, patch));
                 }
             }
         }
         let val = match best {
-            Some((l, p)) => {
-                let s = loc.kd().scale(l);
-                self.vertex_sample(p, [0, 1, 2].map(|a| vf[a].div_euclid(s[a])))
+            Some((bl, p)) => {
+                let sb = kd.scale(bl);
+                self.vertex_sample(p, [0, 1, 2].map(|a| vf[a].div_euclid(sb[a])))
             }
             None => f64::NAN,
         };
@@ -377,9 +388,9 @@ impl Trilinear<'_> {
 
     /// The values of the lattice vertices of the unit (the corners of the cells of `sub`)
     /// into `sc.vals`, and per vertex the octants around it that hold a finer leaf into
-    /// `sc.finer`: each vertex is read once, not once per cell corner (up to 8 times). A vertex strictly inside
-    /// the block (lo < v ≤ hi) is surrounded by the block's own cells: its patch sample, no
-    /// finer octant. Any other is on the block's boundary ([`Trilinear::side_info`]).
+    /// `sc.finer`: each vertex is read once, not once per cell corner (up to 8 times). A
+    /// vertex strictly inside the block (lo < v ≤ hi) is surrounded by the block's own cells:
+    /// its patch sample, no finer octant. Any other is on the block's boundary ([`Trilinear::side_info`]).
     fn corners(&self, loc: &mut Loc, own: &Own, sub: &IndexBox, sc: &mut Scratch) {
         let b = &own.block;
         let l = b.level;
@@ -443,9 +454,9 @@ impl Trilinear<'_> {
         }
     }
 
-    /// [`Trilinear::vertex_info`] of the unit's vertex `v` (level-`l` index, scale `s`) on
-    /// the block's boundary: its octants in the block are the block's, the others are read
-    /// from the side they lie beyond ([`Trilinear::fill_sides`]).
+    /// [`Trilinear::vertex_info`] of the unit's vertex `v` (a vertex index of the block's
+    /// level) on the block's boundary: its octants in the block are the block's, the others
+    /// are read from the side they lie beyond ([`Trilinear::fill_sides`]).
     fn side_info(
         &self,
         kd: &KdTree,
@@ -456,12 +467,10 @@ impl Trilinear<'_> {
     ) -> VInfo {
         let s = kd.scale(own.block.level);
         let vf = [0, 1, 2].map(|a| v[a] * s[a]);
-        let mut best: Option<(usize, usize)> = None;
-        let mut levels = [OUTSIDE; 8];
-        for (oct, lv) in levels.iter_mut().enumerate() {
+        self.info_from_octants(kd, vf, |oct| {
             let bit = [0, 1, 2].map(|a| ((oct >> a) & 1) as i64);
             let c = [0, 1, 2].map(|a| vf[a] - 1 + bit[a]);
-            let found = match (0..3).find(|&a| c[a] < own.lo[a] || c[a] >= own.hi[a]) {
+            match (0..3).find(|&a| c[a] < own.lo[a] || c[a] >= own.hi[a]) {
                 None => Some((own.block.level, own.block.patch)),
                 Some(a) => {
                     let (u, w) = ((a + 1) % 3, (a + 2) % 3);
@@ -470,26 +479,8 @@ impl Trilinear<'_> {
                     let iw = 2 * (v[w] - vbox.lo[w]) + bit[w];
                     side.cells[iw as usize * side.nu + iu as usize]
                 }
-            };
-            if let Some((level, patch)) = found {
-                *lv = u16::try_from(level).unwrap_or(OUTSIDE - 1).min(OUTSIDE - 1);
-                let better = match best {
-                    None => true,
-                    Some((bl, bp)) => level > bl || (level == bl && patch < bp),
-                };
-                if better {
-                    best = Some((level, patch));
-                }
             }
-        }
-        let val = match best {
-            Some((bl, p)) => {
-                let sb = kd.scale(bl);
-                self.vertex_sample(p, [0, 1, 2].map(|a| vf[a].div_euclid(sb[a])))
-            }
-            None => f64::NAN,
-        };
-        VInfo { levels, val }
+        })
     }
 
     /// The cells of top group `gbox` (at most [`GROUP`] per axis, aligned at its `lo`),
