@@ -14,7 +14,8 @@ quantiles.
 
     PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 tools/bench_contour.py
 
-With RAYON_NUM_THREADS=1 every samrvis route runs on one core (VTK's always does).
+With RAYON_NUM_THREADS=1 every samrvis route runs on one core (VTK's always does);
+BENCH_CASES=Chombo,AMReX runs only the named data sets.
 """
 
 import itertools
@@ -171,7 +172,10 @@ def vtk_new_isovalue(amr, field, isos):
 
 def main():
     rows = []
+    only = os.environ.get("BENCH_CASES")
     for name, rel, field in CASES:
+        if only and name not in only.split(","):
+            continue
         path = os.path.join(DATA, rel)
         if not os.path.exists(path):
             print(f"skipping {name}: {path} missing", file=sys.stderr)

@@ -378,6 +378,11 @@ fn reduce_pieces(
     {
         return false;
     }
+    if let Some(tol) = bound {
+        if !within_slab(tris, &ms.idx, interior, tol) {
+            return false;
+        }
+    }
     // Local point ids, numbered in key order (so that every order and choice below is the one
     // the keys themselves would give, independent of the triangles' order and orientation):
     // slot 3n + k is corner k of the n-th triangle. The distinct keys are found by hashing and
@@ -597,6 +602,38 @@ fn reduce_pieces(
     });
     tris.append(&mut ms.added);
     true
+}
+
+/// A necessary condition of [`reduce_group`]'s distance bound, checked before the sorts and
+/// the triangulation (most groups that do not merge fail here: Chombo, 59 %): every interior
+/// point of the triangles `idx` lies within `tol` of the slab, normal to their summed
+/// gradient, that their other points span. A merge re-triangulates the whole surface over its
+/// boundary points, which are among the other points, and the new triangles lie in their
+/// convex hull, so in the slab. The margin covers the rounding of the projections.
+fn within_slab(tris: &[Tri], idx: &[usize], interior: &impl Fn(&Key) -> bool, tol: f64) -> bool {
+    let g = idx.iter().fold([0.0; 3], |a, &i| {
+        let g = tris[i].g;
+        [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
+    });
+    if dot(g, g) == 0.0 {
+        return true;
+    }
+    let d = unit(g);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &i in idx {
+        for q in tris[i].p.iter().filter(|q| !interior(&q.0)) {
+            let t = dot(d, q.1);
+            lo = lo.min(t);
+            hi = hi.max(t);
+        }
+    }
+    let m = tol * (1.0 + 1e-6) + 1e-12 * lo.abs().max(hi.abs());
+    idx.iter().all(|&i| {
+        tris[i].p.iter().all(|q| {
+            let t = dot(d, q.1);
+            !interior(&q.0) || (lo - m <= t && t <= hi + m)
+        })
+    })
 }
 
 /// The squared distance from `p` to the triangle `t` (closest point by Voronoi regions,
