@@ -317,12 +317,8 @@ pub(super) struct MergeScratch {
     /// per slot the local point id; per id the point, whether it is interior, and the first
     /// triangle met with it.
     idx: Vec<usize>,
-    /// Per distinct key its number in order of first use, and per number (key, first slot);
-    /// then the numbers in key order, and each number's rank in that order.
+    /// Per distinct key its number in order of first use.
     first_use: WeldMap<Key, usize>,
-    keys: Vec<(Key, usize)>,
-    order: Vec<usize>,
-    rank: Vec<usize>,
     tid: Vec<usize>,
     pts: Vec<SP>,
     inside: Vec<bool>,
@@ -383,40 +379,24 @@ fn reduce_pieces(
             return false;
         }
     }
-    // Local point ids, numbered in key order (so that every order and choice below is the one
-    // the keys themselves would give, independent of the triangles' order and orientation):
-    // slot 3n + k is corner k of the n-th triangle. The distinct keys are found by hashing and
-    // only they are sorted (a point is shared by about six of the triangles).
+    // Local point ids, numbered in order of first use: slot 3n + k is corner k of the n-th
+    // triangle. No choice below depends on the numbering (pieces are numbered by triangle, the
+    // boundary cycle only by its points, and the triangulator starts at the cycle's lowest
+    // key), so the triangles' order and orientation do not matter.
     ms.first_use.clear();
-    ms.keys.clear();
     ms.tid.clear();
-    for (n, &i) in ms.idx.iter().enumerate() {
-        for (k, q) in tris[i].p.iter().enumerate() {
-            let next = ms.keys.len();
+    ms.pts.clear();
+    ms.inside.clear();
+    for &i in ms.idx.iter() {
+        for q in tris[i].p.iter() {
+            let next = ms.pts.len();
             let id = *ms.first_use.entry(q.0).or_insert(next);
             if id == next {
-                ms.keys.push((q.0, 3 * n + k));
+                ms.pts.push(*q);
+                ms.inside.push(interior(&q.0));
             }
             ms.tid.push(id);
         }
-    }
-    ms.order.clear();
-    ms.order.extend(0..ms.keys.len());
-    let keys = &ms.keys;
-    ms.order
-        .sort_unstable_by(|&a, &b| keys[a].0.cmp(&keys[b].0));
-    ms.rank.clear();
-    ms.rank.resize(ms.keys.len(), 0);
-    ms.pts.clear();
-    ms.inside.clear();
-    for (j, &id) in ms.order.iter().enumerate() {
-        let (key, slot) = ms.keys[id];
-        ms.rank[id] = j;
-        ms.pts.push(tris[ms.idx[slot / 3]].p[slot % 3]);
-        ms.inside.push(interior(&key));
-    }
-    for t in ms.tid.iter_mut() {
-        *t = ms.rank[*t];
     }
     // No interior point: every piece would be skipped below.
     if !ms.inside.contains(&true) {
