@@ -329,13 +329,14 @@ pub(super) struct MergeScratch {
     drop: Vec<bool>,
     added: Vec<Tri>,
     /// One piece: its triangles (indices into `idx`), edges and boundary (point ids), the
-    /// boundary cycle, and its dropped points.
+    /// boundary cycle with the face planes of its points, and its dropped points.
     piece: Vec<usize>,
     /// Directed edges (from, to) packed as `from << 32 | to`, so that they sort and search as
     /// one word in (from, to) order.
     edges: Vec<u64>,
     boundary: Vec<(usize, usize)>,
     cycle: Vec<SP>,
+    planes: Vec<u8>,
     ids: Vec<usize>,
     inner: Vec<SP>,
     near: Vec<NearTri>,
@@ -429,11 +430,12 @@ fn reduce_pieces(
             ms.parent[a.max(b)] = a.min(b);
         }
     }
-    let on_face = |p: &Key, q: &Key| {
-        (0..3).any(|a| {
-            [lo[a], hi[a]]
-                .iter()
-                .any(|&w| p.a[a] == w && p.b[a] == w && q.a[a] == w && q.b[a] == w)
+    // Per point the face planes of the box its lattice edge lies in (bit 2a: lo[a], 2a + 1:
+    // hi[a]): a chord lies in a face plane where its ends share one.
+    let planes = |k: &Key| {
+        (0..3).fold(0u8, |m, a| {
+            let at = |w: i64| u8::from(k.a[a] == w && k.b[a] == w);
+            m | at(lo[a]) << (2 * a) | at(hi[a]) << (2 * a + 1)
         })
     };
     ms.drop.clear();
@@ -517,7 +519,10 @@ fn reduce_pieces(
             [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
         });
         let cycle = &ms.cycle;
-        let chord_ok = |i: usize, j: usize| !on_face(&cycle[i].0, &cycle[j].0);
+        ms.planes.clear();
+        ms.planes.extend(cycle.iter().map(|q| planes(&q.0)));
+        let cycle_planes = &ms.planes;
+        let chord_ok = |i: usize, j: usize| cycle_planes[i] & cycle_planes[j] == 0;
         let tri_ok = |t: [usize; 3]| {
             let p = t.map(|i| cycle[i].1);
             let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
