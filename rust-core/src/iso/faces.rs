@@ -13,7 +13,7 @@
 //! surface faces) is triangulated over all of them ([`triangulate`]), so no T-vertex remains.
 
 use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
-use super::mesh::LocalMesh;
+use super::mesh::{LatticeWeld, LocalMesh};
 use crate::decompose::{Block, KdNode, KdTree};
 use crate::model::{Field, Hierarchy, IndexBox, Samples};
 
@@ -33,6 +33,8 @@ pub(super) struct Scratch {
     finer_near: bool,
     /// The unit's neighbours across the block's sides, indexed `2a + up`.
     halo: [Halo; 6],
+    /// Per isovalue the weld of the unit's cell corners (most points of its faces).
+    weld: Vec<LatticeWeld>,
 }
 
 /// The cells just outside one side of a unit, one per cell of the unit's side (same level):
@@ -207,6 +209,10 @@ impl Faces<'_> {
             let k = [0, 1, 2].map(|a| (c[a] - sub.lo[a]) as usize);
             k[0] + ext[0] * (k[1] + ext[1] * k[2])
         };
+        sc.weld.resize_with(self.isos.len(), LatticeWeld::default);
+        for w in &mut sc.weld {
+            w.start(sub.lo, ext.map(|e| e + 1));
+        }
         let mut flags = std::mem::take(&mut sc.flags);
         flags.clear();
         flags.resize(ext[0] * ext[1] * ext[2], 0);
@@ -282,7 +288,10 @@ impl Faces<'_> {
                     let r = self.face(l, ci, a, up);
                     let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
                     if plain {
-                        self.emit_quad(&r, v_plus, v_minus, l, out);
+                        // The face's corner c00 on the unit's level: cell ci's, shifted up.
+                        let mut c00 = ci;
+                        c00[a] += i64::from(up);
+                        self.emit_quad(&r, c00, v_plus, v_minus, l, &mut sc.weld, out);
                     } else {
                         sc.lp.build(loc, &r, &mut sc.buf);
                         self.emit_face(&r, v_plus, v_minus, l, sc, out);
@@ -331,7 +340,17 @@ impl Faces<'_> {
     /// [`Self::emit_face`] of a face without points inside its edges, a plain quad: the two
     /// triangles [`triangulate`] gives it (the fan from `c00`), its points added in the order
     /// those triangles first use them, without the face loop.
-    fn emit_quad(&self, r: &Rect, v_plus: f64, v_minus: f64, level: usize, out: &mut [LocalMesh]) {
+    #[allow(clippy::too_many_arguments)]
+    fn emit_quad(
+        &self,
+        r: &Rect,
+        c00: [i64; 3],
+        v_plus: f64,
+        v_minus: f64,
+        level: usize,
+        weld: &mut [LatticeWeld],
+        out: &mut [LocalMesh],
+    ) {
         let keys = [
             r.vertex(r.lo[0], r.lo[1]),
             r.vertex(r.hi[0], r.lo[1]),
@@ -339,6 +358,15 @@ impl Faces<'_> {
             r.vertex(r.lo[0], r.hi[1]),
         ]
         .map(|x| x.map(|c| 2 * c));
+        // The corners on the unit's level, in the order of `keys`.
+        let (u, v) = r.uv();
+        let corner = |du: i64, dv: i64| {
+            let mut c = c00;
+            c[u] += du;
+            c[v] += dv;
+            c
+        };
+        let corners = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
         for (ii, &iso) in self.isos.iter().enumerate() {
             let plus_above = v_plus >= iso;
             if plus_above == (v_minus >= iso) {
@@ -352,9 +380,11 @@ impl Faces<'_> {
             } else {
                 ([0, 2, 1, 3], [[0, 2, 1], [0, 3, 2]])
             };
+            let w = &mut weld[ii];
             let mut ids = [0u32; 4];
             for j in order {
-                ids[j] = mesh.point(Key::point(keys[j]), self.pos.at(keys[j]));
+                let slot = w.slot(corners[j]);
+                ids[j] = mesh.lattice_point(w, slot, Key::point(keys[j]), self.pos.at(keys[j]));
             }
             for t in tris {
                 mesh.triangle_of(t.map(|j| ids[j]), n, level);
@@ -377,7 +407,7 @@ impl Faces<'_> {
         triangulate(&sc.lp, &mut sc.tris);
         for (ii, &iso) in self.isos.iter().enumerate() {
             if (v_plus >= iso) != (v_minus >= iso) {
-                self.emit(r, sc, v_plus >= iso, level, &mut out[ii]);
+                self.emit(r, sc, ii, v_plus >= iso, level, &mut out[ii]);
             }
         }
     }
@@ -387,10 +417,12 @@ impl Faces<'_> {
         &self,
         r: &Rect,
         sc: &mut Scratch,
+        ii: usize,
         plus_above: bool,
         level: usize,
         out: &mut LocalMesh,
     ) {
+        let s = self.kd.scale(level);
         let c00 = sc.lp.pts[sc.lp.corners[0]];
         let c11 = sc.lp.pts[sc.lp.corners[2]];
         let mut n = [0.0; 3];
@@ -404,11 +436,23 @@ impl Faces<'_> {
                 if let Some(&(_, id)) = sc.ids.iter().find(|(q, _)| *q == p) {
                     return id;
                 }
-                let k = match p {
-                    FacePt::Lattice(x) => x.map(|c| 2 * c),
-                    FacePt::Centre => [0, 1, 2].map(|d| c00[d] + c11[d]),
+                let id = match p {
+                    // A corner of the unit's level goes to the lattice weld, like a quad's.
+                    FacePt::Lattice(x) if (0..3).all(|d| x[d] % s[d] == 0) => {
+                        let k = x.map(|c| 2 * c);
+                        let w = &mut sc.weld[ii];
+                        let slot = w.slot([0, 1, 2].map(|d| x[d] / s[d]));
+                        out.lattice_point(w, slot, Key::point(k), self.pos.at(k))
+                    }
+                    FacePt::Lattice(x) => {
+                        let k = x.map(|c| 2 * c);
+                        out.point(Key::point(k), self.pos.at(k))
+                    }
+                    FacePt::Centre => {
+                        let k = [0, 1, 2].map(|d| c00[d] + c11[d]);
+                        out.point(Key::point(k), self.pos.at(k))
+                    }
                 };
-                let id = out.point(Key::point(k), self.pos.at(k));
                 sc.ids.push((p, id));
                 id
             });

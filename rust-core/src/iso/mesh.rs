@@ -32,34 +32,92 @@ pub(super) struct LocalMesh {
     level: Vec<u32>,
 }
 
+/// A unit's weld of the vertices of one lattice box (the unit's cell corners on its level):
+/// a slot per vertex, found by index instead of by hashing. Slots are stamped with the unit
+/// they belong to, so one table serves the units of a thread without clearing. A key of the
+/// box must always be added through it ([`LocalMesh::lattice_point`]), never through
+/// [`LocalMesh::point`], so that it gets one id.
+#[derive(Default)]
+pub(super) struct LatticeWeld {
+    slots: Vec<(u32, u32)>,
+    stamp: u32,
+    lo: [i64; 3],
+    n: [usize; 3],
+}
+
+impl LatticeWeld {
+    /// Starts a unit whose vertices are `lo + [0, n)` (per axis).
+    pub fn start(&mut self, lo: [i64; 3], n: [usize; 3]) {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.slots.fill((0, 0));
+            self.stamp = 1;
+        }
+        let len = n[0] * n[1] * n[2];
+        if self.slots.len() < len {
+            self.slots.resize(len, (0, 0));
+        }
+        self.lo = lo;
+        self.n = n;
+    }
+
+    /// The slot of vertex `v` of the box.
+    #[inline]
+    pub fn slot(&self, v: [i64; 3]) -> usize {
+        let k = [0, 1, 2].map(|a| (v[a] - self.lo[a]) as usize);
+        k[0] + self.n[0] * (k[1] + self.n[1] * k[2])
+    }
+}
+
 impl LocalMesh {
     /// The unit-local id of the point with key `k` (added at `p` if new).
     pub fn point(&mut self, k: Key, p: [f64; 3]) -> u32 {
-        let next = self.keys.len() as u32;
-        if next == 0 {
-            // Start with room for a small surface rather than grow (and rehash) from nothing;
-            // units without one allocate nothing. Not more: every unit's buffers live until
-            // the weld, and reserving hundreds of points each cost more in page faults than
-            // the growth it saved.
+        if self.map.capacity() == 0 {
             self.map.reserve(POINTS_PER_UNIT, |_| 0); // empty: nothing to rehash
-            self.keys.reserve(POINTS_PER_UNIT);
-            self.pos.reserve(POINTS_PER_UNIT);
-            self.nrm.reserve(POINTS_PER_UNIT);
-            self.tris.reserve(2 * POINTS_PER_UNIT);
-            self.level.reserve(2 * POINTS_PER_UNIT);
         }
         let h = key_hash(&k);
         let keys = &self.keys;
         if let Some(&i) = self.map.find(h, |&i| keys[i as usize] == k) {
             return i;
         }
+        let i = self.push(k, p);
+        let keys = &self.keys;
         self.map
-            .insert_unique(h, next, |&i| key_hash(&keys[i as usize]));
-        let i = next;
+            .insert_unique(h, i, |&i| key_hash(&keys[i as usize]));
+        i
+    }
+
+    /// The unit-local id of the point with key `k` in `slot` of the lattice weld `w` (added
+    /// at `p` if new).
+    #[inline]
+    pub fn lattice_point(&mut self, w: &mut LatticeWeld, slot: usize, k: Key, p: [f64; 3]) -> u32 {
+        let e = &mut w.slots[slot];
+        if e.0 == w.stamp {
+            return e.1;
+        }
+        let i = self.push(k, p);
+        *e = (w.stamp, i);
+        i
+    }
+
+    /// Adds a new point, its id the next.
+    fn push(&mut self, k: Key, p: [f64; 3]) -> u32 {
+        let next = self.keys.len() as u32;
+        if next == 0 {
+            // Start with room for a small surface rather than grow (and rehash) from nothing;
+            // units without one allocate nothing. Not more: every unit's buffers live until
+            // the weld, and reserving hundreds of points each cost more in page faults than
+            // the growth it saved.
+            self.keys.reserve(POINTS_PER_UNIT);
+            self.pos.reserve(POINTS_PER_UNIT);
+            self.nrm.reserve(POINTS_PER_UNIT);
+            self.tris.reserve(2 * POINTS_PER_UNIT);
+            self.level.reserve(2 * POINTS_PER_UNIT);
+        }
         self.keys.push(k);
         self.pos.push(p);
         self.nrm.push([0.0; 3]);
-        i
+        next
     }
 
     /// Adds a triangle (already oriented) with the unit normal `n` of the field there. A
