@@ -240,6 +240,18 @@ pub struct SamrHierarchy {
     /// The core's per-hierarchy frame cache (vertex tables), kept with the hierarchy so that
     /// a mapper's repeated frames reuse it; behind a mutex because cxx hands out `&self`.
     render_cache: std::sync::Mutex<samr::render::RenderCache>,
+    /// The same for isosurfaces (block value ranges), so that a moving isovalue reuses them.
+    contour_cache: std::sync::Mutex<samr::iso::ContourCache>,
+}
+
+/// A cache, locked. A panic during an earlier call poisons the lock; a cache only holds
+/// results, so a fresh one is as good.
+fn locked<T: Default>(cache: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    cache.lock().unwrap_or_else(|poisoned| {
+        let mut c = poisoned.into_inner();
+        *c = T::default();
+        c
+    })
 }
 
 /// Runs `f`, turning a panic into an error so it never unwinds into C++.
@@ -377,17 +389,12 @@ impl SamrHierarchy {
             hierarchy,
             kd,
             render_cache: Default::default(),
+            contour_cache: Default::default(),
         }
     }
 
-    /// The render cache, locked. A panic during an earlier frame poisons the lock; the cache
-    /// only holds results, so a fresh one is as good.
     fn render_cache(&self) -> std::sync::MutexGuard<'_, samr::render::RenderCache> {
-        self.render_cache.lock().unwrap_or_else(|poisoned| {
-            let mut c = poisoned.into_inner();
-            *c = Default::default();
-            c
-        })
+        locked(&self.render_cache)
     }
 
     fn memory_use(&self, field: &str) -> Result<ffi::MemoryUse, String> {
@@ -510,16 +517,17 @@ impl SamrHierarchy {
             } else {
                 IsoMode::Faces
             };
-            let m = samr::iso::contour_with_progress(
-                &self.kd,
-                field,
-                isovalues,
-                mode,
-                self.max_level(max_level),
-                reduce,
-                &mut |f| progress.as_mut().report(f),
-            )
-            .map_err(|e| e.to_string())?;
+            let m = locked(&self.contour_cache)
+                .contour(
+                    &self.kd,
+                    field,
+                    isovalues,
+                    mode,
+                    self.max_level(max_level),
+                    reduce,
+                    &mut |f| progress.as_mut().report(f),
+                )
+                .map_err(|e| e.to_string())?;
             Ok(ffi::ContourResult {
                 points: m.points.iter().flatten().copied().collect(),
                 triangles: m.triangles.iter().flatten().map(|&v| v as i64).collect(),

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use samr::decompose::{KdTree, NodeKind};
-use samr::iso::{contour, contour_with_progress, IsoMesh, IsoMode};
+use samr::iso::{contour, contour_with_progress, ContourCache, IsoMesh, IsoMode};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::Error;
 
@@ -402,6 +402,35 @@ fn output_does_not_depend_on_the_thread_count() {
         let one = run(1, field, mode);
         assert!(!one.triangles.is_empty());
         assert_eq!(one, run(4, field, mode), "{field} {mode:?}");
+    }
+}
+
+#[test]
+fn a_kept_cache_gives_the_fresh_surfaces() {
+    // Several isovalues, fields and maximal levels through one cache, then another
+    // hierarchy through it: every surface as a fresh contour gives it.
+    let mut cache = ContourCache::default();
+    for h in [&hierarchies()[1], &hierarchies()[3]] {
+        let kd = KdTree::build(h).unwrap();
+        let top = h.finest_level();
+        for (field, mode, max_level) in [
+            ("cell", IsoMode::Faces, top),
+            ("vertex", IsoMode::Smooth, top),
+            ("cell", IsoMode::Faces, top.saturating_sub(1)),
+            ("cell", IsoMode::Smooth, top),
+        ] {
+            for iso in isovalues(h, field, 3) {
+                let fresh = contour(&kd, field, &[iso], mode, max_level).unwrap();
+                let kept = cache
+                    .contour(&kd, field, &[iso], mode, max_level, true, &mut |_| true)
+                    .unwrap();
+                assert!(
+                    !fresh.triangles.is_empty(),
+                    "{field} {mode:?} {max_level} {iso}"
+                );
+                assert_eq!(fresh, kept, "{field} {mode:?} {max_level} {iso}");
+            }
+        }
     }
 }
 

@@ -68,10 +68,12 @@ use rayon::prelude::*;
 use crate::decompose::{Block, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::interp::cell_to_vertex;
-use crate::model::{Centering, IndexBox, Samples};
+use crate::model::{Centering, Hierarchy, IndexBox, Samples};
 use crate::Error;
 use lattice::{neighbourhood_ranges, Leaves, Loc, Positions};
 use mesh::{GlobalMesh, LocalMesh};
+use std::collections::HashMap;
+use std::sync::{Arc, Weak};
 
 /// A welded triangle mesh of one or more isosurfaces.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -129,6 +131,90 @@ pub fn contour_with_progress(
     reduce: bool,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
+    ContourCache::default().contour(kd, field, isovalues, mode, max_level, reduce, progress)
+}
+
+/// What the isosurfaces of one hierarchy share across isovalues: per field and maximal level,
+/// the leaf blocks with the value range of each and of its neighbourhood, which tell the
+/// blocks no surface can cross. Finding them reads every sample (about a tenth of a Faces
+/// contour); a caller contouring the same data repeatedly, as ParaView does while the
+/// isovalue moves, keeps a cache and contours through it. The surface is the same either way.
+/// A cache used with another hierarchy drops what it holds. Cell data in
+/// [`IsoMode::Smooth`] is resampled on every call, and its ranges are not kept: a caller that
+/// contours it repeatedly keeps the resampling ([`crate::interp::cell_to_vertex`]) instead,
+/// and contours that (vertex data) through a cache of its own.
+#[derive(Default)]
+pub struct ContourCache {
+    hierarchy: Weak<Hierarchy>,
+    tree: usize,
+    ranges: HashMap<(String, usize), Ranges>,
+}
+
+/// The leaf blocks of a field and maximal level, with their neighbourhood value ranges.
+struct Ranges {
+    leaves: Leaves,
+    near: Vec<(f64, f64)>,
+}
+
+impl ContourCache {
+    /// [`contour_with_progress`], with the block ranges kept in the cache.
+    #[allow(clippy::too_many_arguments)]
+    pub fn contour(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        isovalues: &[f64],
+        mode: IsoMode,
+        max_level: usize,
+        reduce: bool,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<IsoMesh, Error> {
+        contour_in(
+            self, kd, field, isovalues, mode, max_level, reduce, progress,
+        )
+    }
+
+    /// The ranges of `field` (cut at `max_level`), computed on first use.
+    fn ranges(&mut self, kd: &KdTree, field: &str, max_level: usize) -> Result<&Ranges, Error> {
+        let h = kd.hierarchy();
+        // The leaves name kd nodes: same hierarchy, and the same tree.
+        let tree = kd.nodes().as_ptr() as usize;
+        if !Weak::ptr_eq(&self.hierarchy, &Arc::downgrade(h)) || self.tree != tree {
+            self.ranges.clear();
+            self.hierarchy = Arc::downgrade(h);
+            self.tree = tree;
+        }
+        let f = h.field(field)?;
+        Ok(self
+            .ranges
+            .entry((field.to_string(), max_level))
+            .or_insert_with(|| {
+                let vertices = f.centering == Centering::Vertex;
+                let leaves = Leaves::new(kd, max_level, &|b| {
+                    sample_range(
+                        &f.data[b.patch],
+                        &h.patch(b.patch).cells,
+                        &b.cells,
+                        vertices,
+                    )
+                });
+                let near = neighbourhood_ranges(kd, max_level, &leaves);
+                Ranges { leaves, near }
+            }))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn contour_in(
+    cache: &mut ContourCache,
+    kd: &KdTree,
+    field: &str,
+    isovalues: &[f64],
+    mode: IsoMode,
+    max_level: usize,
+    reduce: bool,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<IsoMesh, Error> {
     let h = kd.hierarchy();
     let f = h.field(field)?;
     if let Some(v) = isovalues.iter().find(|v| !v.is_finite()) {
@@ -147,32 +233,35 @@ pub fn contour_with_progress(
                 kd,
                 max_level,
             };
-            let leaves = Leaves::new(kd, max_level, &|b| {
-                sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, false)
-            });
             drive(
                 kd,
                 max_level,
-                &leaves,
+                cache.ranges(kd, field, max_level)?,
                 isovalues,
                 progress,
                 |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
             )
         }
-        (Centering::Vertex, _) => vertex_path(kd, field, isovalues, max_level, reduce, progress),
+        (Centering::Vertex, _) => {
+            let ranges = cache.ranges(kd, field, max_level)?;
+            vertex_path(kd, ranges, field, isovalues, max_level, reduce, progress)
+        }
         (Centering::Cell, IsoMode::Smooth) => {
             let hv = cell_to_vertex(kd, field)?;
             let kdv = kd.shared_with(&hv)?;
             if !progress(0.0) {
                 return Err(Error::Aborted);
             }
-            vertex_path(&kdv, field, isovalues, max_level, reduce, progress)
+            let mut fresh = ContourCache::default();
+            let ranges = fresh.ranges(&kdv, field, max_level)?;
+            vertex_path(&kdv, ranges, field, isovalues, max_level, reduce, progress)
         }
     }
 }
 
 fn vertex_path(
     kd: &KdTree,
+    ranges: &Ranges,
     field: &str,
     isovalues: &[f64],
     max_level: usize,
@@ -181,9 +270,6 @@ fn vertex_path(
 ) -> Result<IsoMesh, Error> {
     let h = kd.hierarchy();
     let f = h.field(field)?;
-    let leaves = Leaves::new(kd, max_level, &|b| {
-        sample_range(&f.data[b.patch], &h.patch(b.patch).cells, &b.cells, true)
-    });
     let job = trilinear::Trilinear {
         h,
         field: f,
@@ -195,7 +281,7 @@ fn vertex_path(
     drive(
         kd,
         max_level,
-        &leaves,
+        ranges,
         isovalues,
         progress,
         |loc, sc: &mut trilinear::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
@@ -245,7 +331,7 @@ const MIN_CHUNK_CELLS: u64 = 1 << 16;
 fn drive<S, W>(
     kd: &KdTree,
     max_level: usize,
-    leaves: &Leaves,
+    ranges: &Ranges,
     isovalues: &[f64],
     progress: &mut dyn FnMut(f64) -> bool,
     work: W,
@@ -254,9 +340,8 @@ where
     S: Default,
     W: Fn(&mut Loc, &mut S, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
 {
-    let near = neighbourhood_ranges(kd, max_level, leaves);
     let mut units: Vec<(Block, IndexBox)> = Vec::new();
-    for (&b, (lo, hi)) in leaves.blocks.iter().zip(near) {
+    for (&b, &(lo, hi)) in ranges.leaves.blocks.iter().zip(&ranges.near) {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
         // outside it (v ≥ iso for all, or v < iso for all).
         if !isovalues.iter().any(|&iso| lo < iso && iso <= hi) {
