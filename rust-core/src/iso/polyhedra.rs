@@ -594,7 +594,8 @@ fn reduce_pieces(
 /// point of the triangles `idx` lies within `tol` of the slab, normal to their summed
 /// gradient, that their other points span. A merge re-triangulates the whole surface over its
 /// boundary points, which are among the other points, and the new triangles lie in their
-/// convex hull, so in the slab. The margin covers the rounding of the projections.
+/// convex hull, so in the slab. The margin covers the rounding of the heights and of the
+/// distance test; a rejection only keeps a group's triangles, never breaks the surface.
 fn within_slab(tris: &[Tri], idx: &[usize], interior: &impl Fn(&Key) -> bool, tol: f64) -> bool {
     let g = idx.iter().fold([0.0; 3], |a, &i| {
         let g = tris[i].g;
@@ -604,18 +605,21 @@ fn within_slab(tris: &[Tri], idx: &[usize], interior: &impl Fn(&Key) -> bool, to
         return true;
     }
     let d = unit(g);
+    // Heights above the first point: the differences are exact for nearby points, so the
+    // rounding stays that of the group's size, not of the coordinates.
+    let o = tris[idx[0]].p[0].1;
+    let height = |q: &SP| dot(d, sub(q.1, o));
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for &i in idx {
-        for q in tris[i].p.iter().filter(|q| !interior(&q.0)) {
-            let t = dot(d, q.1);
+        for t in tris[i].p.iter().filter(|q| !interior(&q.0)).map(height) {
             lo = lo.min(t);
             hi = hi.max(t);
         }
     }
-    let m = tol * (1.0 + 1e-6) + 1e-12 * lo.abs().max(hi.abs());
+    let m = tol * (1.0 + 1e-6);
     idx.iter().all(|&i| {
         tris[i].p.iter().all(|q| {
-            let t = dot(d, q.1);
+            let t = height(q);
             !interior(&q.0) || (lo - m <= t && t <= hi + m)
         })
     })
