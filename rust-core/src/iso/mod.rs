@@ -169,9 +169,48 @@ impl ContourCache {
         reduce: bool,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<IsoMesh, Error> {
-        contour_in(
-            self, kd, field, isovalues, mode, max_level, reduce, progress,
-        )
+        let h = kd.hierarchy();
+        let f = h.field(field)?;
+        if let Some(v) = isovalues.iter().find(|v| !v.is_finite()) {
+            return Err(Error::InvalidArgument(format!(
+                "isovalue {v} is not finite"
+            )));
+        }
+        let max_level = max_level.min(h.finest_level());
+        match (f.centering, mode) {
+            (Centering::Cell, IsoMode::Faces) => {
+                let job = faces::Faces {
+                    h,
+                    field: f,
+                    isos: isovalues,
+                    pos: Positions::new(kd),
+                    kd,
+                    max_level,
+                };
+                drive(
+                    kd,
+                    max_level,
+                    self.ranges(kd, field, max_level)?,
+                    isovalues,
+                    progress,
+                    |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
+                )
+            }
+            (Centering::Vertex, _) => {
+                let ranges = self.ranges(kd, field, max_level)?;
+                vertex_path(kd, ranges, field, isovalues, max_level, reduce, progress)
+            }
+            (Centering::Cell, IsoMode::Smooth) => {
+                let hv = cell_to_vertex(kd, field)?;
+                let kdv = kd.shared_with(&hv)?;
+                if !progress(0.0) {
+                    return Err(Error::Aborted);
+                }
+                let mut fresh = ContourCache::default();
+                let ranges = fresh.ranges(&kdv, field, max_level)?;
+                vertex_path(&kdv, ranges, field, isovalues, max_level, reduce, progress)
+            }
+        }
     }
 
     /// The ranges of `field` (cut at `max_level`), computed on first use.
@@ -201,61 +240,6 @@ impl ContourCache {
                 let near = neighbourhood_ranges(kd, max_level, &leaves);
                 Ranges { leaves, near }
             }))
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn contour_in(
-    cache: &mut ContourCache,
-    kd: &KdTree,
-    field: &str,
-    isovalues: &[f64],
-    mode: IsoMode,
-    max_level: usize,
-    reduce: bool,
-    progress: &mut dyn FnMut(f64) -> bool,
-) -> Result<IsoMesh, Error> {
-    let h = kd.hierarchy();
-    let f = h.field(field)?;
-    if let Some(v) = isovalues.iter().find(|v| !v.is_finite()) {
-        return Err(Error::InvalidArgument(format!(
-            "isovalue {v} is not finite"
-        )));
-    }
-    let max_level = max_level.min(h.finest_level());
-    match (f.centering, mode) {
-        (Centering::Cell, IsoMode::Faces) => {
-            let job = faces::Faces {
-                h,
-                field: f,
-                isos: isovalues,
-                pos: Positions::new(kd),
-                kd,
-                max_level,
-            };
-            drive(
-                kd,
-                max_level,
-                cache.ranges(kd, field, max_level)?,
-                isovalues,
-                progress,
-                |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
-            )
-        }
-        (Centering::Vertex, _) => {
-            let ranges = cache.ranges(kd, field, max_level)?;
-            vertex_path(kd, ranges, field, isovalues, max_level, reduce, progress)
-        }
-        (Centering::Cell, IsoMode::Smooth) => {
-            let hv = cell_to_vertex(kd, field)?;
-            let kdv = kd.shared_with(&hv)?;
-            if !progress(0.0) {
-                return Err(Error::Aborted);
-            }
-            let mut fresh = ContourCache::default();
-            let ranges = fresh.ranges(&kdv, field, max_level)?;
-            vertex_path(&kdv, ranges, field, isovalues, max_level, reduce, progress)
-        }
     }
 }
 
