@@ -351,14 +351,7 @@ impl Faces<'_> {
         weld: &mut [LatticeWeld],
         out: &mut [LocalMesh],
     ) {
-        let keys = [
-            r.vertex(r.lo[0], r.lo[1]),
-            r.vertex(r.hi[0], r.lo[1]),
-            r.vertex(r.hi[0], r.hi[1]),
-            r.vertex(r.lo[0], r.hi[1]),
-        ]
-        .map(|x| x.map(|c| 2 * c));
-        // The corners on the unit's level, in the order of `keys`.
+        // The corners c00, c10, c11, c01 on the unit's level, and their keys.
         let (u, v) = r.uv();
         let corner = |du: i64, dv: i64| {
             let mut c = c00;
@@ -367,6 +360,8 @@ impl Faces<'_> {
             c
         };
         let corners = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
+        let s = self.kd.scale(level);
+        let keys = corners.map(|c| [0, 1, 2].map(|d| 2 * c[d] * s[d]));
         for (ii, &iso) in self.isos.iter().enumerate() {
             let plus_above = v_plus >= iso;
             if plus_above == (v_minus >= iso) {
