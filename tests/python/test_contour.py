@@ -161,13 +161,18 @@ def points_of(poly):
     return [poly.GetPoint(i) for i in range(poly.GetNumberOfPoints())]
 
 
+def triangles_of(poly):
+    conn = poly.GetPolys().GetConnectivityArray()
+    return [conn.GetValue(i) for i in range(conn.GetNumberOfValues())]
+
+
 @pytest.mark.parametrize("smooth", [False, True], ids=["faces", "smooth"])
 def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
-    # The filter keeps its converted input (and for Smooth its resampling) across executions
-    # while the input is unchanged: new values must give what a fresh filter gives, and a
-    # modified input must be converted again.
+    # The filter keeps its converted input (for Smooth its resampling, and the core's block
+    # ranges and unit vertices) across executions while the input is unchanged: new values
+    # must give what a fresh filter gives, and a modified input must be converted again.
     _, amr = read_dataset(2)  # changed in place below; the reader is not rerun
-    lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
+    lo, mid, hi = (quantile(amr, "phi", q) for q in (0.3, 0.45, 0.6))
 
     def filt():
         c = samrvis.vtkSAMRContour()
@@ -178,7 +183,7 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
         return c
 
     kept = filt()
-    for iso in (lo, hi):
+    for iso in (lo, mid, lo, hi):
         kept.SetValue(0, iso)
         kept.Update()
         fresh = filt()
@@ -186,6 +191,7 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
         fresh.Update()
         assert kept.GetOutput().GetNumberOfCells() > 0
         assert points_of(kept.GetOutput()) == points_of(fresh.GetOutput())
+        assert triangles_of(kept.GetOutput()) == triangles_of(fresh.GetOutput())
     # Doubling the field and the value gives the same surface, if the filter sees the change.
     before = points_of(kept.GetOutput())
     scale_in_place(amr, "phi", 2.0)

@@ -131,32 +131,67 @@ pub fn contour_with_progress(
     reduce: bool,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
-    ContourCache::default().contour(kd, field, isovalues, mode, max_level, reduce, progress)
+    ContourCache::once().contour(kd, field, isovalues, mode, max_level, reduce, progress)
 }
 
-/// What the isosurfaces of one hierarchy share across isovalues: per field and maximal level,
+fn sample_bytes(d: &Samples) -> usize {
+    match d {
+        Samples::F32(v) => 4 * v.len(),
+        Samples::F64(v) => 8 * v.len(),
+    }
+}
+
+/// What the isosurfaces of one hierarchy share across isovalues, per field and maximal level:
 /// the leaf blocks with the value range of each and of its neighbourhood, which tell the
-/// blocks no surface can cross. Finding them reads every sample (about a tenth of a Faces
-/// contour); a caller contouring the same data repeatedly, as ParaView does while the
-/// isovalue moves, keeps a cache and contours through it. The surface is the same either way.
+/// blocks no surface can cross (finding them reads every sample, about a tenth of a Faces
+/// contour), and for vertex data the vertex tables of the work units contoured so far (their
+/// values and the octants holding finer leaves, about an eighth of a trilinear unit's work),
+/// kept up to as many bytes as the field's samples. A caller contouring the same data
+/// repeatedly, as ParaView does while the isovalue moves, keeps a cache and contours through
+/// it. The surface is the same either way.
 /// A cache used with another hierarchy drops what it holds. Cell data in
 /// [`IsoMode::Smooth`] is resampled on every call, and its ranges are not kept: a caller that
 /// contours it repeatedly keeps the resampling ([`crate::interp::cell_to_vertex`]) instead,
 /// and contours that (vertex data) through a cache of its own.
-#[derive(Default)]
 pub struct ContourCache {
     hierarchy: Weak<Hierarchy>,
     tree: usize,
     ranges: HashMap<(String, usize), Ranges>,
+    /// Whether to keep the trilinear path's unit vertices (not for a single contour).
+    keep_units: bool,
 }
 
-/// The leaf blocks of a field and maximal level, with their neighbourhood value ranges.
+impl Default for ContourCache {
+    fn default() -> Self {
+        ContourCache {
+            hierarchy: Weak::new(),
+            tree: 0,
+            ranges: HashMap::new(),
+            keep_units: true,
+        }
+    }
+}
+
+/// The leaf blocks of a field and maximal level, with their neighbourhood value ranges, and
+/// the vertices of the trilinear path's work units met so far (by block and unit corner),
+/// kept while they take no more bytes than the field's samples.
 struct Ranges {
     leaves: Leaves,
     near: Vec<(f64, f64)>,
+    units: HashMap<(usize, [i64; 3]), trilinear::UnitVertices>,
+    unit_bytes: usize,
+    unit_budget: usize,
 }
 
 impl ContourCache {
+    /// A cache for one contour: nothing kept beyond what the call needs.
+    fn once() -> Self {
+        ContourCache {
+            keep_units: false,
+            ..Default::default()
+        }
+    }
+
     /// [`contour_with_progress`], with the block ranges kept in the cache.
     #[allow(clippy::too_many_arguments)]
     pub fn contour(
@@ -193,7 +228,10 @@ impl ContourCache {
                     self.ranges(kd, field, max_level)?,
                     isovalues,
                     progress,
-                    |loc, sc: &mut faces::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
+                    |loc, sc: &mut faces::Scratch, b, sub, _, _, out| {
+                        job.unit(loc, b, sub, sc, out);
+                        None
+                    },
                 )
             }
             (Centering::Vertex, _) => {
@@ -206,7 +244,7 @@ impl ContourCache {
                 if !progress(0.0) {
                     return Err(Error::Aborted);
                 }
-                let mut fresh = ContourCache::default();
+                let mut fresh = ContourCache::once();
                 let ranges = fresh.ranges(&kdv, field, max_level)?;
                 vertex_path(&kdv, ranges, field, isovalues, max_level, reduce, progress)
             }
@@ -214,7 +252,7 @@ impl ContourCache {
     }
 
     /// The ranges of `field` (cut at `max_level`), computed on first use.
-    fn ranges(&mut self, kd: &KdTree, field: &str, max_level: usize) -> Result<&Ranges, Error> {
+    fn ranges(&mut self, kd: &KdTree, field: &str, max_level: usize) -> Result<&mut Ranges, Error> {
         let h = kd.hierarchy();
         // The leaves name kd nodes: same hierarchy, and the same tree.
         let tree = kd.nodes().as_ptr() as usize;
@@ -224,6 +262,7 @@ impl ContourCache {
             self.tree = tree;
         }
         let f = h.field(field)?;
+        let keep_units = self.keep_units;
         Ok(self
             .ranges
             .entry((field.to_string(), max_level))
@@ -238,14 +277,25 @@ impl ContourCache {
                     )
                 });
                 let near = neighbourhood_ranges(kd, max_level, &leaves);
-                Ranges { leaves, near }
+                let unit_budget = if keep_units {
+                    f.data.iter().map(sample_bytes).sum()
+                } else {
+                    0
+                };
+                Ranges {
+                    leaves,
+                    near,
+                    units: HashMap::new(),
+                    unit_bytes: 0,
+                    unit_budget,
+                }
             }))
     }
 }
 
 fn vertex_path(
     kd: &KdTree,
-    ranges: &Ranges,
+    ranges: &mut Ranges,
     field: &str,
     isovalues: &[f64],
     max_level: usize,
@@ -268,7 +318,9 @@ fn vertex_path(
         ranges,
         isovalues,
         progress,
-        |loc, sc: &mut trilinear::Scratch, b, sub, out| job.unit(loc, b, sub, sc, out),
+        |loc, sc: &mut trilinear::Scratch, b, sub, kept, keep, out| {
+            job.unit(loc, b, sub, kept, keep, sc, out)
+        },
     )
 }
 
@@ -315,17 +367,27 @@ const MIN_CHUNK_CELLS: u64 = 1 << 16;
 fn drive<S, W>(
     kd: &KdTree,
     max_level: usize,
-    ranges: &Ranges,
+    ranges: &mut Ranges,
     isovalues: &[f64],
     progress: &mut dyn FnMut(f64) -> bool,
     work: W,
 ) -> Result<IsoMesh, Error>
 where
     S: Default,
-    W: Fn(&mut Loc, &mut S, &Block, &IndexBox, &mut [LocalMesh]) + Sync,
+    W: Fn(
+            &mut Loc,
+            &mut S,
+            &Block,
+            &IndexBox,
+            Option<&trilinear::UnitVertices>,
+            bool,
+            &mut [LocalMesh],
+        ) -> Option<trilinear::UnitVertices>
+        + Sync,
 {
-    let mut units: Vec<(Block, IndexBox)> = Vec::new();
-    for (&b, &(lo, hi)) in ranges.leaves.blocks.iter().zip(&ranges.near) {
+    // (index of the block in the leaves, block, unit)
+    let mut units: Vec<(usize, Block, IndexBox)> = Vec::new();
+    for (bi, (&b, &(lo, hi))) in ranges.leaves.blocks.iter().zip(&ranges.near).enumerate() {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
         // outside it (v ≥ iso for all, or v < iso for all).
         if !isovalues.iter().any(|&iso| lo < iso && iso <= hi) {
@@ -334,7 +396,7 @@ where
         let mut stack = vec![b.cells];
         while let Some(bx) = stack.pop() {
             if bx.num_cells() <= UNIT_CELLS {
-                units.push((b, bx));
+                units.push((bi, b, bx));
                 continue;
             }
             let a = (0..3).max_by_key(|&a| (bx.extent(a), 2 - a)).unwrap_or(0);
@@ -346,7 +408,7 @@ where
             stack.push(lo);
         }
     }
-    let total: u64 = units.iter().map(|u| u.1.num_cells()).sum::<u64>().max(1);
+    let total: u64 = units.iter().map(|u| u.2.num_cells()).sum::<u64>().max(1);
     let per_chunk = total.div_ceil(CHUNKS).max(MIN_CHUNK_CELLS);
     // A chunk also holds a few units per thread: one unit per chunk (small data, whose units
     // are bigger than a 1/CHUNKS share) would run the threads one at a time. Chunks only pace
@@ -358,24 +420,31 @@ where
         let mut end = start;
         let mut cells = 0;
         while end < units.len() && (cells < per_chunk || end - start < min_units) {
-            cells += units[end].1.num_cells();
+            cells += units[end].2.num_cells();
             end += 1;
         }
-        let outs: Vec<Vec<LocalMesh>> = units[start..end]
+        let keep = ranges.unit_bytes < ranges.unit_budget;
+        let kept = &ranges.units;
+        let outs: Vec<(Vec<LocalMesh>, Option<trilinear::UnitVertices>)> = units[start..end]
             .par_iter()
             // Locator and scratch per thread: caches only, the result of a unit does not
             // depend on what ran before it on the same thread.
             .map_init(
                 || (Loc::new(kd, max_level), S::default()),
-                |(loc, sc), (b, sub)| {
+                |(loc, sc), (bi, b, sub)| {
                     let mut out: Vec<LocalMesh> =
                         isovalues.iter().map(|_| LocalMesh::default()).collect();
-                    work(loc, sc, b, sub, &mut out);
-                    out
+                    let k = kept.get(&(*bi, sub.lo));
+                    let new = work(loc, sc, b, sub, k, keep, &mut out);
+                    (out, new)
                 },
             )
             .collect();
-        for (unit, (b, sub)) in outs.into_iter().zip(&units[start..end]) {
+        for ((unit, new), (bi, b, sub)) in outs.into_iter().zip(&units[start..end]) {
+            if let Some(v) = new.filter(|_| ranges.unit_bytes < ranges.unit_budget) {
+                ranges.unit_bytes += v.heap_bytes();
+                ranges.units.insert((*bi, sub.lo), v);
+            }
             // The unit's box in doubled finest-lattice units, the keys' units.
             let s = kd.scale(b.level);
             let lo = [0, 1, 2].map(|a| 2 * sub.lo[a] * s[a]);

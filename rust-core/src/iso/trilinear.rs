@@ -247,6 +247,21 @@ pub(super) struct Trilinear<'a> {
     pub max_level: usize,
 }
 
+/// A unit's lattice vertices as [`Trilinear::unit`] reads them: per vertex (x fastest over the
+/// corners of the unit's cells) its value and the octants around it that hold a finer leaf.
+/// They do not depend on the isovalue, so a [`super::ContourCache`] keeps them for the next
+/// one (the block-boundary vertices cost a kd query and a rasterisation per unit).
+pub(super) struct UnitVertices {
+    vals: Vec<f64>,
+    finer: Vec<u8>,
+}
+
+impl UnitVertices {
+    pub fn heap_bytes(&self) -> usize {
+        self.vals.capacity() * std::mem::size_of::<f64>() + self.finer.capacity()
+    }
+}
+
 impl Trilinear<'_> {
     /// Sample of `patch` at vertex `v` of its level.
     #[inline]
@@ -342,15 +357,20 @@ impl Trilinear<'_> {
 
     /// The tetrahedra of the cells `sub` (⊆ block `b`), contoured. With `self.reduce`, the
     /// cells go in aligned groups of [`GROUP`]³ (from `sub.lo`, clipped to `sub`), whose
-    /// surface is merged hierarchically ([`Trilinear::group`]); otherwise cell by cell.
+    /// surface is merged hierarchically ([`Trilinear::group`]); otherwise cell by cell. The
+    /// unit's vertices come from `kept` if given; otherwise they are computed, and returned
+    /// if `keep`.
+    #[allow(clippy::too_many_arguments)]
     pub fn unit(
         &self,
         loc: &mut Loc,
         b: &Block,
         sub: &IndexBox,
+        kept: Option<&UnitVertices>,
+        keep: bool,
         sc: &mut Scratch,
         out: &mut [LocalMesh],
-    ) {
+    ) -> Option<UnitVertices> {
         // The cache lives per thread across units (a vertex's info does not depend on the
         // unit asking); bounded so that it stays in cache.
         if sc.cache.len() > 1 << 15 {
@@ -365,7 +385,21 @@ impl Trilinear<'_> {
             lo: [0, 1, 2].map(|a| lo[a] * s[a]),
             hi: [0, 1, 2].map(|a| (hi[a] + 1) * s[a]),
         };
-        self.corners(loc, &own, sub, sc);
+        let new = match kept {
+            Some(k) => {
+                self.vertex_layout(sub, sc);
+                sc.vals.clone_from(&k.vals);
+                sc.finer.clone_from(&k.finer);
+                None
+            }
+            None => {
+                self.corners(loc, &own, sub, sc);
+                keep.then(|| UnitVertices {
+                    vals: sc.vals.clone(),
+                    finer: sc.finer.clone(),
+                })
+            }
+        };
         if !self.reduce {
             for ci in sub.cells() {
                 self.cell(loc, &own, ci, sc);
@@ -373,7 +407,7 @@ impl Trilinear<'_> {
                     out[t.ii].triangle(t.p, t.g, l);
                 }
             }
-            return;
+            return new;
         }
         // Groups: fixed by the unit's box alone, so the output stays independent of the
         // thread count, and inside one block (one level, one patch's samples).
@@ -384,6 +418,16 @@ impl Trilinear<'_> {
             let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
             self.group(loc, &own, IndexBox::new(glo, ghi), sc, out);
         }
+        new
+    }
+
+    /// The layout of the unit's vertex arrays: the corners of the cells of `sub`, x fastest.
+    fn vertex_layout(&self, sub: &IndexBox, sc: &mut Scratch) -> IndexBox {
+        let vbox = vertex_box(sub);
+        sc.vlo = vbox.lo;
+        let nx = vbox.extent(0) as usize;
+        sc.vstride = [nx, nx * vbox.extent(1) as usize];
+        vbox
     }
 
     /// The values of the lattice vertices of the unit (the corners of the cells of `sub`)
@@ -395,10 +439,7 @@ impl Trilinear<'_> {
         let b = &own.block;
         let l = b.level;
         let (lo, hi) = (b.cells.lo, b.cells.hi);
-        let vbox = vertex_box(sub);
-        sc.vlo = vbox.lo;
-        let nx = vbox.extent(0) as usize;
-        sc.vstride = [nx, nx * vbox.extent(1) as usize];
+        let vbox = self.vertex_layout(sub, sc);
         sc.vals.clear();
         sc.finer.clear();
         self.fill_sides(loc, own, &vbox, sc);
