@@ -407,28 +407,37 @@ fn output_does_not_depend_on_the_thread_count() {
 
 #[test]
 fn a_kept_cache_gives_the_fresh_surfaces() {
-    // Several isovalues, fields and maximal levels through one cache, then another
-    // hierarchy through it: every surface as a fresh contour gives it.
+    // Several isovalues, fields and maximal levels through one cache (block ranges, unit
+    // vertex tables, split-cell parts), then another hierarchy through it: every surface as
+    // a fresh contour gives it.
     let mut cache = ContourCache::default();
     for h in [&hierarchies()[1], &hierarchies()[3]] {
         let kd = KdTree::build(h).unwrap();
         let top = h.finest_level();
-        for (field, mode, max_level) in [
-            ("cell", IsoMode::Faces, top),
-            ("vertex", IsoMode::Smooth, top),
-            ("cell", IsoMode::Faces, top.saturating_sub(1)),
-            ("cell", IsoMode::Smooth, top),
+        for (field, mode, max_level, reduce) in [
+            ("cell", IsoMode::Faces, top, true),
+            ("vertex", IsoMode::Smooth, top, true),
+            ("vertex", IsoMode::Smooth, top, false),
+            ("cell", IsoMode::Faces, top.saturating_sub(1), true),
+            ("vertex", IsoMode::Smooth, top.saturating_sub(1), true),
+            ("cell", IsoMode::Smooth, top, true),
         ] {
-            for iso in isovalues(h, field, 3) {
-                let fresh = contour(&kd, field, &[iso], mode, max_level).unwrap();
-                let kept = cache
-                    .contour(&kd, field, &[iso], mode, max_level, true, &mut |_| true)
+            // Isovalues in both directions: split cells skipped at one value (only their
+            // bound kept) are contoured at another (their faces added to the cache).
+            let mut isos = isovalues(h, field, 4);
+            isos.extend(isovalues(h, field, 4).into_iter().rev());
+            for iso in isos {
+                let what = format!("{field} {mode:?} {max_level} {reduce} {iso}");
+                let fresh =
+                    contour_with_progress(&kd, field, &[iso], mode, max_level, reduce, &mut |_| {
+                        true
+                    })
                     .unwrap();
-                assert!(
-                    !fresh.triangles.is_empty(),
-                    "{field} {mode:?} {max_level} {iso}"
-                );
-                assert_eq!(fresh, kept, "{field} {mode:?} {max_level} {iso}");
+                let kept = cache
+                    .contour(&kd, field, &[iso], mode, max_level, reduce, &mut |_| true)
+                    .unwrap();
+                assert!(!fresh.triangles.is_empty(), "{what}");
+                assert_eq!(fresh, kept, "{what}");
             }
         }
     }

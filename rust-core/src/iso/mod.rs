@@ -145,8 +145,9 @@ fn sample_bytes(d: &Samples) -> usize {
 /// the leaf blocks with the value range of each and of its neighbourhood, which tell the
 /// blocks no surface can cross (finding them reads every sample, about a tenth of a Faces
 /// contour), and for vertex data the vertex tables of the work units contoured so far (their
-/// values and the octants holding finer leaves, about an eighth of a trilinear unit's work),
-/// kept up to as many bytes as the field's samples. A caller contouring the same data
+/// values and the octants holding finer leaves, and the isovalue-independent parts of its
+/// split cells: together about a quarter of a trilinear unit's work), kept up to as many
+/// bytes as the field's samples plus 16 MiB. A caller contouring the same data
 /// repeatedly, as ParaView does while the isovalue moves, keeps a cache and contours through
 /// it. The surface is the same either way.
 /// A cache used with another hierarchy drops what it holds. Cell data in
@@ -174,7 +175,7 @@ impl Default for ContourCache {
 
 /// The leaf blocks of a field and maximal level, with their neighbourhood value ranges, and
 /// the vertices of the trilinear path's work units met so far (by block and unit corner),
-/// kept while they take no more bytes than the field's samples.
+/// kept while they take no more bytes than the budget.
 struct Ranges {
     leaves: Leaves,
     near: Vec<(f64, f64)>,
@@ -277,8 +278,10 @@ impl ContourCache {
                     )
                 });
                 let near = neighbourhood_ranges(kd, max_level, &leaves);
+                // As many bytes as the field's samples, and a few MiB for small data (whose
+                // split cells' parts outweigh its samples).
                 let unit_budget = if keep_units {
-                    f.data.iter().map(sample_bytes).sum()
+                    f.data.iter().map(sample_bytes).sum::<usize>() + (16 << 20)
                 } else {
                     0
                 };
@@ -442,8 +445,10 @@ where
             .collect();
         for ((unit, new), (bi, b, sub)) in outs.into_iter().zip(&units[start..end]) {
             if let Some(v) = new.filter(|_| ranges.unit_bytes < ranges.unit_budget) {
-                ranges.unit_bytes += v.heap_bytes();
-                ranges.units.insert((*bi, sub.lo), v);
+                ranges.unit_bytes += match ranges.units.entry((*bi, sub.lo)) {
+                    std::collections::hash_map::Entry::Occupied(mut e) => e.get_mut().merge(v),
+                    std::collections::hash_map::Entry::Vacant(e) => e.insert(v).heap_bytes(),
+                };
             }
             // The unit's box in doubled finest-lattice units, the keys' units.
             let s = kd.scale(b.level);

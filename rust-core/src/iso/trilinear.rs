@@ -95,6 +95,8 @@ pub(super) struct Scratch {
     piece_pts: Vec<[i64; 3]>,
     piece_tvs: Vec<TV>,
     poly: PolyScratch,
+    /// The split-cell parts the current unit computed for its [`UnitVertices`].
+    split_new: SplitMap,
 }
 
 /// Depth of the hierarchy of merge groups (5.4.3.3, compact cubes): groups of 4³ cells
@@ -111,11 +113,25 @@ const GROUP: i64 = 1 << GROUP_DEPTH;
 /// less than that over the group, merges; a sphere of radius below ~5 cells does not).
 const MERGE_TOL: f64 = 0.1;
 
-/// The work unit's block with its half-open finest-lattice box.
-struct Own {
+/// The work unit's block with its half-open finest-lattice box, and the unit's cells with
+/// the split-cell parts a [`super::ContourCache`] kept for them (and whether to record new
+/// ones).
+struct Own<'k> {
     block: Block,
     lo: [i64; 3],
     hi: [i64; 3],
+    sub: IndexBox,
+    kept: Option<&'k SplitMap>,
+    keep: bool,
+}
+
+impl Own<'_> {
+    /// The index of the unit's cell `ci` (x fastest).
+    fn cell_index(&self, ci: [i64; 3]) -> u32 {
+        let k = [0, 1, 2].map(|a| (ci[a] - self.sub.lo[a]) as u32);
+        let e = [0, 1].map(|a| self.sub.extent(a) as u32);
+        k[0] + e[0] * (k[1] + e[1] * k[2])
+    }
 }
 
 /// A merge group ([`Trilinear::group`]): its cells, its depth (cells per axis at most
@@ -248,17 +264,70 @@ pub(super) struct Trilinear<'a> {
 }
 
 /// A unit's lattice vertices as [`Trilinear::unit`] reads them: per vertex (x fastest over the
-/// corners of the unit's cells) its value and the octants around it that hold a finer leaf.
-/// They do not depend on the isovalue, so a [`super::ContourCache`] keeps them for the next
-/// one (the block-boundary vertices cost a kd query and a rasterisation per unit).
+/// corners of the unit's cells) its value and the octants around it that hold a finer leaf;
+/// and the parts of its split cells met so far. None of it depends on the isovalue, so a
+/// [`super::ContourCache`] keeps it for the next one (the block-boundary vertices cost a kd
+/// query and a rasterisation per unit, a split cell a kd query and walks over its faces).
 pub(super) struct UnitVertices {
     vals: Vec<f64>,
     finer: Vec<u8>,
+    /// The unit's split cells met so far (by [`Own::cell_index`]).
+    split: SplitMap,
+}
+
+type SplitMap = WeldMap<u32, SplitParts>;
+
+/// What a split cell's contouring reads that does not depend on the isovalue
+/// ([`Trilinear::cell`]): the bound on its values, and once an isovalue fell within it,
+/// its faces' pieces with their lattice vertices and values.
+#[derive(Clone)]
+struct SplitParts {
+    bound: (f64, f64),
+    faces: Option<SplitFaces>,
+}
+
+#[derive(Clone)]
+struct SplitFaces {
+    pieces: Vec<(bool, usize, usize, [usize; 4])>,
+    pts: Vec<[i64; 3]>,
+    tvs: Vec<TV>,
+    range: (f64, f64),
+}
+
+impl SplitParts {
+    fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let faces = self.faces.as_ref().map_or(0, |f| {
+            f.pieces.capacity() * size_of::<(bool, usize, usize, [usize; 4])>()
+                + f.pts.capacity() * size_of::<[i64; 3]>()
+                + f.tvs.capacity() * size_of::<TV>()
+        });
+        size_of::<(u32, SplitParts)>() + faces
+    }
 }
 
 impl UnitVertices {
     pub fn heap_bytes(&self) -> usize {
-        self.vals.capacity() * std::mem::size_of::<f64>() + self.finer.capacity()
+        self.vals.capacity() * std::mem::size_of::<f64>()
+            + self.finer.capacity()
+            + self
+                .split
+                .values()
+                .map(SplitParts::heap_bytes)
+                .sum::<usize>()
+    }
+
+    /// Takes in what a later contour of the unit added (split cells met for the first time,
+    /// or whose faces it read first); the bytes added.
+    pub fn merge(&mut self, later: UnitVertices) -> usize {
+        let mut bytes = 0;
+        for (k, p) in later.split {
+            bytes += p.heap_bytes();
+            if let Some(old) = self.split.insert(k, p) {
+                bytes = bytes.saturating_sub(old.heap_bytes());
+            }
+        }
+        bytes
     }
 }
 
@@ -384,8 +453,12 @@ impl Trilinear<'_> {
             block: *b,
             lo: [0, 1, 2].map(|a| lo[a] * s[a]),
             hi: [0, 1, 2].map(|a| (hi[a] + 1) * s[a]),
+            sub: *sub,
+            kept: kept.map(|k| &k.split),
+            keep,
         };
-        let new = match kept {
+        sc.split_new.clear();
+        let mut new = match kept {
             Some(k) => {
                 self.vertex_layout(sub, sc);
                 sc.vals.clone_from(&k.vals);
@@ -397,6 +470,7 @@ impl Trilinear<'_> {
                 keep.then(|| UnitVertices {
                     vals: sc.vals.clone(),
                     finer: sc.finer.clone(),
+                    split: WeldMap::default(),
                 })
             }
         };
@@ -407,20 +481,34 @@ impl Trilinear<'_> {
                     out[t.ii].triangle(t.p, t.g, l);
                 }
             }
-            return new;
+        } else {
+            // Groups: fixed by the unit's box alone, so the output stays independent of the
+            // thread count, and inside one block (one level, one patch's samples).
+            let n = [0, 1, 2].map(|a| (sub.extent(a) + GROUP - 1) / GROUP);
+            let groups = IndexBox::new([0; 3], n.map(|x| x - 1));
+            for g in groups.cells() {
+                let glo = [0, 1, 2].map(|a| sub.lo[a] + GROUP * g[a]);
+                let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
+                self.group(loc, &own, IndexBox::new(glo, ghi), sc, out);
+            }
         }
-        // Groups: fixed by the unit's box alone, so the output stays independent of the
-        // thread count, and inside one block (one level, one patch's samples).
-        let n = [0, 1, 2].map(|a| (sub.extent(a) + GROUP - 1) / GROUP);
-        let groups = IndexBox::new([0; 3], n.map(|x| x - 1));
-        for g in groups.cells() {
-            let glo = [0, 1, 2].map(|a| sub.lo[a] + GROUP * g[a]);
-            let ghi = [0, 1, 2].map(|a| (glo[a] + GROUP - 1).min(sub.hi[a]));
-            self.group(loc, &own, IndexBox::new(glo, ghi), sc, out);
+        // What this contour added to the kept parts: with the new unit, or on their own for
+        // a kept one (merged by the caller).
+        if keep && !sc.split_new.is_empty() {
+            let split = std::mem::take(&mut sc.split_new);
+            match &mut new {
+                Some(v) => v.split = split,
+                None => {
+                    new = Some(UnitVertices {
+                        vals: Vec::new(),
+                        finer: Vec::new(),
+                        split,
+                    })
+                }
+            }
         }
         new
     }
-
     /// The layout of the unit's vertex arrays: the corners of the cells of `sub`, x fastest.
     fn vertex_layout(&self, sub: &IndexBox, sc: &mut Scratch) -> IndexBox {
         let vbox = vertex_box(sub);
@@ -706,21 +794,73 @@ impl Trilinear<'_> {
         // which cost far more than regular ones (a bound from the touching blocks' whole
         // ranges let 45–80 % of them through to a face walk that found no crossing, on the
         // shared data sets).
-        let (mut vmin, mut vmax) = (cmin, cmax);
-        let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
-        let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
-        kd.touching(cell_lo, cell_hi, self.max_level, &mut |_, b| {
-            if b.level > l {
-                let (lo, hi) = self.contact_range(b, kd.scale(b.level), cell_lo, cell_hi);
-                vmin = vmin.min(lo);
-                vmax = vmax.max(hi);
+        let index = own.cell_index(ci);
+        let kept = own.kept.and_then(|m| m.get(&index));
+        let bound = match kept {
+            Some(p) => p.bound,
+            None => {
+                let (mut vmin, mut vmax) = (cmin, cmax);
+                let cell_lo = [0, 1, 2].map(|a| ci[a] * s[a]);
+                let cell_hi = [0, 1, 2].map(|a| (ci[a] + 1) * s[a]);
+                kd.touching(cell_lo, cell_hi, self.max_level, &mut |_, b| {
+                    if b.level > l {
+                        let (lo, hi) = self.contact_range(b, kd.scale(b.level), cell_lo, cell_hi);
+                        vmin = vmin.min(lo);
+                        vmax = vmax.max(hi);
+                    }
+                });
+                (vmin, vmax)
             }
-        });
+        };
+        if !self.isos.iter().any(|&iso| bound.0 < iso && bound.1 >= iso) {
+            if own.keep && kept.is_none() {
+                sc.split_new
+                    .insert(index, SplitParts { bound, faces: None });
+            }
+            return;
+        }
+        let (vmin, vmax) = match kept.and_then(|p| p.faces.as_ref()) {
+            Some(f) => {
+                sc.pieces.clone_from(&f.pieces);
+                sc.piece_pts.clone_from(&f.pts);
+                sc.piece_tvs.clone_from(&f.tvs);
+                f.range
+            }
+            None => {
+                let range = self.split_faces(loc, own, ci, sc);
+                if own.keep {
+                    let faces = SplitFaces {
+                        pieces: sc.pieces.clone(),
+                        pts: sc.piece_pts.clone(),
+                        tvs: sc.piece_tvs.clone(),
+                        range,
+                    };
+                    sc.split_new.insert(
+                        index,
+                        SplitParts {
+                            bound,
+                            faces: Some(faces),
+                        },
+                    );
+                }
+                range
+            }
+        };
+        // Every value the cell's pyramids and tetrahedra use is one of these or a mean of
+        // them (face centres, the apex): no isovalue in range, no surface (most split
+        // cells, which cost far more than regular ones to contour).
         if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
             return;
         }
-        // Pass 1: the pieces of the cell's faces as the other side sees them, with the
-        // value of every lattice vertex on them.
+        self.split_cell(apex, apex_key, &corners, sc);
+    }
+
+    /// Pass 1 of split cell `ci`: the pieces of its faces as the other side sees them, with
+    /// the value of every lattice vertex on them, into `sc.pieces`, `sc.piece_pts` and
+    /// `sc.piece_tvs`; the range of those values.
+    fn split_faces(&self, loc: &mut Loc, own: &Own, ci: [i64; 3], sc: &mut Scratch) -> (f64, f64) {
+        let l = own.block.level;
+        let s = loc.kd().scale(l);
         sc.pieces.clear();
         sc.piece_pts.clear();
         sc.piece_tvs.clear();
@@ -758,14 +898,13 @@ impl Trilinear<'_> {
                 sc.segs = segs;
             }
         }
-        // Every value the cell's pyramids and tetrahedra use is one of these or a mean of
-        // them (face centres, the apex): no isovalue in range, no surface (most split
-        // cells, which cost far more than regular ones to contour).
-        if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
-            return;
-        }
-        // Pass 2: a pyramid per plain quad piece, tetrahedra over the triangulation of
-        // any other.
+        (vmin, vmax)
+    }
+
+    /// Pass 2 of a split cell (its faces' pieces in `sc`): a pyramid per plain quad piece to
+    /// the apex, tetrahedra over the triangulation of any other, contoured into
+    /// `sc.cell_tris`, then reduced.
+    fn split_cell(&self, apex: TV, apex_key: [i64; 3], corners: &[TV; 8], sc: &mut Scratch) {
         for pi in 0..sc.pieces.len() {
             let (up, start, end, corners_at) = sc.pieces[pi];
             let tvs = &sc.piece_tvs[start..end];
