@@ -23,7 +23,9 @@
 //! Work: the leaf blocks are cut into fixed work units that run in parallel and are welded in
 //! unit order (identical output for any thread count). A block is skipped when no isovalue
 //! lies within the value range of it and the blocks touching it, which bounds every value its
-//! cells can use (most blocks, for the thin surfaces of AMR data).
+//! cells can use (most blocks, for the thin surfaces of AMR data). What does not depend on the
+//! isovalue — those ranges, the units' vertex tables, the split cells' face pieces — a
+//! [`ContourCache`] keeps for callers that contour the same data again (a moving isovalue).
 //!
 //! Orientation, all paths: a triangle is counter-clockwise seen from the side where the field
 //! is larger, i.e. its right-hand normal points from values `< iso` towards values `≥ iso`
