@@ -15,6 +15,7 @@
 use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
 use super::mesh::{LatticeWeld, LocalMesh};
 use crate::decompose::{Block, KdNode, KdTree};
+use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox, Samples};
 
 /// Per work unit: reusable buffers.
@@ -205,13 +206,9 @@ impl Faces<'_> {
         let stride = [1, nx, nx * cells.extent(1) as usize];
         let (lo, hi) = (b.cells.lo, b.cells.hi);
         let ext = [0, 1, 2].map(|a| sub.extent(a) as usize);
-        let flag_index = |c: [i64; 3]| {
-            let k = [0, 1, 2].map(|a| (c[a] - sub.lo[a]) as usize);
-            k[0] + ext[0] * (k[1] + ext[1] * k[2])
-        };
         sc.weld.resize_with(self.isos.len(), LatticeWeld::default);
         for w in &mut sc.weld {
-            w.start(sub.lo, ext.map(|e| e + 1));
+            w.start(vertex_box(sub));
         }
         let mut flags = std::mem::take(&mut sc.flags);
         flags.clear();
@@ -221,7 +218,7 @@ impl Faces<'_> {
         for z in sub.lo[2]..=sub.hi[2] {
             for y in sub.lo[1]..=sub.hi[1] {
                 let i = cells.linear_index([sub.lo[0], y, z]);
-                let k = flag_index([sub.lo[0], y, z]);
+                let k = sub.linear_index([sub.lo[0], y, z]);
                 let f = &mut flags[k..k + ext[0]];
                 self.mark(&mut f[..nx_in], &d[i..], &d[i + 1..], 0);
                 if y < hi[1] {
@@ -250,7 +247,7 @@ impl Faces<'_> {
                         c[v] = cv;
                         if let Some((vn, nl)) = halo.at(cu, cv) {
                             if (up || nl < l) && self.crosses(d[cells.linear_index(c)].into(), vn) {
-                                flags[flag_index(c)] |= 1 << (2 * a + usize::from(!up));
+                                flags[sub.linear_index(c)] |= 1 << (2 * a + usize::from(!up));
                             }
                         }
                     }

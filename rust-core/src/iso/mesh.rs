@@ -7,6 +7,7 @@
 
 use super::lattice::Key;
 use super::IsoMesh;
+use crate::model::IndexBox;
 use crate::slice::hash::{WeldHasher, WeldMap};
 use hashbrown::HashTable;
 use std::hash::BuildHasher;
@@ -37,35 +38,41 @@ pub(super) struct LocalMesh {
 /// they belong to, so one table serves the units of a thread without clearing. A key of the
 /// box must always be added through it ([`LocalMesh::lattice_point`]), never through
 /// [`LocalMesh::point`], so that it gets one id.
-#[derive(Default)]
 pub(super) struct LatticeWeld {
     slots: Vec<(u32, u32)>,
     stamp: u32,
-    lo: [i64; 3],
-    n: [usize; 3],
+    vertices: IndexBox,
+}
+
+impl Default for LatticeWeld {
+    fn default() -> Self {
+        LatticeWeld {
+            slots: Vec::new(),
+            stamp: 0,
+            vertices: IndexBox::new([0; 3], [-1; 3]), // empty until the first unit
+        }
+    }
 }
 
 impl LatticeWeld {
-    /// Starts a unit whose vertices are `lo + [0, n)` (per axis).
-    pub fn start(&mut self, lo: [i64; 3], n: [usize; 3]) {
+    /// Starts a unit whose vertices are the points of `vertices`.
+    pub fn start(&mut self, vertices: IndexBox) {
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
             self.slots.fill((0, 0));
             self.stamp = 1;
         }
-        let len = n[0] * n[1] * n[2];
+        let len = vertices.num_cells() as usize;
         if self.slots.len() < len {
             self.slots.resize(len, (0, 0));
         }
-        self.lo = lo;
-        self.n = n;
+        self.vertices = vertices;
     }
 
     /// The slot of vertex `v` of the box.
     #[inline]
     pub fn slot(&self, v: [i64; 3]) -> usize {
-        let k = [0, 1, 2].map(|a| (v[a] - self.lo[a]) as usize);
-        k[0] + self.n[0] * (k[1] + self.n[1] * k[2])
+        self.vertices.linear_index(v)
     }
 }
 

@@ -125,15 +125,6 @@ struct Own<'k> {
     keep: bool,
 }
 
-impl Own<'_> {
-    /// The index of the unit's cell `ci` (x fastest).
-    fn cell_index(&self, ci: [i64; 3]) -> u32 {
-        let k = [0, 1, 2].map(|a| (ci[a] - self.sub.lo[a]) as u32);
-        let e = [0, 1].map(|a| self.sub.extent(a) as u32);
-        k[0] + e[0] * (k[1] + e[1] * k[2])
-    }
-}
-
 /// A merge group ([`Trilinear::group`]): its cells, its depth (cells per axis at most
 /// `2^depth`), its cells' triangles `raw[start..end]` and its subgroups
 /// `nodes[first..first + children]`.
@@ -271,7 +262,7 @@ pub(super) struct Trilinear<'a> {
 pub(super) struct UnitVertices {
     vals: Vec<f64>,
     finer: Vec<u8>,
-    /// The unit's split cells met so far (by [`Own::cell_index`]).
+    /// The unit's split cells met so far (by their index in the unit's cells, x fastest).
     split: SplitMap,
 }
 
@@ -509,6 +500,7 @@ impl Trilinear<'_> {
         }
         new
     }
+
     /// The layout of the unit's vertex arrays: the corners of the cells of `sub`, x fastest.
     fn vertex_layout(&self, sub: &IndexBox, sc: &mut Scratch) -> IndexBox {
         let vbox = vertex_box(sub);
@@ -794,7 +786,7 @@ impl Trilinear<'_> {
         // which cost far more than regular ones (a bound from the touching blocks' whole
         // ranges let 45–80 % of them through to a face walk that found no crossing, on the
         // shared data sets).
-        let index = own.cell_index(ci);
+        let index = own.sub.linear_index(ci) as u32;
         let kept = own.kept.and_then(|m| m.get(&index));
         let bound = match kept {
             Some(p) => p.bound,
@@ -852,7 +844,7 @@ impl Trilinear<'_> {
         if !self.isos.iter().any(|&iso| vmin < iso && vmax >= iso) {
             return;
         }
-        self.split_cell(apex, apex_key, &corners, sc);
+        self.split_cell(apex, &corners, sc);
     }
 
     /// Pass 1 of split cell `ci`: the pieces of its faces as the other side sees them, with
@@ -904,7 +896,7 @@ impl Trilinear<'_> {
     /// Pass 2 of a split cell (its faces' pieces in `sc`): a pyramid per plain quad piece to
     /// the apex, tetrahedra over the triangulation of any other, contoured into
     /// `sc.cell_tris`, then reduced.
-    fn split_cell(&self, apex: TV, apex_key: [i64; 3], corners: &[TV; 8], sc: &mut Scratch) {
+    fn split_cell(&self, apex: TV, corners: &[TV; 8], sc: &mut Scratch) {
         for pi in 0..sc.pieces.len() {
             let (up, start, end, corners_at) = sc.pieces[pi];
             let tvs = &sc.piece_tvs[start..end];
@@ -963,7 +955,7 @@ impl Trilinear<'_> {
             reduce_split_cell(
                 &mut sc.cell_tris,
                 ii,
-                apex_key,
+                apex.key,
                 lo_key,
                 hi_key,
                 &mut sc.poly,
