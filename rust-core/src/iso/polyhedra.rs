@@ -514,10 +514,7 @@ fn reduce_pieces(
         if cycle.len() != boundary.len() || cur != boundary[0].0 || cycle.len() > 64 {
             continue;
         }
-        let gsum = ms.piece.iter().fold([0.0; 3], |a, &n| {
-            let g = tris[ms.idx[n]].g;
-            [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
-        });
+        let gsum = summed_gradient(tris, ms.piece.iter().map(|&n| ms.idx[n]));
         let cycle = &ms.cycle;
         ms.planes.clear();
         ms.planes.extend(cycle.iter().map(|q| planes(&q.0)));
@@ -589,6 +586,14 @@ fn reduce_pieces(
     true
 }
 
+/// The sum of the gradients of the triangles `ids` (in their order).
+fn summed_gradient(tris: &[Tri], ids: impl Iterator<Item = usize>) -> [f64; 3] {
+    ids.fold([0.0; 3], |a, i| {
+        let g = tris[i].g;
+        [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
+    })
+}
+
 /// A necessary condition of [`reduce_group`]'s distance bound, checked before the sorts and
 /// the triangulation (most groups that do not merge fail here: Chombo, 59 %): every interior
 /// point of the triangles `idx` lies within `tol` of the slab, normal to their summed
@@ -597,10 +602,7 @@ fn reduce_pieces(
 /// convex hull, so in the slab. The margin covers the rounding of the heights and of the
 /// distance test; a rejection only keeps a group's triangles, never breaks the surface.
 fn within_slab(tris: &[Tri], idx: &[usize], interior: &impl Fn(&Key) -> bool, tol: f64) -> bool {
-    let g = idx.iter().fold([0.0; 3], |a, &i| {
-        let g = tris[i].g;
-        [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
-    });
+    let g = summed_gradient(tris, idx.iter().copied());
     if dot(g, g) == 0.0 {
         return true;
     }
