@@ -240,7 +240,8 @@ pub struct SamrHierarchy {
     /// The core's per-hierarchy frame cache (vertex tables), kept with the hierarchy so that
     /// a mapper's repeated frames reuse it; behind a mutex because cxx hands out `&self`.
     render_cache: std::sync::Mutex<samr::render::RenderCache>,
-    /// The same for isosurfaces (block value ranges), so that a moving isovalue reuses them.
+    /// The same for isosurfaces (what does not depend on the isovalue: block value ranges,
+    /// unit vertex tables, split-cell parts), so that a moving isovalue reuses them.
     contour_cache: std::sync::Mutex<samr::iso::ContourCache>,
 }
 
