@@ -2,7 +2,9 @@
 //! sized like the shared datasets (AMReX advection: 3 levels, ~2·10⁵ cells; Enzo moving7:
 //! 8 levels with ratio 2) and one large one (~10⁴ patches on 6 levels, as bench_decompose).
 //! Reports triangles, time, triangles/s and open (boundary) edges for cell faces, vertex data
-//! and smooth (resampled) cell data; the last two with and without triangle reduction.
+//! and smooth (resampled) cell data; the last two with and without triangle reduction. For
+//! vertex data also the triangles of plain marching cubes on the leaf cells (cracked, as
+//! VTK's per-block route), the reference of the conforming split's triangle overhead.
 //! Run: `cargo run --release -p samr --example bench_iso [threads]` (`BENCH_ISO_CASE=amrex`,
 //! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path;
 //! `BENCH_ISO_REPEAT=n` times the best of n runs instead of 2).
@@ -10,8 +12,9 @@
 use std::collections::HashMap;
 use std::time::Instant;
 
-use samr::decompose::KdTree;
+use samr::decompose::{KdTree, NodeKind};
 use samr::iso::{contour_with_progress, IsoMesh, IsoMode};
+use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 
 #[path = "common/cases.rs"]
 mod cases;
@@ -63,6 +66,49 @@ fn fingerprint(m: &IsoMesh) -> u64 {
     words.fold(0xcbf2_9ce4_8422_2325, |h, w| {
         (h ^ w).wrapping_mul(0x0100_0000_01b3)
     })
+}
+
+/// Triangles of plain marching cubes on the leaf cells of vertex field `field`: every leaf
+/// block contoured alone with its patch's own samples (a one-patch hierarchy, so every cell
+/// is a regular cube), as VTK's per-block route does on the uncovered cells. The reference
+/// the conforming split's triangle overhead is measured against (thesis Fig. 5.16).
+fn plain_mc_triangles(kd: &KdTree, field: &str, isos: &[f64]) -> Result<usize, samr::Error> {
+    let h = kd.hierarchy();
+    let data = &h.field(field)?.data;
+    let mut n = 0;
+    for (_, kind, b) in kd.blocks(h.finest_level()) {
+        if kind != NodeKind::Leaf {
+            continue;
+        }
+        let pc = h.patch(b.patch).cells;
+        let vbox = |c: &IndexBox| IndexBox::new(c.lo, [c.hi[0] + 1, c.hi[1] + 1, c.hi[2] + 1]);
+        let (pv, bv) = (vbox(&pc), vbox(&b.cells));
+        let mut vals = Vec::with_capacity(bv.num_cells() as usize);
+        for z in bv.lo[2]..=bv.hi[2] {
+            for y in bv.lo[1]..=bv.hi[1] {
+                for x in bv.lo[0]..=bv.hi[0] {
+                    vals.push(data[b.patch].get(pv.linear_index([x, y, z])));
+                }
+            }
+        }
+        let mut one = HierarchyBuilder::new(h.origin());
+        let l0 = one.add_level(h.level(b.level).spacing, [1; 3]);
+        one.add_patch(l0, b.cells)?;
+        let f = one.add_field(field, Centering::Vertex);
+        one.set_samples(f, l0, 0, b.cells, Samples::F64(vals))?;
+        let one: std::sync::Arc<Hierarchy> = one.build()?;
+        let m = contour_with_progress(
+            &KdTree::build(&one)?,
+            field,
+            isos,
+            IsoMode::Faces,
+            0,
+            false,
+            &mut |_| true,
+        )?;
+        n += m.triangles.len();
+    }
+    Ok(n)
 }
 
 fn main() -> Result<(), samr::Error> {
@@ -135,6 +181,13 @@ fn main() -> Result<(), samr::Error> {
             } else {
                 &[true, false]
             };
+            if field == "vertex" {
+                println!(
+                    "  {:<29} 3 isovalues: {:>9} triangles",
+                    "plain MC on the leaf cells",
+                    plain_mc_triangles(&kd, field, &isos)?
+                );
+            }
             for &reduce in reductions {
                 let run = || {
                     let top = h.finest_level();
