@@ -97,14 +97,14 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
       return 0;
     }
 
-    vtkSAMRHierarchyConverter::SetPolygons(output, c.points, c.triangles);
+    vtkSAMRHierarchyConverter::SetTriangles(output, c.points, c.triangles);
 
     vtkNew<vtkIntArray> level;
     level->SetName("level");
     level->SetNumberOfValues(numTris);
     for (vtkIdType i = 0; i < numTris; ++i)
     {
-      level->SetValue(i, c.level[i]);
+      level->SetValue(i, static_cast<int>(c.level[i]));
     }
     output->GetCellData()->AddArray(level);
     if (this->ComputeScalars)

@@ -96,7 +96,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     {
       values->SetValue(i, m.values[i]);
     }
-    vtkSAMRHierarchyConverter::SetPolygons(output, m.points, m.triangles);
+    vtkSAMRHierarchyConverter::SetTriangles(output, m.points, m.triangles);
     output->GetPointData()->SetScalars(values);
   }
   catch (const std::exception& e)

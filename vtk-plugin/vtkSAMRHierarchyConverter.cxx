@@ -17,6 +17,9 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkSmartPointer.h"
+#include "vtkTypeInt32Array.h"
+#include "vtkTypeInt64Array.h"
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
@@ -375,19 +378,62 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+/// The points of a flat x, y, z array.
+vtkSmartPointer<vtkPoints> PointsOf(const rust::Vec<double>& points)
+{
+  if (points.size() % 3 != 0)
+  {
+    throw std::runtime_error("point coordinates from the samr core are not x, y, z triples");
+  }
+  vtkNew<vtkDoubleArray> coords;
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(static_cast<vtkIdType>(points.size() / 3));
+  std::copy(points.begin(), points.end(), coords->GetPointer(0));
+  vtkNew<vtkPoints> pts;
+  pts->SetData(coords);
+  return pts.Get();
+}
+
+/// Triangles of point ids < numPoints as a vtkCellArray stored in `Ids` arrays.
+template <typename Ids>
+vtkSmartPointer<vtkCellArray> TriangleCells(
+  const rust::Vec<std::uint32_t>& triangles, vtkIdType numPoints)
+{
+  const vtkIdType numCells = static_cast<vtkIdType>(triangles.size() / 3);
+  vtkNew<Ids> off;
+  off->SetNumberOfValues(numCells + 1);
+  auto* o = off->GetPointer(0);
+  for (vtkIdType i = 0; i <= numCells; ++i)
+  {
+    o[i] = static_cast<typename Ids::ValueType>(3 * i);
+  }
+  vtkNew<Ids> conn;
+  conn->SetNumberOfValues(static_cast<vtkIdType>(triangles.size()));
+  auto* c = conn->GetPointer(0);
+  for (std::size_t i = 0; i < triangles.size(); ++i)
+  {
+    if (static_cast<vtkIdType>(triangles[i]) >= numPoints)
+    {
+      throw std::runtime_error("triangle point id out of range from the samr core");
+    }
+    c[i] = static_cast<typename Ids::ValueType>(triangles[i]);
+  }
+  vtkNew<vtkCellArray> cells;
+  cells->SetData(off, conn);
+  return cells.Get();
+}
+}
+
 void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
   const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets)
 {
-  const vtkIdType numPoints = static_cast<vtkIdType>(points.size() / 3);
+  vtkSmartPointer<vtkPoints> pts = PointsOf(points);
+  const vtkIdType numPoints = pts->GetNumberOfPoints();
   const vtkIdType numCells = offsets
     ? (offsets->empty() ? 0 : static_cast<vtkIdType>(offsets->size() - 1))
     : static_cast<vtkIdType>(connectivity.size() / 3);
-  vtkNew<vtkDoubleArray> coords;
-  coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(numPoints);
-  std::copy(points.begin(), points.begin() + 3 * numPoints, coords->GetPointer(0));
-  vtkNew<vtkPoints> pts;
-  pts->SetData(coords);
   vtkNew<vtkIdTypeArray> off;
   off->SetNumberOfValues(numCells + 1);
   for (vtkIdType i = 0; i <= numCells; ++i)
@@ -413,6 +459,23 @@ void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<do
   polys->SetData(off, conn);
   out->SetPoints(pts);
   out->SetPolys(polys);
+}
+
+void vtkSAMRHierarchyConverter::SetTriangles(
+  vtkPolyData* out, const rust::Vec<double>& points, const rust::Vec<std::uint32_t>& triangles)
+{
+  if (triangles.size() % 3 != 0)
+  {
+    throw std::runtime_error("triangle ids from the samr core are not triples");
+  }
+  vtkSmartPointer<vtkPoints> pts = PointsOf(points);
+  // 32-bit storage where every offset fits (ids are 32-bit anyway): half the bytes of
+  // vtkIdType arrays to write, and VTK's filters read either.
+  const bool fits = triangles.size() <= static_cast<std::size_t>(VTK_TYPE_INT32_MAX) &&
+    pts->GetNumberOfPoints() <= VTK_TYPE_INT32_MAX;
+  out->SetPoints(pts);
+  out->SetPolys(fits ? TriangleCells<vtkTypeInt32Array>(triangles, pts->GetNumberOfPoints())
+                     : TriangleCells<vtkTypeInt64Array>(triangles, pts->GetNumberOfPoints()));
 }
 
 //------------------------------------------------------------------------------

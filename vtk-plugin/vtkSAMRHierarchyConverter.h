@@ -70,7 +70,15 @@ public:
    * ids are a triangle. Throws std::runtime_error if an id is out of range.
    */
   static void SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
-    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets = nullptr);
+    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets);
+
+  /**
+   * Sets the points (x, y, z each) and triangles (three ids each) of `out`, in a vtkCellArray
+   * with 32-bit storage where the ids fit. Throws std::runtime_error if an id is out of range
+   * or the arrays do not hold whole points and triangles.
+   */
+  static void SetTriangles(
+    vtkPolyData* out, const rust::Vec<double>& points, const rust::Vec<std::uint32_t>& triangles);
 
   vtkSAMRHierarchyConverter() = delete;
 };

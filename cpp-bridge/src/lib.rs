@@ -50,13 +50,13 @@ mod ffi {
         /// x, y, z per point.
         points: Vec<f64>,
         /// Three point ids per triangle.
-        triangles: Vec<i64>,
+        triangles: Vec<u32>,
         /// Unit normal per point (x, y, z), towards larger values.
         normals: Vec<f32>,
         /// The isovalue of each point.
         values: Vec<f64>,
         /// Level of the leaf cell each triangle was made in.
-        level: Vec<i32>,
+        level: Vec<u32>,
     }
 
     /// Camera, transfer function and options of one volume-rendered frame.
@@ -124,7 +124,7 @@ mod ffi {
         /// x, y, z per point.
         points: Vec<f64>,
         /// Three point ids per triangle.
-        triangles: Vec<i64>,
+        triangles: Vec<u32>,
         /// One value per point.
         values: Vec<f64>,
     }
@@ -529,12 +529,13 @@ impl SamrHierarchy {
                     &mut |f| progress.as_mut().report(f),
                 )
                 .map_err(|e| e.to_string())?;
+            // Flattened in place: the arrays cross as they are, without a copy each.
             Ok(ffi::ContourResult {
-                points: m.points.iter().flatten().copied().collect(),
-                triangles: m.triangles.iter().flatten().map(|&v| v as i64).collect(),
-                normals: m.normals.iter().flatten().copied().collect(),
+                points: m.points.into_flattened(),
+                triangles: m.triangles.into_flattened(),
+                normals: m.normals.into_flattened(),
                 values: m.values,
-                level: m.level.iter().map(|&l| l as i32).collect(),
+                level: m.level,
             })
         })
     }
@@ -667,8 +668,8 @@ impl SamrHierarchy {
             )
             .map_err(|e| e.to_string())?;
             Ok(ffi::HeightResult {
-                points: m.points.iter().flatten().copied().collect(),
-                triangles: m.triangles.iter().flatten().map(|&v| v as i64).collect(),
+                points: m.points.into_flattened(),
+                triangles: m.triangles.into_flattened(),
                 values: m.values,
             })
         })

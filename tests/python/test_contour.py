@@ -105,6 +105,8 @@ def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
     assert out.GetNumberOfCells() > 0
     assert out.GetCellData().GetArray("level").GetNumberOfTuples() == out.GetNumberOfCells()
     assert out.GetPointData().GetNormals().GetNumberOfTuples() == out.GetNumberOfPoints()
+    # Triangles come in 32-bit storage (ids below 2³¹), half the bytes of vtkIdType arrays.
+    assert not out.GetPolys().IsStorage64Bit()
     assert edge_report(out, domain_bounds(amr)) == (0, 0, 0)
     if smooth:
         # The reduction only re-triangulates split cells: fewer triangles, still watertight.
