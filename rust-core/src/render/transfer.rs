@@ -35,6 +35,19 @@ impl Coef {
     #[inline]
     pub fn homogeneous(&self, len: f64) -> ([f64; 3], f64) {
         let tau = self.kappa * len;
+        if (0.0..SERIES_TAU).contains(&tau) {
+            // g(τ) = (1 − e^{−τ})/τ = Σ_j (−τ)^j/(j+1)!, j ≤ 6 (remainder < τ⁷/8! < 10⁻¹³
+            // for τ < 1/16), by Estrin's scheme: b = η·len·g and T = 1 − τ·g need neither the
+            // exponential nor the division by κ, and b keeps its relative precision where
+            // 1 − T cancels. Most last, partial steps of a ray segment take this path.
+            let t2 = tau * tau;
+            let p01 = 1.0 - tau * 0.5;
+            let p23 = (1.0 / 6.0) - tau * (1.0 / 24.0);
+            let p45 = (1.0 / 120.0) - tau * (1.0 / 720.0);
+            let g = p01 + t2 * (p23 + t2 * (p45 + t2 * (1.0 / 5_040.0)));
+            let f = len * g;
+            return (self.q.map(|q| q * f), 1.0 - tau * g);
+        }
         let t = exp_neg(tau);
         let b = if tau > 1e-12 {
             let f = (1.0 - t) / self.kappa;
@@ -58,6 +71,9 @@ impl Coef {
         out
     }
 }
+
+/// Optical depths below this take the series of [`Coef::homogeneous`].
+const SERIES_TAU: f64 = 0.0625;
 
 /// e^{−τ} for τ ≥ 0 (and τ = NaN → NaN) to ~10⁻¹⁴ relative, inlined: the last, partial step
 /// of every ray segment needs one, and the libm call through the PLT cost as much as all the
@@ -577,6 +593,46 @@ mod tests {
             assert!((a - b).abs() < 1e-15);
         }
         assert_eq!(tf.lookup(f64::NAN), [0.0; 4]);
+    }
+
+    #[test]
+    fn homogeneous_matches_the_closed_form_on_both_sides_of_the_series() {
+        // b = (η/κ)(1 − e^{−τ}) with 1 − e^{−τ} from expm1 (no cancellation), T = e^{−τ}.
+        let mut worst: f64 = 0.0;
+        for i in 0..4_000 {
+            let tau = i as f64 * 5e-5 + (i % 3) as f64 * 1e-9;
+            for kappa in [1e-3, 0.7, 40.0] {
+                let c = Coef {
+                    q: [0.3 * kappa, 2.0 * kappa, 0.0],
+                    kappa,
+                };
+                let len = tau / kappa;
+                let (b, t) = c.homogeneous(len);
+                let one_minus_t = -(-tau).exp_m1();
+                let want_b = c.q.map(|q| {
+                    if tau > 0.0 {
+                        q / kappa * one_minus_t
+                    } else {
+                        0.0
+                    }
+                });
+                worst = worst.max(((t - (-tau).exp()) / (-tau).exp()).abs());
+                for ch in 0..3 {
+                    let scale = want_b[ch].abs().max(1e-300);
+                    if want_b[ch] != 0.0 {
+                        worst = worst.max(((b[ch] - want_b[ch]) / scale).abs());
+                    }
+                }
+            }
+        }
+        assert!(worst < 1e-12, "relative error {worst:e}");
+        // Zero depth: transparent and no emission; NaN stays NaN.
+        let c = Coef {
+            q: [1.0; 3],
+            kappa: 2.0,
+        };
+        assert_eq!(c.homogeneous(0.0), ([0.0; 3], 1.0));
+        assert!(c.homogeneous(f64::NAN).1.is_nan());
     }
 
     #[test]
