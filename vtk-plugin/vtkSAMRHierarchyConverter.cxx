@@ -427,18 +427,16 @@ vtkSmartPointer<vtkCellArray> TriangleCells(
 }
 
 void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
-  const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets)
+  const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>& offsets)
 {
   vtkSmartPointer<vtkPoints> pts = PointsOf(points);
   const vtkIdType numPoints = pts->GetNumberOfPoints();
-  const vtkIdType numCells = offsets
-    ? (offsets->empty() ? 0 : static_cast<vtkIdType>(offsets->size() - 1))
-    : static_cast<vtkIdType>(connectivity.size() / 3);
+  const vtkIdType numCells = offsets.empty() ? 0 : static_cast<vtkIdType>(offsets.size() - 1);
   vtkNew<vtkIdTypeArray> off;
   off->SetNumberOfValues(numCells + 1);
   for (vtkIdType i = 0; i <= numCells; ++i)
   {
-    off->SetValue(i, offsets ? static_cast<vtkIdType>((*offsets)[i]) : 3 * i);
+    off->SetValue(i, offsets.empty() ? 0 : static_cast<vtkIdType>(offsets[i]));
   }
   if (off->GetValue(numCells) != static_cast<vtkIdType>(connectivity.size()))
   {

@@ -66,11 +66,11 @@ public:
 
   /**
    * Sets the points (x, y, z each) and polygons of `out` from the core's flat arrays:
-   * polygon i is connectivity[offsets[i] .. offsets[i+1]), or, without `offsets`, every three
-   * ids are a triangle. Throws std::runtime_error if an id is out of range.
+   * polygon i is connectivity[offsets[i] .. offsets[i+1]). Throws std::runtime_error if an id
+   * is out of range or the offsets do not end at the connectivity's length.
    */
   static void SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
-    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>* offsets);
+    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>& offsets);
 
   /**
    * Sets the points (x, y, z each) and triangles (three ids each) of `out`, in a vtkCellArray

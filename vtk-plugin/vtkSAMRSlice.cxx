@@ -101,7 +101,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
       patchId->SetValue(i, s.patch_id[i]);
     }
 
-    vtkSAMRHierarchyConverter::SetPolygons(output, s.points, s.connectivity, &s.offsets);
+    vtkSAMRHierarchyConverter::SetPolygons(output, s.points, s.connectivity, s.offsets);
     output->GetCellData()->AddArray(level);
     output->GetCellData()->AddArray(patchId);
 
