@@ -361,7 +361,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
     }
   }
 
-  return builder->build();
+  rust::Box<samrcxx::SamrHierarchy> hierarchy = builder->build();
+  // A bad array does not stop the others from being used; it is named here, and an
+  // algorithm that asks for it fails with the reason (SelectField).
+  for (const samrcxx::RejectedField& r : hierarchy->rejected_fields())
+  {
+    warn("array '" + std::string(r.name) + "' skipped: " + std::string(r.reason));
+  }
+  return hierarchy;
 }
 
 //------------------------------------------------------------------------------
@@ -500,6 +507,13 @@ std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
     const int assoc = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
       ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
       : vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS;
+    for (const samrcxx::RejectedField& r : hierarchy.rejected_fields())
+    {
+      if (std::string(r.name) == name)
+      {
+        Fail("array '" + name + "' cannot be used: " + std::string(r.reason));
+      }
+    }
     if (!has(name))
     {
       Fail("unknown array '" + name +

@@ -119,6 +119,13 @@ mod ffi {
         cache_bytes: u64,
     }
 
+    /// A field left out of a hierarchy because its arrays failed validation.
+    struct RejectedField {
+        name: String,
+        /// The validation error, naming level, patch and rule.
+        reason: String,
+    }
+
     /// A height-field triangle mesh as flat arrays.
     struct HeightResult {
         /// x, y, z per point.
@@ -175,8 +182,10 @@ mod ffi {
         /// The kd-tree blocks up to `max_level` (< 0: all levels); `leaves_only` drops refined
         /// blocks (a refined block at `max_level` counts as a leaf of the cut tree).
         fn kd_blocks(self: &SamrHierarchy, max_level: i32, leaves_only: bool) -> Result<BlockList>;
-        /// Names of the fields, in the order they were added.
+        /// Names of the valid fields, in the order they were added.
         fn field_names(self: &SamrHierarchy) -> Vec<String>;
+        /// The fields whose arrays failed validation, with the reason.
+        fn rejected_fields(self: &SamrHierarchy) -> Vec<RejectedField>;
         /// Whether field `name` is vertex-centred (point data); fails for an unknown field.
         fn field_is_vertex(self: &SamrHierarchy, name: &str) -> Result<bool>;
         /// The slice of the leaf cells up to `max_level` (< 0: all levels) by the plane through
@@ -462,6 +471,17 @@ impl SamrHierarchy {
             .fields()
             .iter()
             .map(|f| f.name.clone())
+            .collect()
+    }
+
+    fn rejected_fields(&self) -> Vec<ffi::RejectedField> {
+        self.hierarchy
+            .rejected_fields()
+            .iter()
+            .map(|(name, e)| ffi::RejectedField {
+                name: name.clone(),
+                reason: e.to_string(),
+            })
             .collect()
     }
 

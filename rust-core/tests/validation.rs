@@ -24,6 +24,22 @@ fn err_of(b: HierarchyBuilder) -> String {
     }
 }
 
+/// The error of field `name` of a hierarchy that builds: a field whose arrays fail their
+/// checks is rejected on its own, and the rest of the hierarchy stays usable.
+fn field_err_of(b: HierarchyBuilder, name: &str) -> String {
+    let h = b.build().expect("a bad field must not fail the build");
+    assert!(h.fields().iter().all(|f| f.name != name), "{name} was kept");
+    assert_eq!(h.rejected_fields().len(), 1);
+    assert_eq!(h.rejected_fields()[0].0, name);
+    match h.field(name) {
+        Ok(_) => panic!("malformed field {name} was accepted"),
+        Err(e) => {
+            assert!(matches!(e, Error::InvalidField(_)), "{e:?}");
+            e.to_string()
+        }
+    }
+}
+
 #[test]
 fn well_formed_hierarchy_builds() {
     let h = two_levels(bx([2; 3], [9; 3])).build().unwrap();
@@ -111,7 +127,7 @@ fn array_length_and_values() {
         .unwrap();
     b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F32(vec![1.0; 63]))
         .unwrap();
-    let e = err_of(b);
+    let e = field_err_of(b, "rho");
     assert!(
         e.contains("'rho'") && e.contains("level 1, patch 0") && e.contains("63"),
         "{e}"
@@ -125,14 +141,42 @@ fn array_length_and_values() {
     vals[17] = f64::NAN;
     b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vals))
         .unwrap();
-    let e = err_of(b);
+    let e = field_err_of(b, "v");
     assert!(e.contains("sample 17 is not finite"), "{e}");
 
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("v", Centering::Vertex);
     b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729]))
         .unwrap();
-    assert!(err_of(b).contains("level 1, patch 0 has no samples"));
+    assert!(field_err_of(b, "v").contains("level 1, patch 0 has no samples"));
+}
+
+#[test]
+fn a_bad_field_leaves_the_others_usable() {
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    let bad = b.add_field("bad", Centering::Cell);
+    let good = b.add_field("good", Centering::Cell);
+    let mut vals = vec![1.0; 512];
+    vals[3] = f64::INFINITY;
+    b.set_samples(bad, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vals))
+        .unwrap();
+    b.set_samples(bad, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vec![1.0; 64]))
+        .unwrap();
+    b.set_samples(good, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![2.0; 512]))
+        .unwrap();
+    b.set_samples(good, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vec![3.0; 64]))
+        .unwrap();
+    let h = b.build().unwrap();
+    assert_eq!(h.fields().len(), 1);
+    assert_eq!(h.field("good").unwrap().range(), (2.0, 3.0));
+    let e = h.field("bad").unwrap_err().to_string();
+    assert!(
+        e.contains("'bad'") && e.contains("level 0, patch 0") && e.contains("sample 3"),
+        "{e}"
+    );
+    // An unknown name lists the usable fields only.
+    let e = h.field("nope").unwrap_err().to_string();
+    assert!(e.contains("available: good)"), "{e}");
 }
 
 #[test]
@@ -174,5 +218,5 @@ fn ghost_layers_are_stripped() {
         .unwrap();
     b.set_samples(f, 1, 0, bx([3; 3], [5; 3]), Samples::F64(vec![0.0; 27]))
         .unwrap();
-    assert!(err_of(b).contains("does not contain the patch box"));
+    assert!(field_err_of(b, "c").contains("does not contain the patch box"));
 }

@@ -193,3 +193,59 @@ def test_render_errors(tmp_path):
     assert r.returncode == 2 and "VALUE:R,G,B,A" in r.stderr
     r = run("render", EMBEDDED, "--size", "0", "10", "-o", str(png))
     assert r.returncode == 2 and "no pixels" in r.stderr
+
+
+def write_amr_with_a_nan_array(path):
+    """A two-level .vthb whose cell array 'density' holds one NaN and whose point array
+    'temperature' is fine."""
+    from vtkmodules.vtkCommonCore import vtkDoubleArray
+    from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
+    from vtkmodules.vtkIOXML import vtkXMLUniformGridAMRWriter
+
+    boxes = [[((0, 0, 0), (7, 7, 7))], [((4, 4, 4), (9, 9, 9))]]
+    amr = vtkOverlappingAMR()
+    amr.Initialize(2, [1, 1])
+    amr.SetOrigin([0.0, 0.0, 0.0])
+    amr.SetGridDescription(8)  # VTK_XYZ_GRID
+    for level, ((lo, hi),) in enumerate(boxes):
+        h = 1.0 / 2**level
+        amr.SetSpacing(level, [h, h, h])
+        amr.SetRefinementRatio(level, 2)
+        amr.SetAMRBox(level, 0, vtkAMRBox(lo, hi))
+        grid = vtkUniformGrid()
+        grid.SetOrigin([h * x for x in lo])
+        grid.SetSpacing(h, h, h)
+        grid.SetDimensions([b - a + 2 for a, b in zip(lo, hi)])
+        for name, n, attrs in (
+            ("density", grid.GetNumberOfCells(), grid.GetCellData()),
+            ("temperature", grid.GetNumberOfPoints(), grid.GetPointData()),
+        ):
+            a = vtkDoubleArray()
+            a.SetName(name)
+            a.SetNumberOfValues(n)
+            for i in range(n):
+                a.SetValue(i, float(i % 17))
+            attrs.AddArray(a)
+        if level == 1:
+            grid.GetCellData().GetArray("density").SetValue(5, float("nan"))
+        amr.SetDataSet(level, 0, grid)
+    w = vtkXMLUniformGridAMRWriter()
+    w.SetInputData(amr)
+    w.SetFileName(str(path))
+    assert w.Write() == 1
+
+
+def test_a_bad_array_is_skipped_with_a_warning(tmp_path):
+    path = tmp_path / "nan.vthb"
+    write_amr_with_a_nan_array(path)
+    out = tmp_path / "c.vtp"
+    r = run("contour", str(path), "--array", "temperature", "--iso", "8.5", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "samrvis: warning:" in r.stderr and "'density' skipped" in r.stderr, r.stderr
+    assert "level 1, patch 0: sample 5 is not finite" in r.stderr, r.stderr
+    assert int(ET.parse(out).getroot().find("PolyData/Piece").get("NumberOfPolys")) > 0
+    r = run("contour", str(path), "--array", "density", "--iso", "8.5", "-o", str(out))
+    assert r.returncode == 2
+    assert "'density' cannot be used" in r.stderr and "not finite" in r.stderr, r.stderr
+    # One line of the command's own per message, not VTK's pipeline dump.
+    assert "returned failure for request" not in r.stderr and "Traceback" not in r.stderr

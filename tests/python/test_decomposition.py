@@ -238,7 +238,6 @@ def test_hand_built():
             make_amr([VALID[0], [((4, 4, 4), (7, 7, 7)), ((6, 4, 4), (9, 7, 7))]]),
             ["level 1", "overlap"],
         ),
-        ("wrong length", make_amr(VALID, short=(1, 0)), ["density", "length"]),
         ("empty", vtkOverlappingAMR(), ["empty AMR input"]),
     ],
 )
@@ -255,6 +254,42 @@ def test_malformed(name, amr, expected):
     f.SetInputData(make_amr(VALID))
     ok, err = run(f)
     assert ok, err
+
+
+def test_bad_array_is_skipped_not_fatal():
+    """An array that fails validation (here one block's density one value short) is left
+    out with a warning naming it; the filters that do not use it run, and one that asks for
+    it fails with the reason."""
+    amr = make_amr(VALID, short=(1, 0))
+    f = samrvis.vtkSAMRDecomposition()
+    f.SetInputData(amr)
+    warnings = []
+
+    @calldata_type(VTK_STRING)
+    def on_warning(_obj, _event, message):
+        warnings.append(message)
+
+    f.AddObserver("WarningEvent", on_warning)
+    ok, err = run(f)
+    assert ok, err
+    assert check_cover(f.GetOutput(), amr) > 0
+    assert any("'density' skipped" in w and "level 1, patch 0" in w for w in warnings), warnings
+    assert "array density rejected" in f.GetSummary()
+    assert "array temperature (point)" in f.GetSummary()
+
+    c = samrvis.vtkSAMRContour()
+    c.SetInputData(amr)
+    c.SetValue(0, 10.0)
+    c.SetInputArrayToProcess(0, 0, 0, 0, "temperature")
+    c.AddObserver("WarningEvent", on_warning)
+    ok, err = run(c)
+    assert ok, err
+    assert c.GetOutput().GetNumberOfCells() > 0
+    c.SetInputArrayToProcess(0, 0, 0, 1, "density")
+    ok, err = run(c)
+    assert not ok
+    assert "'density' cannot be used" in err and "length" in err, err
+    assert c.GetOutput().GetNumberOfCells() == 0
 
 
 # --- real data ------------------------------------------------------------------------------

@@ -81,7 +81,9 @@ def open_reader(path):
 
 
 class ErrorCatcher:
-    """Keeps the text of VTK ErrorEvents instead of letting VTK print them."""
+    """Keeps the text of VTK ErrorEvents instead of letting VTK print them, swallows the
+    executive's "returned failure for request" dump that follows a failed filter, and prints
+    warnings (e.g. an array skipped as malformed) as one line of the command's own."""
 
     def __init__(self):
         vtk = _vtk()
@@ -91,10 +93,19 @@ class ErrorCatcher:
         def on_error(_obj, _event, message):
             self.messages.append(str(message).strip())
 
-        self.callback = on_error
+        @vtk.calldata_type(vtk.VTK_STRING)
+        def on_warning(_obj, _event, message):
+            # VTK prefixes messages with the source location; the last line is the text.
+            print(f"samrvis: warning: {str(message).strip().splitlines()[-1]}", file=sys.stderr)
+
+        self.callbacks = (on_error, on_warning, lambda *_: None)
 
     def watch(self, obj):
-        obj.AddObserver("ErrorEvent", self.callback)
+        on_error, on_warning, ignore = self.callbacks
+        obj.AddObserver("ErrorEvent", on_error)
+        obj.AddObserver("WarningEvent", on_warning)
+        if hasattr(obj, "GetExecutive"):
+            obj.GetExecutive().AddObserver("ErrorEvent", ignore)
         return self
 
 

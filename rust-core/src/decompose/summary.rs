@@ -64,6 +64,9 @@ pub fn summary(h: &Hierarchy, kd: &KdTree) -> String {
         };
         let _ = writeln!(s, "array {} ({c}) range [{a:.6e}, {b:.6e}]", f.name);
     }
+    for (name, e) in h.rejected_fields() {
+        let _ = writeln!(s, "array {name} rejected: {e}");
+    }
     let _ = writeln!(s, "leaf cells: {}", h.leaf_cell_count());
     let _ = writeln!(
         s,

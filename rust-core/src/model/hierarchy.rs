@@ -39,6 +39,9 @@ pub struct Hierarchy {
     levels: Vec<Level>,
     patches: Vec<Patch>,
     fields: Vec<Field>,
+    /// Fields whose arrays failed validation, with the reason: left out of `fields`, so that
+    /// one bad array does not make the others unusable, and named by [`Hierarchy::field`].
+    rejected: Vec<(String, Error)>,
     nesting: Nesting,
 }
 
@@ -67,21 +70,33 @@ impl Hierarchy {
     pub fn patches(&self) -> &[Patch] {
         &self.patches
     }
+    /// The valid fields (see [`Hierarchy::rejected_fields`] for the others).
     pub fn fields(&self) -> &[Field] {
         &self.fields
     }
+    /// The fields given to the builder whose arrays failed validation (wrong length, samples
+    /// missing or not finite…), each with the error that names level, patch and rule.
+    pub fn rejected_fields(&self) -> &[(String, Error)] {
+        &self.rejected
+    }
+    /// The field called `name`; for a rejected one its validation error, for an unknown name
+    /// an error listing the fields there are.
     pub fn field(&self, name: &str) -> Result<&Field, Error> {
-        self.fields.iter().find(|f| f.name == name).ok_or_else(|| {
-            let names: Vec<&str> = self.fields.iter().map(|f| f.name.as_str()).collect();
-            Error::InvalidArgument(format!(
-                "no field named '{name}' (available: {})",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ))
-        })
+        if let Some(f) = self.fields.iter().find(|f| f.name == name) {
+            return Ok(f);
+        }
+        if let Some((_, e)) = self.rejected.iter().find(|(n, _)| n == name) {
+            return Err(e.clone());
+        }
+        let names: Vec<&str> = self.fields.iter().map(|f| f.name.as_str()).collect();
+        Err(Error::InvalidArgument(format!(
+            "no field named '{name}' (available: {})",
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        )))
     }
     /// Parent/child/sibling relations (Definition 3 (ii), (iii)) and the induced tree of 5.2.
     pub fn nesting(&self) -> &Nesting {
@@ -240,7 +255,10 @@ impl HierarchyBuilder {
         Ok(())
     }
 
-    /// Validates everything and freezes the hierarchy.
+    /// Validates everything and freezes the hierarchy. Fails if the levels or boxes break a
+    /// SAMR rule. A field whose arrays fail their checks does not fail the build: it is left
+    /// out and kept with its error ([`Hierarchy::rejected_fields`], [`Hierarchy::field`]), so
+    /// that the other fields stay usable.
     pub fn build(self) -> Result<Arc<Hierarchy>, Error> {
         let HierarchyBuilder {
             origin,
@@ -314,15 +332,20 @@ impl HierarchyBuilder {
             });
         }
         let nesting = Nesting::derive(&levels, &patches)?;
-        let fields = field_inputs
-            .into_iter()
-            .map(|f| strip_field(f, &levels, &patches))
-            .collect::<Result<Vec<_>, _>>()?;
+        let (mut fields, mut rejected) = (Vec::new(), Vec::new());
+        for f in field_inputs {
+            let name = f.name.clone();
+            match strip_field(f, &levels, &patches) {
+                Ok(f) => fields.push(f),
+                Err(e) => rejected.push((name, e)),
+            }
+        }
         Ok(Arc::new(Hierarchy {
             origin,
             levels,
             patches,
             fields,
+            rejected,
             nesting,
         }))
     }

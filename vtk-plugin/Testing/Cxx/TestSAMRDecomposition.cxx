@@ -372,7 +372,28 @@ int TestSAMRDecomposition(int, char*[])
     Spec s = ValidSpec();
     s.ShortLevel = 1;
     s.ShortBlock = 1;
-    failures += CheckMalformed("array of wrong length", MakeAMR(s), { "density", "level 1", "length" });
+    // One bad array is left out with its reason; the decomposition does not need it.
+    vtkSmartPointer<vtkOverlappingAMR> amr = MakeAMR(s);
+    vtkNew<vtkSAMRDecomposition> filter;
+    vtkNew<vtkTest::ErrorObserver> warnings;
+    filter->AddObserver(vtkCommand::WarningEvent, warnings);
+    Run r = Execute(filter, amr);
+    const std::string summary = filter->GetSummary();
+    const std::string warning = warnings->GetWarningMessage();
+    if (!r.Ok || r.NumBlocks == 0)
+    {
+      failures += Fail("array of wrong length: the filter failed: " + r.Error);
+    }
+    else if (summary.find("array density rejected") == std::string::npos ||
+      summary.find("length") == std::string::npos)
+    {
+      failures += Fail("array of wrong length: the summary does not name it: " + summary);
+    }
+    else if (warning.find("'density' skipped") == std::string::npos ||
+      warning.find("level 1, patch 1") == std::string::npos)
+    {
+      failures += Fail("array of wrong length: no warning names it: " + warning);
+    }
   }
   {
     Spec s = ValidSpec();
