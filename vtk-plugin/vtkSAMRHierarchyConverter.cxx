@@ -186,13 +186,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
     }
   }
 
-  // A degenerate axis (2-D data) is a single cell layer for Rust.
+  // A degenerate axis (2-D data: VTK stores hi = lo - 1 there) is a single cell layer for
+  // Rust. Any other hi < lo is an empty box, which Rust rejects.
   int flatAxes[3] = { 0, 0, 0 };
   {
     const vtkAMRBox& b = amr->GetAMRBox(0, 0);
     for (int a = 0; a < 3; ++a)
     {
-      flatAxes[a] = b.GetHiCorner()[a] < b.GetLoCorner()[a] ? 1 : 0;
+      flatAxes[a] = b.GetHiCorner()[a] == b.GetLoCorner()[a] - 1 ? 1 : 0;
     }
   }
 
@@ -255,6 +256,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
       {
         lo[a] = box.GetLoCorner()[a];
         hi[a] = flatAxes[a] ? lo[a] : box.GetHiCorner()[a];
+        if (flatAxes[a] && box.GetHiCorner()[a] != box.GetLoCorner()[a] - 1)
+        {
+          std::ostringstream m;
+          m << BlockName(l, i) << ": AMR box spans cells " << box.GetLoCorner()[a] << ".."
+            << box.GetHiCorner()[a] << " on axis " << a
+            << ", which is flat (2-D) in level 0 block 0";
+          Fail(m.str());
+        }
       }
       builder->add_patch(
         l, rust::Slice<const std::int64_t>(lo.data(), 3), rust::Slice<const std::int64_t>(hi.data(), 3));
@@ -337,6 +346,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
       std::array<std::int64_t, 3> lo, hi;
       for (int a = 0; a < 3; ++a)
       {
+        const std::int64_t cells = dims[a] > 1 ? dims[a] - 1 : 1;
+        if (!(std::isfinite(spacing[l][a]) && spacing[l][a] > 0.0))
+        {
+          // No lattice to place the grid on: Rust's build rejects the level's spacing.
+          lo[a] = 0;
+          hi[a] = cells - 1;
+          continue;
+        }
         const double rel = (go[a] - origin[a]) / spacing[l][a];
         lo[a] = static_cast<std::int64_t>(std::llround(rel));
         if (!std::isfinite(rel) || std::abs(rel - static_cast<double>(lo[a])) > 1e-3)
@@ -347,7 +364,6 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
             << spacing[l][a] << ")";
           Fail(s.str());
         }
-        const std::int64_t cells = dims[a] > 1 ? dims[a] - 1 : 1;
         hi[a] = lo[a] + cells - 1;
       }
       for (const FieldRef& f : fields)

@@ -189,6 +189,15 @@ def make_amr(level_boxes, h0=0.5, origin=(1.0, 2.0, 3.0), ratio=2, short=None):
     return build_amr(level_boxes, fill, h0, origin, ratio)
 
 
+def with_level0(amr, spacing=None, box=None):
+    """`amr` with level 0's spacing or its first AMR box replaced (the grids unchanged)."""
+    if spacing is not None:
+        amr.SetSpacing(0, spacing)
+    if box is not None:
+        amr.SetAMRBox(0, 0, vtkAMRBox(*box))
+    return amr
+
+
 VALID = [
     [((0, 0, 0), (7, 7, 7))],
     [((4, 4, 4), (7, 7, 7)), ((8, 4, 4), (11, 9, 7))],
@@ -239,6 +248,13 @@ def test_hand_built():
             ["level 1", "overlap"],
         ),
         ("empty", vtkOverlappingAMR(), ["empty AMR input"]),
+        ("zero spacing", with_level0(make_amr(VALID), spacing=[0.5, 0.0, 0.5]), ["level 0", "spacing", "not finite and positive"]),
+        ("inverted box", with_level0(make_amr(VALID), box=((7, 0, 0), (0, 7, 7))), ["empty box"]),
+        (
+            "2-D level 0, 3-D level 1",
+            with_level0(make_amr([[((0, 0, 0), (7, 7, 7))], [((4, 4, 0), (7, 7, 1))]]), box=((0, 0, 0), (7, 7, -1))),
+            ["level 1 block 0", "flat (2-D)"],
+        ),
     ],
 )
 def test_malformed(name, amr, expected):
