@@ -6,7 +6,10 @@ all routes alike), triangles, and
 open edges away from the domain boundary after merging coincident points (cracks), and the
 "marching cubes reference": VTK's per-block triangles whose centroid lies in a cell not
 covered by a finer level, i.e. plain marching cubes on the leaf cells (what the triangle
-overhead of the crack-free routes is measured against). Three more routes keep their
+overhead of the crack-free routes is measured against), and plain marching cubes on the leaf
+cells of samrvis's own resampling without and with the merge across cells (the thesis'
+"standard MC" and "standard CC", references of the Smooth route before and after reduction).
+Three more routes keep their
 pipeline across calls, as ParaView does while the isovalue moves: samrvis's vtkSAMRContour
 (Faces, and Smooth) keeps its converted input (and resampling), VTK's route keeps each
 block's vtkCellDataToPointData output; each call alternates between the 0.45 and 0.55
@@ -83,6 +86,69 @@ def leaf_mc_triangles(amr, field, iso):
                 if not any(all(f[2 * a] < c[a] < f[2 * a + 1] for a in range(3)) for f in near):
                     total += 1
     return total
+
+
+def samrvis_leaf_mc_triangles(reader, field, iso):
+    """Plain marching cubes on the leaf cells of samrvis's own vertex resampling of `field`
+    (vtkSAMRCellToPoint), without and with the merge across cells (compact cubes): every
+    kd leaf block contoured alone as a one-block hierarchy with vtkSAMRContour, so that no
+    cell is split (cracks at level boundaries, as in the thesis' "standard MC" and "standard
+    CC" of Fig. 5.16). The references of the Smooth route's overhead before and after
+    reduction."""
+    from vtkmodules.vtkCommonCore import vtkDoubleArray
+    from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
+
+    c2p = samrvis.vtkSAMRCellToPoint()
+    c2p.SetInputConnection(reader.GetOutputPort())
+    c2p.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, field)
+    dec = samrvis.vtkSAMRDecomposition()
+    dec.SetInputConnection(c2p.GetOutputPort())
+    dec.Update()
+    vamr, blocks = c2p.GetOutputDataObject(0), dec.GetOutput()
+    level, patch = (blocks.GetCellData().GetArray(n) for n in ("level", "patch_id"))
+    counts = [0, 0]
+    for k in range(blocks.GetNumberOfCells() // 6):
+        l, i = int(level.GetValue(6 * k)), int(patch.GetValue(6 * k))
+        pts = [blocks.GetPoint(8 * k + j) for j in range(8)]
+        lo = [min(p[a] for p in pts) for a in range(3)]
+        hi = [max(p[a] for p in pts) for a in range(3)]
+        g = vamr.GetDataSet(l, i)
+        h, o, dims = g.GetSpacing(), g.GetOrigin(), g.GetDimensions()
+        i0 = [round((lo[a] - o[a]) / h[a]) for a in range(3)]
+        n = [round((hi[a] - lo[a]) / h[a]) for a in range(3)]  # cells per axis
+        src = g.GetPointData().GetArray(field)
+        vals = vtkDoubleArray()
+        vals.SetName(field)
+        vals.SetNumberOfValues((n[0] + 1) * (n[1] + 1) * (n[2] + 1))
+        m = 0
+        for z in range(i0[2], i0[2] + n[2] + 1):
+            for y in range(i0[1], i0[1] + n[1] + 1):
+                row = (z * dims[1] + y) * dims[0]
+                for x in range(i0[0], i0[0] + n[0] + 1):
+                    vals.SetValue(m, src.GetValue(row + x))
+                    m += 1
+        one = vtkOverlappingAMR()
+        one.Initialize(1, [1])
+        one.SetOrigin(lo)
+        one.SetGridDescription(8)  # VTK_XYZ_GRID
+        one.SetSpacing(0, h)
+        one.SetRefinementRatio(0, 2)
+        one.SetAMRBox(0, 0, vtkAMRBox((0, 0, 0), tuple(x - 1 for x in n)))
+        grid = vtkUniformGrid()
+        grid.SetOrigin(lo)
+        grid.SetSpacing(h)
+        grid.SetDimensions([x + 1 for x in n])
+        grid.GetPointData().AddArray(vals)
+        one.SetDataSet(0, 0, grid)
+        for r, reduce in enumerate((False, True)):
+            c = samrvis.vtkSAMRContour()
+            c.SetInputData(one)
+            c.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, field)
+            c.SetValue(0, iso)
+            c.SetReduction(reduce)
+            c.Update()
+            counts[r] += c.GetOutput().GetNumberOfCells()
+    return counts
 
 
 def vtk_per_block_single(block, field, iso):
@@ -201,6 +267,11 @@ def main():
             rows.append((name, f"{iso:.4g}", label, f"{t * 1e3:.1f}", tris, open_edges, over))
         rows.append((name, f"{iso:.4g}", "marching cubes reference (VTK's triangles in uncovered cells)",
                      "", leaf_mc_triangles(amr, field, iso), "", ""))
+        plain, compact = samrvis_leaf_mc_triangles(reader, field, iso)
+        rows.append((name, f"{iso:.4g}", "marching cubes on the leaf cells of samrvis's resampling (cracked)",
+                     "", plain, "", ""))
+        rows.append((name, f"{iso:.4g}", "the same, merged across cells (compact cubes; cracked)",
+                     "", compact, "", ""))
     print("| dataset | iso | route | ms | triangles | open edges | edges in > 2 triangles |")
     print("|---|---|---|---|---|---|---|")
     for r in rows:

@@ -18,8 +18,10 @@
  * - `block_id` (int): the kd-tree block id
  *
  * The input is validated (overlapping patches on a level, boxes not aligned to the
- * refinement ratio, improper nesting, array lengths); an invalid input makes the filter
- * report an error naming the level, block and rule, and produce no output.
+ * refinement ratio, improper nesting); an invalid input makes the filter report an error
+ * naming the level, block and rule, and produce no output. An array that fails its own
+ * checks (wrong length, NaN or Inf samples) is skipped with a warning naming the reason,
+ * and the summary lists it as rejected.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates
  * pipeline information.

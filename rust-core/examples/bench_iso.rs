@@ -4,7 +4,8 @@
 //! Reports triangles, time, triangles/s and open (boundary) edges for cell faces, vertex data
 //! and smooth (resampled) cell data; the last two with and without triangle reduction. For
 //! vertex data also the triangles of plain marching cubes on the leaf cells (cracked, as
-//! VTK's per-block route), the reference of the conforming split's triangle overhead.
+//! VTK's per-block route), the reference of the conforming split's triangle overhead, and the
+//! same after the merge across cells (compact cubes), the reference after reduction.
 //! Run: `cargo run --release -p samr --example bench_iso [threads]` (`BENCH_ISO_CASE=amrex`,
 //! `enzo` or `large` runs one case; `BENCH_ISO_PATH=cell`, `vertex` or `cell smooth` one path;
 //! `BENCH_ISO_REPEAT=n` times the best of n runs instead of 2).
@@ -71,8 +72,15 @@ fn fingerprint(m: &IsoMesh) -> u64 {
 /// Triangles of plain marching cubes on the leaf cells of vertex field `field`: every leaf
 /// block contoured alone with its patch's own samples (a one-patch hierarchy, so every cell
 /// is a regular cube), as VTK's per-block route does on the uncovered cells. The reference
-/// the conforming split's triangle overhead is measured against (thesis Fig. 5.16).
-fn plain_mc_triangles(kd: &KdTree, field: &str, isos: &[f64]) -> Result<usize, samr::Error> {
+/// the conforming split's triangle overhead is measured against (thesis Fig. 5.16); with
+/// `reduce`, after the same merge across groups of cells (compact cubes: the thesis' "standard
+/// CC", the reference of its +25 % after reduction).
+fn plain_mc_triangles(
+    kd: &KdTree,
+    field: &str,
+    isos: &[f64],
+    reduce: bool,
+) -> Result<usize, samr::Error> {
     let h = kd.hierarchy();
     let data = &h.field(field)?.data;
     let mut n = 0;
@@ -103,7 +111,7 @@ fn plain_mc_triangles(kd: &KdTree, field: &str, isos: &[f64]) -> Result<usize, s
             isos,
             IsoMode::Faces,
             0,
-            false,
+            reduce,
             &mut |_| true,
         )?;
         n += m.triangles.len();
@@ -182,11 +190,13 @@ fn main() -> Result<(), samr::Error> {
                 &[true, false]
             };
             if field == "vertex" {
-                println!(
-                    "  {:<29} 3 isovalues: {:>9} triangles",
-                    "plain MC on the leaf cells",
-                    plain_mc_triangles(&kd, field, &isos)?
-                );
+                for (reduce, what) in [(false, ""), (true, ", reduced")] {
+                    println!(
+                        "  {:<29} 3 isovalues: {:>9} triangles",
+                        format!("plain MC on the leaf cells{what}"),
+                        plain_mc_triangles(&kd, field, &isos, reduce)?
+                    );
+                }
             }
             for &reduce in reductions {
                 let run = || {
