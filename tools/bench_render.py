@@ -702,8 +702,8 @@ def report(args, results):
     worst = max(frames, key=lambda x: x[1]) if frames else None
     met = worst is not None and worst[1] <= 0.25
     out.append(f"* 512² full-fidelity frame (samrvis fixed, default steps) ≤ 0.25 s: "
-               f"{'met' if met else 'not met'}"
-               + (f" (slowest {fmt_s(worst[1])} s, {worst[0]})" if worst else "") + ".")
+               + ("n/a (the samrvis_fixed route did not run)" if worst is None else
+                  f"{'met' if met else 'not met'} (slowest {fmt_s(worst[1])} s, {worst[0]})") + ".")
     if equal_error:
         # Per data set the least favourable VTK N (the fastest VTK route).
         parts, all_ok = [], True

@@ -249,3 +249,25 @@ def test_a_bad_array_is_skipped_with_a_warning(tmp_path):
     assert "'density' cannot be used" in r.stderr and "not finite" in r.stderr, r.stderr
     # One line of the command's own per message, not VTK's pipeline dump.
     assert "returned failure for request" not in r.stderr and "Traceback" not in r.stderr
+
+
+def test_render_cameras(tmp_path):
+    """Perspective and orthographic projection, the default view and an explicit camera: each
+    a different picture; a camera that looks at itself is an error."""
+    pictures = {}
+    for name, extra in {
+        "default": [],
+        "parallel": ["--parallel"],
+        "from +z": ["--camera", "0.5", "0.5", "3", "0.5", "0.5", "0.5"],
+        "from +z, x up, parallel": ["--camera", "0.5", "0.5", "3", "0.5", "0.5", "0.5", "1", "0", "0", "--parallel"],
+    }.items():
+        png = tmp_path / f"r{len(pictures)}.png"
+        r = run("render", EMBEDDED, "--array", "Temperature", "--size", "48", "40", *extra, "-o", str(png))
+        assert r.returncode == 0, (name, r.stderr)
+        pictures[name] = png.read_bytes()
+    assert len(set(pictures.values())) == len(pictures)
+    png = tmp_path / "bad.png"
+    r = run("render", EMBEDDED, "--camera", "1", "2", "-o", str(png))
+    assert r.returncode == 2 and "--camera takes 6 numbers" in r.stderr
+    r = run("render", EMBEDDED, "--camera", "0.5", "0.5", "0.5", "0.5", "0.5", "0.5", "-o", str(png))
+    assert r.returncode == 2 and "coincide" in r.stderr and "Traceback" not in r.stderr

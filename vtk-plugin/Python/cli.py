@@ -376,10 +376,28 @@ def cmd_render(args):
     volume.SetProperty(prop)
     ren = vtk.vtkRenderer()
     ren.AddVolume(volume)
-    ren.ResetCamera()
     cam = ren.GetActiveCamera()
-    cam.Azimuth(args.azimuth)
-    cam.Elevation(args.elevation)
+    cam.SetParallelProjection(args.parallel)
+    if args.camera:
+        if len(args.camera) not in (6, 9):
+            raise CliError("--camera takes 6 numbers (position, focal point) or 9 (and view up), "
+                           f"not {len(args.camera)}")
+        cam.SetPosition(args.camera[0:3])
+        cam.SetFocalPoint(args.camera[3:6])
+        if len(args.camera) == 9:
+            cam.SetViewUp(args.camera[6:9])
+        if args.parallel:
+            # The parallel scale that shows the whole domain; the camera goes back where it
+            # was put (the ray caster reads no clipping range).
+            ren.ResetCamera()
+            cam.SetPosition(args.camera[0:3])
+            cam.SetFocalPoint(args.camera[3:6])
+        turn = (0.0, 0.0)
+    else:
+        ren.ResetCamera()
+        turn = (30.0, 20.0)
+    cam.Azimuth(turn[0] if args.azimuth is None else args.azimuth)
+    cam.Elevation(turn[1] if args.elevation is None else args.elevation)
     cam.OrthogonalizeViewUp()
     cam.Zoom(args.zoom)
     errors = ErrorCatcher().watch(mapper)
@@ -529,8 +547,16 @@ def main(argv=None):
                    help="value range of the default transfer function (default: the array range)")
     p.add_argument("--unit-distance", type=float, default=0.0,
                    help="length the opacities refer to (default: 1/20 of the domain diagonal)")
-    p.add_argument("--azimuth", type=float, default=30.0)
-    p.add_argument("--elevation", type=float, default=20.0)
+    p.add_argument("--camera", type=float, nargs="+", metavar="X",
+                   help="camera position and focal point, and optionally the view-up vector: "
+                        "PX PY PZ FX FY FZ [UX UY UZ] (default: the whole domain in view, "
+                        "turned by --azimuth and --elevation)")
+    p.add_argument("--parallel", action="store_true",
+                   help="orthographic projection (default: perspective)")
+    p.add_argument("--azimuth", type=float,
+                   help="turn the camera about the view-up vector, degrees (default: 30, or 0 with --camera)")
+    p.add_argument("--elevation", type=float,
+                   help="turn the camera up, degrees (default: 20, or 0 with --camera)")
     p.add_argument("--zoom", type=float, default=1.0)
     p.add_argument("--background", type=float, nargs=3, default=[1.0, 1.0, 1.0], metavar=("R", "G", "B"))
     p.add_argument("--sample-distance", type=float, default=-1.0, help="level-0 step (default: auto)")
