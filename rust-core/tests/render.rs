@@ -404,6 +404,66 @@ fn constant_field_is_level_independent_with_opacity_correction() {
 }
 
 #[test]
+fn deep_zoom_renders_with_the_default_step() {
+    // 26 levels of ratio 2, each a 4³ patch at the domain's low corner: a zoom-in like a
+    // cosmology run's around one halo. The domain's diagonal over the finest step would be
+    // ~10⁹ steps per ray, but a ray samples each level only inside its patches: ~10 steps
+    // per level, which the step bound now counts.
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    let mut h = 0.125;
+    b.add_level([h; 3], [1; 3]);
+    b.add_patch(0, IndexBox::new([0; 3], [7; 3])).unwrap();
+    for l in 1..26 {
+        h /= 2.0;
+        b.add_level([h; 3], [2; 3]);
+        b.add_patch(l, IndexBox::new([0; 3], [3; 3])).unwrap();
+    }
+    let deep = with_field(&b.build().unwrap(), &|_| 0.5);
+    let flat = uniform([0.0; 3], [8; 3], [0.125; 3], &|_| 0.5);
+    let tf = TransferFunction::constant(0.0, 1.0, [0.9, 0.5, 0.3, 0.2])
+        .unwrap()
+        .with_unit_distance(0.2)
+        .unwrap();
+    // Looking at the zoomed corner, whose rays cross every level.
+    let cam = Camera::perspective(
+        [-0.9, -0.7, -0.8],
+        [0.2, 0.25, 0.3],
+        [0.0, 0.0, 1.0],
+        40.0,
+        24,
+        24,
+    );
+    let p = RenderParams {
+        early_termination: 1.0,
+        ..Default::default()
+    };
+    let (kd_deep, kd_flat) = (kd(&deep), kd(&flat));
+    for field in ["c", "v"] {
+        let a = render(&kd_deep, field, &cam, &tf, &p).unwrap();
+        let b = render(&kd_flat, field, &cam, &tf, &p).unwrap();
+        assert!(a.rgba.iter().any(|x| *x > 0.1), "nothing rendered");
+        // The rays through the corner take the finer levels' shorter steps.
+        assert!(a.stats.evaluations > b.stats.evaluations);
+        // Opacity correction: a constant field looks the same through any number of levels.
+        let d = max_diff(&a, &b);
+        assert!(d <= 1e-4, "{field}: 26 levels vs one differ by {d}");
+    }
+    // A step that could take more samples per ray than allowed is still refused, saying what
+    // to change.
+    let tiny = RenderParams {
+        step: Some(1e-9),
+        ..p
+    };
+    let e = render(&kd_deep, "c", &cam, &tf, &tiny)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("steps per ray") && e.contains("lower maximal level"),
+        "{e}"
+    );
+}
+
+#[test]
 fn multi_level_matches_finest_uniform_psnr() {
     let gen = generated(5, vec![[2; 3], [2; 3]]);
     assert_eq!(gen.num_levels(), 3);

@@ -382,9 +382,13 @@ impl RenderCache {
 }
 
 /// The step Δ_l of every level (5.5.2): `step` (default half the root spacing) on level 0,
-/// scaled by the levels' spacings, so Δ_l = Δ_0 / r^l for ratio r. Fails where the step
-/// would make a ray through the domain take more than `MAX_STEPS_PER_RAY` samples at
-/// `max_level` (a step from input must not make the work unbounded).
+/// scaled by the levels' spacings, so Δ_l = Δ_0 / r^l for ratio r. Fails where the steps
+/// could make one ray take more than `MAX_STEPS_PER_RAY` samples (a step from input must not
+/// make the work unbounded). The bound sums, over the levels up to `max_level`, the longest
+/// chord through the bounding box of the level's patches over its step: a ray samples level
+/// l only inside its patches. So a deep zoom-in hierarchy (cosmology runs refine 20–30 levels
+/// around one halo) renders with the default step, which the domain's diagonal over the
+/// finest step would refuse.
 pub(crate) fn level_steps(
     h: &crate::model::Hierarchy,
     step: Option<f64>,
@@ -408,12 +412,20 @@ pub(crate) fn level_steps(
             }
         })
         .collect();
-    let (dlo, dhi) = h.domain_bounds();
-    let per_ray = (DVec3::from(dhi) - DVec3::from(dlo)).length() / steps[max_level];
+    let per_ray: f64 = (0..=max_level)
+        .map(|l| {
+            let patches = h.level(l).patches.iter().map(|&p| h.patch(p).cells);
+            patches.reduce(|a, b| a.union_bounds(&b)).map_or(0.0, |bb| {
+                let (lo, hi) = h.box_bounds(l, &bb);
+                (DVec3::from(hi) - DVec3::from(lo)).length() / steps[l]
+            })
+        })
+        .sum();
     if per_ray.is_nan() || per_ray > MAX_STEPS_PER_RAY {
         return Err(Error::InvalidArgument(format!(
-            "sample distance {step0} gives {per_ray:.3e} steps per ray at level {max_level} \
-             (at most {MAX_STEPS_PER_RAY:e})"
+            "sample distance {step0} gives up to {per_ray:.3e} steps per ray through levels \
+             0..={max_level} (at most {MAX_STEPS_PER_RAY:e}): a larger sample distance or a \
+             lower maximal level renders it"
         )));
     }
     Ok(steps)
