@@ -42,8 +42,9 @@ int vtkSAMRCellToPoint::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(this, input);
+    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+    rust::Box<samrcxx::SamrHierarchy> hierarchy = vtkSAMRHierarchyConverter::Convert(
+      this, input, vtkSAMRHierarchyConverter::RequestedArray(arrayInfo));
     const vtkAMRBox& first = input->GetAMRBox(0, 0);
     for (int a = 0; a < 3; ++a)
     {
@@ -53,7 +54,7 @@ int vtkSAMRCellToPoint::RequestData(vtkInformation* vtkNotUsed(request),
       }
     }
     const std::string field = vtkSAMRHierarchyConverter::SelectField(
-      this->GetInputArrayInformation(0), *hierarchy, /*cellOnly=*/true);
+      arrayInfo, *hierarchy, /*cellOnly=*/true);
     if (field.empty())
     {
       throw std::runtime_error("the input has no scalar cell array on every block to resample");

@@ -67,7 +67,7 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
     this->UpdateProgress(0.1);
     const std::string field =
       vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);

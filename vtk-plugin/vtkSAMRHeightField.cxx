@@ -54,7 +54,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     {
       throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
     }
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
     if (this->GetAbortExecute())
     {
       return 1;

@@ -6,15 +6,18 @@
 
 //------------------------------------------------------------------------------
 const samrcxx::SamrHierarchy& vtkSAMRHierarchyCache::Hierarchy(
-  vtkObject* reporter, vtkOverlappingAMR* amr)
+  vtkObject* reporter, vtkOverlappingAMR* amr, vtkInformation* arrayInfo)
 {
-  if (!this->Converted || this->BuiltFrom != amr || this->BuiltTime < amr->GetMTime())
+  const std::string array = vtkSAMRHierarchyConverter::RequestedArray(arrayInfo);
+  if (!this->Converted || this->BuiltFrom != amr || this->BuiltTime < amr->GetMTime() ||
+    this->BuiltArray != array)
   {
     this->Converted.reset();
     this->ResampledHierarchy.reset();
-    this->Converted = vtkSAMRHierarchyConverter::Convert(reporter, amr);
+    this->Converted = vtkSAMRHierarchyConverter::Convert(reporter, amr, array);
     this->BuiltFrom = amr;
     this->BuiltTime = amr->GetMTime();
+    this->BuiltArray = array;
   }
   return **this->Converted;
 }

@@ -4,10 +4,12 @@
  *          executions (private helper)
  *
  * Converting a vtkOverlappingAMR (vtkSAMRHierarchyConverter) and resampling a cell field to
- * the vertices (thesis 5.3.0.2) depend on the input alone, not on an algorithm's settings:
- * a mapper rendering frame after frame, or a contour filter whose isovalues change, reuses
- * them while the input stays the same object and unmodified. Not wrapped, not installed (it
- * includes the cxx bridge header through vtkSAMRHierarchyConverter.h).
+ * the vertices (thesis 5.3.0.2) depend on the input and the array asked for alone, not on
+ * an algorithm's other settings: a mapper rendering frame after frame, or a contour filter
+ * whose isovalues change, reuses them while the input stays the same object and unmodified
+ * and the array stays the same. Only the array asked for is converted (all of them when
+ * none is named). Not wrapped, not installed (it includes the cxx bridge header through
+ * vtkSAMRHierarchyConverter.h).
  */
 
 #ifndef vtkSAMRHierarchyCache_h
@@ -19,6 +21,7 @@
 #include <optional>
 #include <string>
 
+class vtkInformation;
 class vtkObject;
 class vtkOverlappingAMR;
 
@@ -33,10 +36,13 @@ class VTKSAMR_HIDDEN vtkSAMRHierarchyCache
 {
 public:
   /**
-   * The conversion of `amr`, made again (warnings reported on `reporter`) when `amr` is
-   * another object than last time or was modified since. Throws std::exception on failure.
+   * The conversion of `amr` for the input array `arrayInfo` asks for (as
+   * vtkAlgorithm::GetInputArrayInformation(0) returns it; null: every array), made again
+   * (warnings reported on `reporter`) when `amr` is another object than last time, was
+   * modified since, or another array is asked for. Throws std::exception on failure.
    */
-  const samrcxx::SamrHierarchy& Hierarchy(vtkObject* reporter, vtkOverlappingAMR* amr);
+  const samrcxx::SamrHierarchy& Hierarchy(
+    vtkObject* reporter, vtkOverlappingAMR* amr, vtkInformation* arrayInfo);
 
   /**
    * Cell field `field` of the last Hierarchy() resampled to the vertices, kept for the last
@@ -48,6 +54,7 @@ private:
   std::optional<rust::Box<samrcxx::SamrHierarchy>> Converted;
   vtkOverlappingAMR* BuiltFrom = nullptr;
   vtkMTimeType BuiltTime = 0;
+  std::string BuiltArray;
   std::optional<rust::Box<samrcxx::SamrHierarchy>> ResampledHierarchy;
   std::string ResampledField;
 };

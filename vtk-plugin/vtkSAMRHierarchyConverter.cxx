@@ -114,8 +114,8 @@ void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level
 } // namespace
 
 //------------------------------------------------------------------------------
-rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
-  vtkOverlappingAMR* amr, std::vector<std::string>* warnings, std::vector<std::string>* notes)
+rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlappingAMR* amr,
+  std::vector<std::string>* warnings, std::vector<std::string>* notes, const std::string& only)
 {
   auto warn = [warnings](const std::string& w) {
     if (warnings)
@@ -301,20 +301,38 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
       }
     }
   }
+  const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
+  // Only the requested array where it can be used; else all, for SelectField's error.
+  auto onEveryBlock = [numBlocks](const std::map<std::string, std::size_t>& count,
+                        const std::string& name) {
+    const auto it = count.find(name);
+    return it != count.end() && it->second == numBlocks;
+  };
+  const bool onlyOne = !only.empty() &&
+    (onEveryBlock(cellCount, only) || (!flat && onEveryBlock(pointCount, only)));
+  auto wanted = [&](const std::string& name) { return !onlyOne || name == only; };
+
   for (const auto& s : skipped)
   {
+    if (!wanted(s.first))
+    {
+      continue;
+    }
     std::ostringstream w;
     w << "array '" << s.first << "' skipped: " << s.second << " components (only scalar arrays are used)";
     note(w.str());
   }
 
-  const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
   std::vector<FieldRef> fields;
   for (int pass = 0; pass < 2; ++pass)
   {
     const bool vertex = pass == 1;
     for (const auto& c : vertex ? pointCount : cellCount)
     {
+      if (!wanted(c.first))
+      {
+        continue;
+      }
       if (c.second != numBlocks)
       {
         warn("array '" + c.first + "' skipped: it is not on every block");
@@ -389,10 +407,10 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
 
 //------------------------------------------------------------------------------
 rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
-  vtkObject* reporter, vtkOverlappingAMR* amr)
+  vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only)
 {
   std::vector<std::string> warnings;
-  rust::Box<samrcxx::SamrHierarchy> hierarchy = Convert(amr, &warnings);
+  rust::Box<samrcxx::SamrHierarchy> hierarchy = Convert(amr, &warnings, nullptr, only);
   for (const std::string& w : warnings)
   {
     vtkWarningWithObjectMacro(reporter, << w);
@@ -500,6 +518,15 @@ void vtkSAMRHierarchyConverter::SetTriangles(
 }
 
 //------------------------------------------------------------------------------
+std::string vtkSAMRHierarchyConverter::RequestedArray(vtkInformation* arrayInfo)
+{
+  const char* name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
+    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
+    : nullptr;
+  return name ? std::string(name) : std::string();
+}
+
+//------------------------------------------------------------------------------
 std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
   const samrcxx::SamrHierarchy& hierarchy, bool cellOnly, bool* vertex)
 {
@@ -514,12 +541,9 @@ std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
     }
     return false;
   };
-  const char* requested = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
-    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
-    : nullptr;
-  if (requested && requested[0] != '\0')
+  const std::string name = RequestedArray(arrayInfo);
+  if (!name.empty())
   {
-    const std::string name = requested;
     const int assoc = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
       ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
       : vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS;

@@ -8,8 +8,8 @@
  *
  * The conversion copies only what VTK stores: the global origin, per-level spacing and
  * refinement ratio, per-block AMR boxes, the box each block's vtkUniformGrid actually
- * spans (ghost layers included, so that Rust strips them) and every scalar (1-component)
- * cell and point array. It calls no vtkAMRUtilities function (some abort the process on
+ * spans (ghost layers included, so that Rust strips them) and the scalar (1-component)
+ * cell and point arrays: every one, or only the one an algorithm asks for. It calls no vtkAMRUtilities function (some abort the process on
  * odd hierarchies); validation is left to Rust, whose errors name level, patch and rule.
  *
  * Errors are thrown: std::runtime_error for what the converter detects itself,
@@ -43,15 +43,28 @@ public:
   /**
    * Builds and validates the Rust hierarchy for `amr`. Throws std::exception on failure.
    * When given, `warnings` receives the arrays skipped because they are missing on some
-   * blocks, and `notes` the arrays skipped because they are not scalar.
+   * blocks or fail validation, and `notes` the arrays skipped because they are not scalar.
+   *
+   * With a non-empty `only` that names a scalar array on every block, only the arrays of
+   * that name become fields: an algorithm that uses one array neither copies nor validates
+   * the others (nor warns about them). Any other `only` converts every array, so that
+   * SelectField can list what is available.
    */
   static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
-    std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr);
+    std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr,
+    const std::string& only = std::string());
 
   /**
    * Convert(), with the warnings reported as VTK warnings of `reporter`.
    */
-  static rust::Box<samrcxx::SamrHierarchy> Convert(vtkObject* reporter, vtkOverlappingAMR* amr);
+  static rust::Box<samrcxx::SamrHierarchy> Convert(
+    vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only = std::string());
+
+  /**
+   * The array name an algorithm's input array 0 asks for (`arrayInfo` as
+   * vtkAlgorithm::GetInputArrayInformation(0) returns it), or "" if it names none.
+   */
+  static std::string RequestedArray(vtkInformation* arrayInfo);
 
   /**
    * The field to use for an algorithm's input array 0: `arrayInfo` is what

@@ -51,7 +51,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
     if (this->GetAbortExecute())
     {
       return 1;

@@ -274,12 +274,12 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
   }
   try
   {
-    const samrcxx::SamrHierarchy& hierarchy = in.Cache.Hierarchy(self, amr);
     vtkNew<vtkInformation> arrayInfo;
     if (self->GetArrayName() && self->GetArrayName()[0] != '\0')
     {
       arrayInfo->Set(vtkDataObject::FIELD_NAME(), self->GetArrayName());
     }
+    const samrcxx::SamrHierarchy& hierarchy = in.Cache.Hierarchy(self, amr, arrayInfo);
     const std::string field = vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
     if (field.empty())
     {

@@ -239,10 +239,15 @@ def test_a_bad_array_is_skipped_with_a_warning(tmp_path):
     path = tmp_path / "nan.vthb"
     write_amr_with_a_nan_array(path)
     out = tmp_path / "c.vtp"
-    r = run("contour", str(path), "--array", "temperature", "--iso", "8.5", "-o", str(out))
+    r = run("info", str(path))
     assert r.returncode == 0, r.stderr
     assert "samrvis: warning:" in r.stderr and "'density' skipped" in r.stderr, r.stderr
     assert "level 1, patch 0: sample 5 is not finite" in r.stderr, r.stderr
+    assert "array density rejected" in r.stdout, r.stdout
+    # A contour reads only the array it uses: nothing to say about the bad one.
+    r = run("contour", str(path), "--array", "temperature", "--iso", "8.5", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "density" not in r.stderr, r.stderr
     assert int(ET.parse(out).getroot().find("PolyData/Piece").get("NumberOfPolys")) > 0
     r = run("contour", str(path), "--array", "density", "--iso", "8.5", "-o", str(out))
     assert r.returncode == 2

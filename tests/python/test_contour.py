@@ -204,6 +204,28 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
     assert all(abs(p[a] - q[a]) < 1e-9 for p, q in zip(after, before) for a in range(3))
 
 
+def test_a_kept_filter_follows_the_array_asked_for():
+    # Only the array asked for is converted and kept: asking for another must convert again,
+    # and give what a fresh filter gives (Enzo: cell arrays Density and Temperature).
+    _, amr = read_dataset(0)
+    kept = samrvis.vtkSAMRContour()
+    kept.SetInputData(amr)
+    for name in ("Density", "Temperature", "Density"):
+        iso = quantile(amr, name, 0.7)
+        kept.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, name)
+        kept.SetValue(0, iso)
+        kept.Update()
+        fresh = samrvis.vtkSAMRContour()
+        fresh.SetInputData(amr)
+        fresh.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, name)
+        fresh.SetValue(0, iso)
+        fresh.Update()
+        assert kept.GetOutput().GetNumberOfCells() > 0
+        assert kept.GetOutput().GetPointData().GetScalars().GetName() == name
+        assert points_of(kept.GetOutput()) == points_of(fresh.GetOutput())
+        assert triangles_of(kept.GetOutput()) == triangles_of(fresh.GetOutput())
+
+
 def test_contour_executes_again_only_for_a_new_value():
     # As vtkContourFilter: setting a value the filter already has (ParaView pushes every
     # property on Apply) must not execute it again; a new value, or more values, must.

@@ -293,6 +293,8 @@ def test_bad_array_is_skipped_not_fatal():
     assert "array density rejected" in f.GetSummary()
     assert "array temperature (point)" in f.GetSummary()
 
+    # A filter converts only the array it asks for: the bad one is neither read nor named.
+    warnings.clear()
     c = samrvis.vtkSAMRContour()
     c.SetInputData(amr)
     c.SetValue(0, 10.0)
@@ -301,6 +303,12 @@ def test_bad_array_is_skipped_not_fatal():
     ok, err = run(c)
     assert ok, err
     assert c.GetOutput().GetNumberOfCells() > 0
+    assert not warnings, warnings
+    # An unknown name still lists every usable array.
+    c.SetInputArrayToProcess(0, 0, 0, 0, "pressure")
+    ok, err = run(c)
+    assert not ok
+    assert "unknown array 'pressure'" in err and "available: temperature" in err, err
     c.SetInputArrayToProcess(0, 0, 0, 1, "density")
     ok, err = run(c)
     assert not ok
