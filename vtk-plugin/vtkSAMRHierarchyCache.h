@@ -7,9 +7,9 @@
  * the vertices (thesis 5.3.0.2) depend on the input and the array asked for alone, not on
  * an algorithm's other settings: a mapper rendering frame after frame, or a contour filter
  * whose isovalues change, reuses them while the input stays the same object and unmodified
- * and the array stays the same. Only the array asked for is converted (all of them when
- * none is named). Not wrapped, not installed (it includes the cxx bridge header through
- * vtkSAMRHierarchyConverter.h).
+ * and the array stays the same. Only the array asked for is converted (the default one,
+ * vtkSAMRHierarchyConverter::DefaultArray, when none is named). Not wrapped, not installed
+ * (it includes the cxx bridge header through vtkSAMRHierarchyConverter.h).
  */
 
 #ifndef vtkSAMRHierarchyCache_h
@@ -37,7 +37,7 @@ class VTKSAMR_HIDDEN vtkSAMRHierarchyCache
 public:
   /**
    * The conversion of `amr` for the input array `arrayInfo` asks for (as
-   * vtkAlgorithm::GetInputArrayInformation(0) returns it; null: every array), made again
+   * vtkAlgorithm::GetInputArrayInformation(0) returns it; none named: the default), made again
    * (warnings reported on `reporter`) when `amr` is another object than last time, was
    * modified since, or another array is asked for. Throws std::exception on failure.
    */

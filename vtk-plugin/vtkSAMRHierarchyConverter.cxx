@@ -61,6 +61,81 @@ bool IsScalarField(vtkDataArray* a)
     a->GetNumberOfComponents() == 1;
 }
 
+// The scalar arrays of the blocks: on how many blocks each name is a cell / point array,
+// and the non-scalar arrays (name → components). Null blocks are left out (Convert rejects
+// them before it reads the census).
+struct ArrayCensus
+{
+  std::size_t NumBlocks = 0;
+  std::map<std::string, std::size_t> Cell, Point;
+  std::map<std::string, int> NotScalar;
+
+  static bool OnEveryBlock(const std::map<std::string, std::size_t>& count,
+    const std::string& name, std::size_t numBlocks)
+  {
+    const auto it = count.find(name);
+    return it != count.end() && it->second == numBlocks;
+  }
+  bool CellOnEveryBlock(const std::string& name) const
+  {
+    return OnEveryBlock(this->Cell, name, this->NumBlocks);
+  }
+  bool PointOnEveryBlock(const std::string& name) const
+  {
+    return OnEveryBlock(this->Point, name, this->NumBlocks);
+  }
+};
+
+ArrayCensus TakeCensus(vtkOverlappingAMR* amr)
+{
+  ArrayCensus c;
+  for (unsigned int l = 0; l < amr->GetNumberOfLevels(); ++l)
+  {
+    for (unsigned int i = 0; i < amr->GetNumberOfDataSets(l); ++i)
+    {
+      vtkUniformGrid* g = amr->GetDataSet(l, i);
+      if (!g)
+      {
+        continue;
+      }
+      ++c.NumBlocks;
+      for (int pass = 0; pass < 2; ++pass)
+      {
+        vtkDataSetAttributes* attrs = pass == 0 ? static_cast<vtkDataSetAttributes*>(g->GetCellData())
+                                                : static_cast<vtkDataSetAttributes*>(g->GetPointData());
+        auto& count = pass == 0 ? c.Cell : c.Point;
+        for (int k = 0; k < attrs->GetNumberOfArrays(); ++k)
+        {
+          vtkDataArray* a = attrs->GetArray(k);
+          if (IsScalarField(a))
+          {
+            ++count[a->GetName()];
+          }
+          else if (a && a->GetName() &&
+            std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName())
+          {
+            c.NotScalar[a->GetName()] = a->GetNumberOfComponents();
+          }
+        }
+      }
+    }
+  }
+  return c;
+}
+
+// The degenerate axes of 2-D data (VTK stores hi = lo - 1 there in level 0 block 0's box),
+// each a single cell layer for Rust. Any other hi < lo is an empty box, which Rust rejects.
+std::array<bool, 3> FlatAxes(vtkOverlappingAMR* amr)
+{
+  const vtkAMRBox& b = amr->GetAMRBox(0, 0);
+  std::array<bool, 3> flat{};
+  for (int a = 0; a < 3; ++a)
+  {
+    flat[a] = b.GetHiCorner()[a] == b.GetLoCorner()[a] - 1;
+  }
+  return flat;
+}
+
 // Hands one array to Rust without loss: float and double as they are, other numeric
 // types widened to double.
 void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level,
@@ -186,16 +261,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     }
   }
 
-  // A degenerate axis (2-D data: VTK stores hi = lo - 1 there) is a single cell layer for
-  // Rust. Any other hi < lo is an empty box, which Rust rejects.
-  int flatAxes[3] = { 0, 0, 0 };
-  {
-    const vtkAMRBox& b = amr->GetAMRBox(0, 0);
-    for (int a = 0; a < 3; ++a)
-    {
-      flatAxes[a] = b.GetHiCorner()[a] == b.GetLoCorner()[a] - 1 ? 1 : 0;
-    }
-  }
+  const std::array<bool, 3> flatAxes = FlatAxes(amr);
 
   double origin[3];
   {
@@ -271,48 +337,15 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   }
 
   // Fields: the scalar arrays present on every block (cell data = cell-centred, point
-  // data = vertex-centred).
-  std::size_t numBlocks = 0;
-  std::map<std::string, std::size_t> cellCount, pointCount;
-  std::map<std::string, int> skipped;
-  for (unsigned int l = 0; l < numLevels; ++l)
-  {
-    for (vtkUniformGrid* g : grids[l])
-    {
-      ++numBlocks;
-      for (int pass = 0; pass < 2; ++pass)
-      {
-        vtkDataSetAttributes* attrs = pass == 0 ? static_cast<vtkDataSetAttributes*>(g->GetCellData())
-                                                : static_cast<vtkDataSetAttributes*>(g->GetPointData());
-        auto& count = pass == 0 ? cellCount : pointCount;
-        for (int k = 0; k < attrs->GetNumberOfArrays(); ++k)
-        {
-          vtkDataArray* a = attrs->GetArray(k);
-          if (IsScalarField(a))
-          {
-            ++count[a->GetName()];
-          }
-          else if (a && a->GetName() &&
-            std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName())
-          {
-            skipped[a->GetName()] = a->GetNumberOfComponents();
-          }
-        }
-      }
-    }
-  }
+  // data = vertex-centred); only the requested one where it can be used, else all (so that
+  // SelectField's error lists what there is).
+  const ArrayCensus census = TakeCensus(amr);
   const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
-  // Only the requested array where it can be used; else all, for SelectField's error.
-  auto onEveryBlock = [numBlocks](const std::map<std::string, std::size_t>& count,
-                        const std::string& name) {
-    const auto it = count.find(name);
-    return it != count.end() && it->second == numBlocks;
-  };
   const bool onlyOne = !only.empty() &&
-    (onEveryBlock(cellCount, only) || (!flat && onEveryBlock(pointCount, only)));
+    (census.CellOnEveryBlock(only) || (!flat && census.PointOnEveryBlock(only)));
   auto wanted = [&](const std::string& name) { return !onlyOne || name == only; };
 
-  for (const auto& s : skipped)
+  for (const auto& s : census.NotScalar)
   {
     if (!wanted(s.first))
     {
@@ -327,13 +360,13 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   for (int pass = 0; pass < 2; ++pass)
   {
     const bool vertex = pass == 1;
-    for (const auto& c : vertex ? pointCount : cellCount)
+    for (const auto& c : vertex ? census.Point : census.Cell)
     {
       if (!wanted(c.first))
       {
         continue;
       }
-      if (c.second != numBlocks)
+      if (c.second != census.NumBlocks)
       {
         warn("array '" + c.first + "' skipped: it is not on every block");
         continue;
@@ -527,6 +560,37 @@ std::string vtkSAMRHierarchyConverter::RequestedArray(vtkInformation* arrayInfo)
 }
 
 //------------------------------------------------------------------------------
+std::string vtkSAMRHierarchyConverter::DefaultArray(vtkOverlappingAMR* amr, bool cellOnly)
+{
+  // Convert fails on these with the reason; there is nothing to choose from.
+  if (!amr || !amr->GetAMRInfo() || amr->GetNumberOfLevels() == 0 ||
+    amr->GetNumberOfDataSets(0) == 0)
+  {
+    return std::string();
+  }
+  const ArrayCensus census = TakeCensus(amr);
+  for (const auto& c : census.Cell)
+  {
+    if (c.second == census.NumBlocks)
+    {
+      return c.first;
+    }
+  }
+  const std::array<bool, 3> flat = FlatAxes(amr);
+  if (!cellOnly && !(flat[0] || flat[1] || flat[2]))
+  {
+    for (const auto& c : census.Point)
+    {
+      if (c.second == census.NumBlocks)
+      {
+        return c.first;
+      }
+    }
+  }
+  return std::string();
+}
+
+//------------------------------------------------------------------------------
 std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
   const samrcxx::SamrHierarchy& hierarchy, bool cellOnly, bool* vertex)
 {
@@ -596,6 +660,12 @@ std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
       *vertex = isVertex;
     }
     return std::string(f);
+  }
+  // The default array (DefaultArray) was the one converted and failed validation.
+  for (const samrcxx::RejectedField& r : hierarchy.rejected_fields())
+  {
+    Fail("array '" + std::string(r.name) + "' (the default) cannot be used: " +
+      std::string(r.reason) + "; choose another with SetInputArrayToProcess");
   }
   if (vertex)
   {

@@ -67,12 +67,21 @@ public:
   static std::string RequestedArray(vtkInformation* arrayInfo);
 
   /**
+   * The array an algorithm uses when none is named: the first scalar cell array on every
+   * block, by name; else (unless `cellOnly`, and not for 2-D data) the first scalar point
+   * array on every block; "" if there is none. Converting only it (Convert's `only`) gives
+   * the hierarchy SelectField picks it from.
+   */
+  static std::string DefaultArray(vtkOverlappingAMR* amr, bool cellOnly = false);
+
+  /**
    * The field to use for an algorithm's input array 0: `arrayInfo` is what
    * vtkAlgorithm::GetInputArrayInformation(0) returns. A named array must be a field of
    * `hierarchy` with the matching centring (cell data: cell-centred, point data:
    * vertex-centred), else std::runtime_error. Without a name: the first field (the first
-   * cell-centred one with `cellOnly`), or "" if there is none. `vertex` receives whether
-   * the chosen field is vertex-centred.
+   * cell-centred one with `cellOnly`); std::runtime_error if there is none because the
+   * default array failed validation, else "". `vertex` receives whether the chosen field is
+   * vertex-centred.
    */
   static std::string SelectField(vtkInformation* arrayInfo,
     const samrcxx::SamrHierarchy& hierarchy, bool cellOnly = false, bool* vertex = nullptr);

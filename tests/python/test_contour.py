@@ -224,6 +224,18 @@ def test_a_kept_filter_follows_the_array_asked_for():
         assert kept.GetOutput().GetPointData().GetScalars().GetName() == name
         assert points_of(kept.GetOutput()) == points_of(fresh.GetOutput())
         assert triangles_of(kept.GetOutput()) == triangles_of(fresh.GetOutput())
+    # No name: the first cell array by name, converted alone, the same as naming it.
+    unnamed = samrvis.vtkSAMRContour()
+    unnamed.SetInputData(amr)
+    unnamed.SetValue(0, quantile(amr, "Dark_Matter_Density", 0.7))
+    unnamed.Update()
+    kept.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "Dark_Matter_Density")
+    kept.SetValue(0, quantile(amr, "Dark_Matter_Density", 0.7))
+    kept.Update()
+    assert unnamed.GetOutput().GetNumberOfCells() > 0
+    assert unnamed.GetOutput().GetPointData().GetScalars().GetName() == "Dark_Matter_Density"
+    assert points_of(unnamed.GetOutput()) == points_of(kept.GetOutput())
+    assert triangles_of(unnamed.GetOutput()) == triangles_of(kept.GetOutput())
 
 
 def test_contour_executes_again_only_for_a_new_value():

@@ -309,6 +309,14 @@ def test_bad_array_is_skipped_not_fatal():
     ok, err = run(c)
     assert not ok
     assert "unknown array 'pressure'" in err and "available: temperature" in err, err
+    # Without a name the default (the first cell array) is the bad one: it is named, not
+    # silently replaced by another array.
+    d = samrvis.vtkSAMRContour()
+    d.SetInputData(amr)
+    d.SetValue(0, 10.0)
+    ok, err = run(d)
+    assert not ok
+    assert "'density' (the default) cannot be used" in err and "length" in err, err
     c.SetInputArrayToProcess(0, 0, 0, 1, "density")
     ok, err = run(c)
     assert not ok
