@@ -251,3 +251,33 @@ def test_gpu_frames_match_the_cpu():
     worst = max(max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(cpu, gpu))
     assert worst <= 3, f"GPU and CPU images differ by {worst}/255"
     assert sum(1 for p in gpu if p[3] > 0) > 0.05 * len(gpu)
+
+
+def test_a_kept_mapper_follows_the_array_selected():
+    # The mapper converts only the array it renders and keeps it across frames: selecting
+    # another must convert again and give what a fresh mapper gives (Enzo: Density and
+    # Temperature, cell arrays with ranges twenty orders of magnitude apart).
+    name, rel, make_reader, arrays = DATASETS[0]
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    reader = make_reader(path)
+    kept, kept_mapper, _ = volume_for(reader, arrays[0])
+    ren, _ = scene(kept)
+    cam = ren.GetActiveCamera()
+
+    def image(vol, mapper):
+        img = vtkImageData()
+        assert mapper.RenderImage(cam, vol, SIZE, SIZE, img) == 1
+        arr = img.GetPointData().GetScalars()
+        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
+
+    images = {}
+    for field in (arrays[0], arrays[1], arrays[0]):
+        fresh, fresh_mapper, _ = volume_for(reader, field)
+        kept_mapper.SelectScalarArray(field)
+        kept.SetProperty(fresh.GetProperty())
+        got = image(kept, kept_mapper)
+        assert got == image(fresh, fresh_mapper), field
+        images[field] = got
+    assert images[arrays[0]] != images[arrays[1]]
