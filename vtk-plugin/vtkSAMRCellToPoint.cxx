@@ -43,10 +43,8 @@ int vtkSAMRCellToPoint::RequestData(vtkInformation* vtkNotUsed(request),
   try
   {
     vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-    const std::string requested = vtkSAMRHierarchyConverter::RequestedArray(arrayInfo);
-    rust::Box<samrcxx::SamrHierarchy> hierarchy = vtkSAMRHierarchyConverter::Convert(this, input,
-      requested.empty() ? vtkSAMRHierarchyConverter::DefaultArray(input, /*cellOnly=*/true)
-                        : requested);
+    rust::Box<samrcxx::SamrHierarchy> hierarchy = vtkSAMRHierarchyConverter::Convert(
+      this, input, vtkSAMRHierarchyConverter::ArrayToConvert(arrayInfo, input, /*cellOnly=*/true));
     const vtkAMRBox& first = input->GetAMRBox(0, 0);
     for (int a = 0; a < 3; ++a)
     {

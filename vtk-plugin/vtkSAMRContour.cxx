@@ -67,10 +67,11 @@ int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
+    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
     this->UpdateProgress(0.1);
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
     if (field.empty())
     {
       vtkErrorMacro(<< "the input has no scalar array to contour");

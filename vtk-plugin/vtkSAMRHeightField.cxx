@@ -54,7 +54,8 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     {
       throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
     }
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
+    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
     if (this->GetAbortExecute())
     {
       return 1;
@@ -62,7 +63,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
     this->UpdateProgress(0.4);
 
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
     if (field.empty())
     {
       throw std::runtime_error("the input has no scalar array on every block to lift");

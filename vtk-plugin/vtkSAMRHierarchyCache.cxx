@@ -14,8 +14,8 @@ const samrcxx::SamrHierarchy& vtkSAMRHierarchyCache::Hierarchy(
   {
     this->Converted.reset();
     this->ResampledHierarchy.reset();
-    this->Converted = vtkSAMRHierarchyConverter::Convert(reporter, amr,
-      array.empty() ? vtkSAMRHierarchyConverter::DefaultArray(amr) : array);
+    this->Converted = vtkSAMRHierarchyConverter::Convert(
+      reporter, amr, vtkSAMRHierarchyConverter::ArrayToConvert(arrayInfo, amr));
     this->BuiltFrom = amr;
     this->BuiltTime = amr->GetMTime();
     this->BuiltArray = array;

@@ -70,19 +70,25 @@ struct ArrayCensus
   std::map<std::string, std::size_t> Cell, Point;
   std::map<std::string, int> NotScalar;
 
-  static bool OnEveryBlock(const std::map<std::string, std::size_t>& count,
-    const std::string& name, std::size_t numBlocks)
+  // Whether `name` is in `count` (Cell or Point) for every block.
+  bool OnEveryBlock(
+    const std::map<std::string, std::size_t>& count, const std::string& name) const
   {
     const auto it = count.find(name);
-    return it != count.end() && it->second == numBlocks;
+    return it != count.end() && it->second == this->NumBlocks;
   }
-  bool CellOnEveryBlock(const std::string& name) const
+
+  // The first name (in map order) of `count` that is on every block, or "".
+  std::string FirstOnEveryBlock(const std::map<std::string, std::size_t>& count) const
   {
-    return OnEveryBlock(this->Cell, name, this->NumBlocks);
-  }
-  bool PointOnEveryBlock(const std::string& name) const
-  {
-    return OnEveryBlock(this->Point, name, this->NumBlocks);
+    for (const auto& c : count)
+    {
+      if (c.second == this->NumBlocks)
+      {
+        return c.first;
+      }
+    }
+    return std::string();
   }
 };
 
@@ -342,7 +348,8 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   const ArrayCensus census = TakeCensus(amr);
   const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
   const bool onlyOne = !only.empty() &&
-    (census.CellOnEveryBlock(only) || (!flat && census.PointOnEveryBlock(only)));
+    (census.OnEveryBlock(census.Cell, only) ||
+      (!flat && census.OnEveryBlock(census.Point, only)));
   auto wanted = [&](const std::string& name) { return !onlyOne || name == only; };
 
   for (const auto& s : census.NotScalar)
@@ -560,34 +567,25 @@ std::string vtkSAMRHierarchyConverter::RequestedArray(vtkInformation* arrayInfo)
 }
 
 //------------------------------------------------------------------------------
-std::string vtkSAMRHierarchyConverter::DefaultArray(vtkOverlappingAMR* amr, bool cellOnly)
+std::string vtkSAMRHierarchyConverter::ArrayToConvert(
+  vtkInformation* arrayInfo, vtkOverlappingAMR* amr, bool cellOnly)
 {
-  // Convert fails on these with the reason; there is nothing to choose from.
-  if (!amr || !amr->GetAMRInfo() || amr->GetNumberOfLevels() == 0 ||
+  const std::string requested = RequestedArray(arrayInfo);
+  // Nothing to choose from on input Convert rejects (it says why).
+  if (!requested.empty() || !amr || !amr->GetAMRInfo() || amr->GetNumberOfLevels() == 0 ||
     amr->GetNumberOfDataSets(0) == 0)
   {
-    return std::string();
+    return requested;
   }
+  // The default: what SelectField picks without a name from a full conversion.
   const ArrayCensus census = TakeCensus(amr);
-  for (const auto& c : census.Cell)
-  {
-    if (c.second == census.NumBlocks)
-    {
-      return c.first;
-    }
-  }
+  const std::string cell = census.FirstOnEveryBlock(census.Cell);
   const std::array<bool, 3> flat = FlatAxes(amr);
-  if (!cellOnly && !(flat[0] || flat[1] || flat[2]))
+  if (!cell.empty() || cellOnly || flat[0] || flat[1] || flat[2])
   {
-    for (const auto& c : census.Point)
-    {
-      if (c.second == census.NumBlocks)
-      {
-        return c.first;
-      }
-    }
+    return cell;
   }
-  return std::string();
+  return census.FirstOnEveryBlock(census.Point);
 }
 
 //------------------------------------------------------------------------------
@@ -661,11 +659,12 @@ std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
     }
     return std::string(f);
   }
-  // The default array (DefaultArray) was the one converted and failed validation.
-  for (const samrcxx::RejectedField& r : hierarchy.rejected_fields())
+  // The default array (ArrayToConvert) was the one converted and failed validation.
+  const rust::Vec<samrcxx::RejectedField> rejected = hierarchy.rejected_fields();
+  if (!rejected.empty())
   {
-    Fail("array '" + std::string(r.name) + "' (the default) cannot be used: " +
-      std::string(r.reason) + "; choose another with SetInputArrayToProcess");
+    Fail("array '" + std::string(rejected[0].name) + "' (the default) cannot be used: " +
+      std::string(rejected[0].reason) + "; choose another with SetInputArrayToProcess");
   }
   if (vertex)
   {

@@ -9,8 +9,9 @@
  * The conversion copies only what VTK stores: the global origin, per-level spacing and
  * refinement ratio, per-block AMR boxes, the box each block's vtkUniformGrid actually
  * spans (ghost layers included, so that Rust strips them) and the scalar (1-component)
- * cell and point arrays: every one, or only the one an algorithm asks for. It calls no vtkAMRUtilities function (some abort the process on
- * odd hierarchies); validation is left to Rust, whose errors name level, patch and rule.
+ * cell and point arrays: every one, or only the one an algorithm asks for. It calls no
+ * vtkAMRUtilities function (some abort the process on odd hierarchies); validation is left
+ * to Rust, whose errors name level, patch and rule.
  *
  * Errors are thrown: std::runtime_error for what the converter detects itself,
  * rust::Error (also a std::exception) for what the Rust builder rejects.
@@ -67,12 +68,13 @@ public:
   static std::string RequestedArray(vtkInformation* arrayInfo);
 
   /**
-   * The array an algorithm uses when none is named: the first scalar cell array on every
-   * block, by name; else (unless `cellOnly`, and not for 2-D data) the first scalar point
-   * array on every block; "" if there is none. Converting only it (Convert's `only`) gives
-   * the hierarchy SelectField picks it from.
+   * The array to convert (Convert's `only`) for an algorithm's input array 0: the requested
+   * one; without a name the default, which SelectField then picks: the first scalar cell
+   * array on every block, by name; else (unless `cellOnly`, and not for 2-D data) the first
+   * scalar point array on every block; "" if there is none.
    */
-  static std::string DefaultArray(vtkOverlappingAMR* amr, bool cellOnly = false);
+  static std::string ArrayToConvert(
+    vtkInformation* arrayInfo, vtkOverlappingAMR* amr, bool cellOnly = false);
 
   /**
    * The field to use for an algorithm's input array 0: `arrayInfo` is what

@@ -51,7 +51,8 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
 
   try
   {
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, this->GetInputArrayInformation(0));
+    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
     if (this->GetAbortExecute())
     {
       return 1;
@@ -59,7 +60,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
     this->UpdateProgress(0.4);
 
     const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(this->GetInputArrayInformation(0), hierarchy);
+      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
 
     double origin[3] = { this->Origin[0], this->Origin[1], this->Origin[2] };
     if (this->UseDomainCentre)
