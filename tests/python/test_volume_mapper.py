@@ -80,6 +80,24 @@ def grab(win):
     return [arr.GetTuple(i)[:3] for i in range(arr.GetNumberOfTuples())]
 
 
+def reader_or_skip(index):
+    """A reader of DATASETS[index] (not updated) and the data set's arrays; skips the test if
+    the data set is missing."""
+    _, rel, make_reader, arrays = DATASETS[index]
+    path = DATA_DIR / rel
+    if not path.exists():
+        pytest.skip(f"data set {path} is missing")
+    return make_reader(path), arrays
+
+
+def windowless(mapper, vol, cam):
+    """The RGBA pixels of the mapper's windowless image of `vol` seen by `cam`."""
+    img = vtkImageData()
+    assert mapper.RenderImage(cam, vol, SIZE, SIZE, img) == 1
+    arr = img.GetPointData().GetScalars()
+    return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
+
+
 def dataset_params():
     return [pytest.param(d, id=d[0]) for d in DATASETS]
 
@@ -110,11 +128,8 @@ def test_every_dataset_renders_in_a_scene(d):
 
 @pytest.mark.parametrize("use_gpu", [False, True], ids=["cpu", "gpu"])
 def test_opaque_geometry_occludes_and_intermixes(use_gpu):
-    name, rel, make_reader, arrays = DATASETS[2]  # Chombo: a cube [0, 8]^3
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    vol, mapper, b = volume_for(make_reader(path), arrays[0])
+    reader, arrays = reader_or_skip(2)  # Chombo: a cube [0, 8]^3
+    vol, mapper, b = volume_for(reader, arrays[0])
     mapper.SetUseGPU(use_gpu)
     ren, win = scene(vol)
     ren.ResetCamera()
@@ -165,11 +180,8 @@ def test_opaque_geometry_occludes_and_intermixes(use_gpu):
 
 
 def test_errors_are_reported_not_fatal():
-    name, rel, make_reader, arrays = DATASETS[2]
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+    reader, arrays = reader_or_skip(2)
+    vol, mapper, _ = volume_for(reader, arrays[0])
     img = vtkImageData()
     from vtkmodules.vtkRenderingCore import vtkCamera
 
@@ -181,30 +193,20 @@ def test_errors_are_reported_not_fatal():
 def test_interpolation_type_selects_nearest_or_resampled_linear():
     """Cell data: nearest per cell by default; linear renders what vtkSAMRCellToPoint's
     resampled point data renders, pixel for pixel."""
-    name, rel, make_reader, arrays = DATASETS[2]  # Chombo, cell data
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+    reader, arrays = reader_or_skip(2)  # Chombo, cell data
     vol, mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(vol)
     cam = ren.GetActiveCamera()
     cam.Azimuth(30)
     cam.Elevation(20)
 
-    def image(m, v):
-        img = vtkImageData()
-        assert m.RenderImage(cam, v, SIZE, SIZE, img) == 1
-        arr = img.GetPointData().GetScalars()
-        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
-
-    nearest = image(mapper, vol)
+    nearest = windowless(mapper, vol, cam)
     field_bytes = mapper.GetLastHierarchyBytes()
     assert field_bytes > 0 and mapper.GetLastResampledBytes() == 0
     nearest_accel = mapper.GetLastAccelerationBytes()
     assert 0 < nearest_accel < field_bytes
     vol.GetProperty().SetInterpolationTypeToLinear()
-    linear = image(mapper, vol)
+    linear = windowless(mapper, vol, cam)
     assert nearest != linear
     # The resampling has one value per vertex (more than per cell), as f64; its vertex
     # tables are its own samples and its kd tree shares the input's nodes, so the
@@ -222,31 +224,22 @@ def test_interpolation_type_selects_nearest_or_resampled_linear():
     point_vol = vtkVolume()
     point_vol.SetMapper(point_mapper)
     point_vol.SetProperty(vol.GetProperty())
-    assert image(point_mapper, point_vol) == linear
+    assert windowless(point_mapper, point_vol, cam) == linear
 
 
 def test_gpu_frames_match_the_cpu():
     """UseGPU renders through wgpu (lavapipe on machines without a GPU): the same image as the
     CPU raycaster up to f32 rounding, and the mapper says where the frame ran."""
-    name, rel, make_reader, arrays = DATASETS[2]  # Chombo
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+    reader, arrays = reader_or_skip(2)  # Chombo
+    vol, mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(vol)
     cam = ren.GetActiveCamera()
     cam.Azimuth(30)
 
-    def image():
-        img = vtkImageData()
-        assert mapper.RenderImage(cam, vol, SIZE, SIZE, img) == 1
-        arr = img.GetPointData().GetScalars()
-        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
-
-    cpu = image()
+    cpu = windowless(mapper, vol, cam)
     assert not mapper.GetLastFrameOnGPU()
     mapper.UseGPUOn()
-    gpu = image()
+    gpu = windowless(mapper, vol, cam)
     assert mapper.GetLastFrameOnGPU(), "no GPU adapter (install libvulkan1 mesa-vulkan-drivers)"
     worst = max(max(abs(a - b) for a, b in zip(p, q)) for p, q in zip(cpu, gpu))
     assert worst <= 3, f"GPU and CPU images differ by {worst}/255"
@@ -257,27 +250,17 @@ def test_a_kept_mapper_follows_the_array_selected():
     # The mapper converts only the array it renders and keeps it across frames: selecting
     # another must convert again and give what a fresh mapper gives (Enzo: Density and
     # Temperature, cell arrays with ranges twenty orders of magnitude apart).
-    name, rel, make_reader, arrays = DATASETS[0]
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+    reader, arrays = reader_or_skip(0)
     kept, kept_mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(kept)
     cam = ren.GetActiveCamera()
-
-    def image(vol, mapper):
-        img = vtkImageData()
-        assert mapper.RenderImage(cam, vol, SIZE, SIZE, img) == 1
-        arr = img.GetPointData().GetScalars()
-        return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
 
     images = {}
     for field in (arrays[0], arrays[1], arrays[0]):
         fresh, fresh_mapper, _ = volume_for(reader, field)
         kept_mapper.SelectScalarArray(field)
         kept.SetProperty(fresh.GetProperty())
-        got = image(kept, kept_mapper)
-        assert got == image(fresh, fresh_mapper), field
+        got = windowless(kept_mapper, kept, cam)
+        assert got == windowless(fresh_mapper, fresh, cam), field
         images[field] = got
     assert images[arrays[0]] != images[arrays[1]]
