@@ -18,6 +18,7 @@ pub mod model;
 pub mod render;
 pub mod slice;
 pub mod synth;
+pub mod temporal;
 
 mod error;
 pub use error::Error;

@@ -1,0 +1,167 @@
+//! Key-frame projection (thesis 5.6.2): each key frame's field resampled once onto the merged
+//! grid, so that every merged subgrid has a corresponding subgrid in every key frame and an
+//! intermediate time costs only the blend.
+//!
+//! A merged cell that a key frame also has at its level takes that frame's value; one the
+//! frame lacks at that level (the frame is coarser there) takes, for cell data, the value of
+//! the finest covering cell of level ≤ l (nearest neighbour), and for vertex data the frame's
+//! C0 interpolant restricted to levels ≤ l (5.3) — the two rules of 5.6.2.
+
+use rayon::prelude::*;
+
+use super::box_index::BoxIndex;
+use super::merge::{level_boxes, MergedGrid};
+use crate::decompose::KdTree;
+use crate::interp::Sampler;
+use crate::model::{Centering, Field, Hierarchy, IndexBox, Samples};
+use crate::Error;
+
+/// The patch boxes of every level of one key frame, indexed for box queries (id = global
+/// patch id).
+pub(crate) struct FrameIndex {
+    levels: Vec<BoxIndex>,
+}
+
+impl FrameIndex {
+    pub(crate) fn new(h: &Hierarchy) -> Self {
+        FrameIndex {
+            levels: (0..h.num_levels())
+                .map(|l| {
+                    BoxIndex::new(
+                        level_boxes(h, l)
+                            .into_iter()
+                            .zip(h.level(l).patches.iter().copied()),
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Whether a field's samples are all single precision (then its projection is too: no
+/// precision is made up, none is lost).
+pub(crate) fn is_f32(field: &Field) -> bool {
+    field.data.iter().all(|s| matches!(s, Samples::F32(_)))
+}
+
+pub(crate) fn from_f64(v: Vec<f64>, f32: bool) -> Samples {
+    if f32 {
+        Samples::F32(v.into_iter().map(|x| x as f32).collect())
+    } else {
+        Samples::F64(v)
+    }
+}
+
+/// `field` of key frame `frame` on every merged subgrid, in merged patch order.
+pub(crate) fn project_field(
+    frame: &Hierarchy,
+    index: &FrameIndex,
+    kd: &KdTree,
+    field: &Field,
+    grid: &MergedGrid,
+) -> Result<Vec<Samples>, Error> {
+    let patches: Vec<(usize, IndexBox)> = grid
+        .levels
+        .iter()
+        .enumerate()
+        .flat_map(|(l, lv)| lv.boxes.iter().map(move |b| (l, *b)))
+        .collect();
+    let f32 = is_f32(field);
+    match field.centering {
+        Centering::Cell => patches
+            .par_iter()
+            .map(|(l, g)| project_cells(frame, index, field, grid, *l, g).map(|v| from_f64(v, f32)))
+            .collect(),
+        Centering::Vertex => {
+            let samplers: Vec<Sampler> = (0..grid.levels.len())
+                .map(|l| Sampler::new(kd, &field.name, l))
+                .collect::<Result<_, Error>>()?;
+            let (lo, hi) = frame.domain_bounds();
+            Ok(patches
+                .par_iter()
+                .map(|(l, g)| from_f64(project_vertices(&samplers[*l], grid, *l, g, lo, hi), f32))
+                .collect())
+        }
+    }
+}
+
+/// Cell data on merged subgrid `g` of level `l`: per cell the value of the finest key-frame
+/// cell of level ≤ l that contains it. Painted from level l down, each cell once; stops as
+/// soon as every cell has its value (usually after the frame's own level l).
+fn project_cells(
+    frame: &Hierarchy,
+    index: &FrameIndex,
+    field: &Field,
+    grid: &MergedGrid,
+    l: usize,
+    g: &IndexBox,
+) -> Result<Vec<f64>, Error> {
+    let n = g.num_cells() as usize;
+    let (mut out, mut filled, mut left) = (vec![0.0f64; n], vec![false; n], n);
+    let shape = g.shape();
+    let mut r = [1i64; 3];
+    for lf in (0..=l).rev() {
+        if lf < frame.num_levels() {
+            let gc = g.coarsen(r);
+            for (pbox, pid, piece) in index.levels[lf].overlapping(&gc) {
+                let src = &field.data[pid];
+                let Some(fine) = piece.refine(r).intersect(g) else {
+                    continue;
+                };
+                let pshape = pbox.shape();
+                for z in fine.lo[2]..=fine.hi[2] {
+                    let cz = z.div_euclid(r[2]) - pbox.lo[2];
+                    for y in fine.lo[1]..=fine.hi[1] {
+                        let cy = y.div_euclid(r[1]) - pbox.lo[1];
+                        let row = ((z - g.lo[2]) * shape[1] + (y - g.lo[1])) * shape[0] - g.lo[0];
+                        let srow = (cz * pshape[1] + cy) * pshape[0] - pbox.lo[0];
+                        for x in fine.lo[0]..=fine.hi[0] {
+                            let i = (row + x) as usize;
+                            if !filled[i] {
+                                filled[i] = true;
+                                left -= 1;
+                                out[i] = src.get((srow + x.div_euclid(r[0])) as usize);
+                            }
+                        }
+                    }
+                }
+            }
+            if left == 0 {
+                return Ok(out);
+            }
+        }
+        if lf > 0 {
+            let rl = grid.levels[lf].ratio;
+            r = [0, 1, 2].map(|a| r[a] * rl[a]);
+        }
+    }
+    Err(Error::InvalidHierarchy(format!(
+        "merged level {l} subgrid {g}: {left} cells lie outside the key frame's level-0 patches"
+    )))
+}
+
+/// Vertex data on merged subgrid `g` of level `l`: the key frame's C0 interpolant over levels
+/// ≤ l at each vertex. Vertices on the domain's upper faces are evaluated a hair (10⁻⁹ of the
+/// domain) inside it, because cells are half-open and point location there finds none.
+fn project_vertices(
+    sampler: &Sampler,
+    grid: &MergedGrid,
+    l: usize,
+    g: &IndexBox,
+    lo: [f64; 3],
+    hi: [f64; 3],
+) -> Vec<f64> {
+    let h = grid.levels[l].spacing;
+    let o = grid.origin;
+    let vb = IndexBox::new(g.lo, g.hi.map(|v| v + 1));
+    let pts: Vec<[f64; 3]> = vb
+        .cells()
+        .map(|v| {
+            [0, 1, 2].map(|a| {
+                let p = o[a] + v[a] as f64 * h[a];
+                p.min(hi[a] - 1e-9 * (hi[a] - lo[a]))
+            })
+        })
+        .collect();
+    sampler.sample_many(&pts)
+}
