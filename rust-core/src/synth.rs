@@ -183,3 +183,108 @@ pub fn test_set() -> Result<Vec<Arc<Hierarchy>>, Error> {
     .map(|(seed, ratios)| generate(&test_params(seed, ratios)))
     .collect()
 }
+
+/// The damped cosine wave packet of the thesis' dataset III (5.6.3), travelling along x at
+/// [`WavePacket::speed`]: ρ(x, t) = 1 + ½ cos(2π ξ/λ) e^{−r²/w²}, ξ = x − ½ − speed·t, r the
+/// distance to the packet's centre (½ + speed·t, ½, ½).
+#[derive(Clone, Copy, Debug)]
+pub struct WavePacket {
+    pub speed: f64,
+    pub wavelength: f64,
+    pub width: f64,
+}
+
+impl Default for WavePacket {
+    fn default() -> Self {
+        WavePacket {
+            speed: 1.0,
+            wavelength: 0.3,
+            width: 0.25,
+        }
+    }
+}
+
+impl WavePacket {
+    pub fn value(&self, p: [f64; 3], t: f64) -> f64 {
+        let xi = p[0] - 0.5 - self.speed * t;
+        1.0 + 0.5 * (2.0 * std::f64::consts::PI * xi / self.wavelength).cos() * self.envelope(p, t)
+    }
+
+    pub fn envelope(&self, p: [f64; 3], t: f64) -> f64 {
+        let xi = p[0] - 0.5 - self.speed * t;
+        (-(xi * xi + (p[1] - 0.5).powi(2) + (p[2] - 0.5).powi(2)) / (self.width * self.width)).exp()
+    }
+
+    /// The packet at time `t` as a hierarchy over [0, 2]×[0, 1]×[0, 1] with `root` cells:
+    /// up to `levels` levels refining by `ratio` where the envelope exceeds 0.1, 0.35, 0.6, …
+    /// (Berger–Rigoutsos per patch, efficiency 0.7, minimal extent 2), so the patches move with
+    /// the packet. Cell fields `density` (f64) and the constant velocity `vx`, `vy`, `vz`;
+    /// vertex field `phi` (f32), both the packet.
+    pub fn frame(
+        &self,
+        t: f64,
+        root: [i64; 3],
+        ratio: i64,
+        levels: usize,
+    ) -> Result<Arc<Hierarchy>, Error> {
+        let h0 = [
+            2.0 / root[0] as f64,
+            1.0 / root[1] as f64,
+            1.0 / root[2] as f64,
+        ];
+        let mut grid: Vec<([f64; 3], Vec<IndexBox>)> =
+            vec![(h0, vec![IndexBox::new([0; 3], root.map(|n| n - 1))])];
+        let params = ClusterParams {
+            efficiency: 0.7,
+            min_extent: 2,
+        };
+        for l in 0..levels.saturating_sub(1) {
+            let (h, boxes) = grid[l].clone();
+            let threshold = 0.1 + 0.25 * l as f64;
+            let mut fine = Vec::new();
+            for b in &boxes {
+                let tags = b
+                    .cells()
+                    .map(|c| {
+                        self.envelope([0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]), t) > threshold
+                    })
+                    .collect();
+                let mask = TagMask::new(*b, tags)?;
+                fine.extend(
+                    berger_rigoutsos(&mask, &params)?
+                        .into_iter()
+                        .map(|c| c.refine([ratio; 3])),
+                );
+            }
+            if fine.is_empty() {
+                break;
+            }
+            grid.push((h.map(|x| x / ratio as f64), fine));
+        }
+        let mut b = HierarchyBuilder::new([0.0; 3]);
+        let density = b.add_field("density", Centering::Cell);
+        let vel = ["vx", "vy", "vz"].map(|n| b.add_field(n, Centering::Cell));
+        let phi = b.add_field("phi", Centering::Vertex);
+        for (l, (h, boxes)) in grid.iter().enumerate() {
+            b.add_level(*h, [ratio; 3]);
+            for bx in boxes {
+                let m = b.add_patch(l, *bx)?;
+                let centre = |c: [i64; 3]| [0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]);
+                let rho: Vec<f64> = bx.cells().map(|c| self.value(centre(c), t)).collect();
+                b.set_samples(density, l, m, *bx, Samples::F64(rho))?;
+                let n = bx.num_cells() as usize;
+                for (a, id) in vel.iter().enumerate() {
+                    let v = if a == 0 { self.speed } else { 0.0 };
+                    b.set_samples(*id, l, m, *bx, Samples::F64(vec![v; n]))?;
+                }
+                let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
+                let pv: Vec<f32> = vb
+                    .cells()
+                    .map(|c| self.value([0, 1, 2].map(|a| c[a] as f64 * h[a]), t) as f32)
+                    .collect();
+                b.set_samples(phi, l, m, *bx, Samples::F32(pv))?;
+            }
+        }
+        b.build()
+    }
+}

@@ -6,95 +6,28 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use samr::cluster::{berger_rigoutsos, ClusterParams, TagMask};
+use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::interp::Sampler;
 use samr::iso::{contour, IsoMode};
-use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use samr::model::{Hierarchy, HierarchyBuilder, IndexBox};
+use samr::synth::WavePacket;
 use samr::temporal::{merge_grids, FluxFields, Interpolant, KeyFrameRequest, KeyFrames};
 use samr::Error;
 
-/// The thesis' dataset III: a damped cosine wave packet travelling along x at constant speed.
-const SPEED: f64 = 1.0;
-const WAVELENGTH: f64 = 0.3;
-const WIDTH: f64 = 0.25;
+/// The thesis' dataset III (5.6.3): the damped cosine packet travelling along x.
+const WAVE: WavePacket = WavePacket {
+    speed: 1.0,
+    wavelength: 0.3,
+    width: 0.25,
+};
 
 fn wave(p: [f64; 3], t: f64) -> f64 {
-    let xi = p[0] - 0.5 - SPEED * t;
-    let r2 = xi * xi + (p[1] - 0.5).powi(2) + (p[2] - 0.5).powi(2);
-    1.0 + 0.5 * (2.0 * std::f64::consts::PI * xi / WAVELENGTH).cos() * (-r2 / (WIDTH * WIDTH)).exp()
+    WAVE.value(p, t)
 }
 
-fn envelope(p: [f64; 3], t: f64) -> f64 {
-    let xi = p[0] - 0.5 - SPEED * t;
-    (-(xi * xi + (p[1] - 0.5).powi(2) + (p[2] - 0.5).powi(2)) / (WIDTH * WIDTH)).exp()
-}
-
-/// Dataset III at time `t`: `root` cells over [0, 2]×[0, 1]×[0, 1] (x twice as long), levels
-/// refining by `ratio` where the wave's envelope exceeds 0.1, 0.35, …, clustered per patch by
-/// Berger–Rigoutsos. Cell fields `density` (f64) and `vx`, `vy`, `vz`; vertex field `phi`
-/// (f32), both the wave.
 fn wave_frame(t: f64, root: [i64; 3], ratio: i64, levels: usize) -> Arc<Hierarchy> {
-    let h0 = [
-        2.0 / root[0] as f64,
-        1.0 / root[1] as f64,
-        1.0 / root[2] as f64,
-    ];
-    let mut grid: Vec<([f64; 3], Vec<IndexBox>)> =
-        vec![(h0, vec![IndexBox::new([0; 3], root.map(|n| n - 1))])];
-    let params = ClusterParams {
-        efficiency: 0.7,
-        min_extent: 2,
-    };
-    for l in 0..levels - 1 {
-        let (h, boxes) = grid[l].clone();
-        let threshold = 0.1 + 0.25 * l as f64;
-        let mut fine = Vec::new();
-        for b in &boxes {
-            let tags = b
-                .cells()
-                .map(|c| envelope([0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]), t) > threshold)
-                .collect();
-            let mask = TagMask::new(*b, tags).unwrap();
-            fine.extend(
-                berger_rigoutsos(&mask, &params)
-                    .unwrap()
-                    .into_iter()
-                    .map(|c| c.refine([ratio; 3])),
-            );
-        }
-        if fine.is_empty() {
-            break;
-        }
-        grid.push((h.map(|x| x / ratio as f64), fine));
-    }
-    let mut b = HierarchyBuilder::new([0.0; 3]);
-    let density = b.add_field("density", Centering::Cell);
-    let vel = ["vx", "vy", "vz"].map(|n| b.add_field(n, Centering::Cell));
-    let phi = b.add_field("phi", Centering::Vertex);
-    for (l, (h, boxes)) in grid.iter().enumerate() {
-        b.add_level(*h, [ratio; 3]);
-        for bx in boxes {
-            let m = b.add_patch(l, *bx).unwrap();
-            let centre = |c: [i64; 3]| [0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]);
-            let rho: Vec<f64> = bx.cells().map(|c| wave(centre(c), t)).collect();
-            b.set_samples(density, l, m, *bx, Samples::F64(rho))
-                .unwrap();
-            for (a, id) in vel.iter().enumerate() {
-                let v = if a == 0 { SPEED } else { 0.0 };
-                let n = bx.num_cells() as usize;
-                b.set_samples(*id, l, m, *bx, Samples::F64(vec![v; n]))
-                    .unwrap();
-            }
-            let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
-            let pv: Vec<f32> = vb
-                .cells()
-                .map(|c| wave([0, 1, 2].map(|a| c[a] as f64 * h[a]), t) as f32)
-                .collect();
-            b.set_samples(phi, l, m, *bx, Samples::F32(pv)).unwrap();
-        }
-    }
-    b.build().unwrap()
+    WAVE.frame(t, root, ratio, levels).unwrap()
 }
 
 /// Cells of `b` covered by the boxes of `level` (disjoint), counted by intersection.
@@ -293,13 +226,13 @@ fn interpolation_at_key_frames_reproduces_them() {
                     let vb = IndexBox::new(p.cells.lo, p.cells.hi);
                     for v in vb.cells().step_by(7) {
                         let x = [0, 1, 2].map(|a| v[a] as f64 * hl[a]);
-                        let want = sampler.sample(x).unwrap() as f32 as f64;
+                        let want = sampler.sample(x).unwrap();
                         let vi =
                             IndexBox::new(p.cells.lo, p.cells.hi.map(|x| x + 1)).linear_index(v);
-                        assert_eq!(
-                            vertex.data[pid].get(vi),
-                            want,
-                            "vertex {v:?} at level {}",
+                        let got = vertex.data[pid].get(vi);
+                        assert!(
+                            (got - want).abs() <= 1e-6 * want.abs().max(1.0),
+                            "vertex {v:?} at level {}: {got}, the key frame's {want}",
                             p.level
                         );
                         checked += 1;

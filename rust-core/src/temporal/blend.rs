@@ -8,7 +8,6 @@
 
 use rayon::prelude::*;
 
-use super::project::from_f64;
 use crate::model::Samples;
 use crate::Error;
 
@@ -79,32 +78,50 @@ pub(crate) fn hermite_weights(dt: f64, s: f64) -> [f64; 4] {
 /// Σ_k w_k · source_k over one patch, single precision if every source with a non-zero
 /// weight is single precision.
 pub(crate) fn blend(sources: &[(&Samples, f64)]) -> Samples {
-    let used: Vec<&(&Samples, f64)> = sources.iter().filter(|(_, w)| *w != 0.0).collect();
+    let used: Vec<(&Samples, f64)> = sources
+        .iter()
+        .filter(|(_, w)| *w != 0.0)
+        .map(|(s, w)| (*s, *w))
+        .collect();
     let n = used.first().map(|(s, _)| s.len()).unwrap_or(0);
-    let f32 = used.iter().all(|(s, _)| matches!(s, Samples::F32(_)));
-    let mut acc = vec![0.0f64; n];
-    // Chunks give the threads independent ranges; every element sees the same operations in
-    // the same order whatever the chunking, so the result does not depend on threads.
-    acc.par_chunks_mut(1 << 14)
-        .enumerate()
-        .for_each(|(c, out)| {
-            let range = (c << 14)..(c << 14) + out.len();
-            for (s, w) in &used {
-                match s {
-                    Samples::F32(v) => {
-                        for (o, x) in out.iter_mut().zip(&v[range.clone()]) {
-                            *o += w * f64::from(*x);
-                        }
+    if used.iter().all(|(s, _)| matches!(s, Samples::F32(_))) {
+        let mut out = vec![0.0f32; n];
+        blend_into(&used, &mut out, |x| x as f32);
+        Samples::F32(out)
+    } else {
+        let mut out = vec![0.0f64; n];
+        blend_into(&used, &mut out, |x| x);
+        Samples::F64(out)
+    }
+}
+
+/// The blend in chunks small enough for the cache: each source is read once and the output
+/// written once (memory speed). Every element sees the same operations in the same order
+/// whatever the chunking, so the result does not depend on the number of threads.
+fn blend_into<T: Send>(used: &[(&Samples, f64)], out: &mut [T], cast: impl Fn(f64) -> T + Sync) {
+    const CHUNK: usize = 4096;
+    out.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+        let range = c * CHUNK..c * CHUNK + out.len();
+        let mut acc = [0.0f64; CHUNK];
+        let acc = &mut acc[..out.len()];
+        for (s, w) in used {
+            match s {
+                Samples::F32(v) => {
+                    for (a, x) in acc.iter_mut().zip(&v[range.clone()]) {
+                        *a += w * f64::from(*x);
                     }
-                    Samples::F64(v) => {
-                        for (o, x) in out.iter_mut().zip(&v[range.clone()]) {
-                            *o += w * x;
-                        }
+                }
+                Samples::F64(v) => {
+                    for (a, x) in acc.iter_mut().zip(&v[range.clone()]) {
+                        *a += w * x;
                     }
                 }
             }
-        });
-    from_f64(acc, f32)
+        }
+        for (o, a) in out.iter_mut().zip(acc.iter()) {
+            *o = cast(*a);
+        }
+    });
 }
 
 #[cfg(test)]

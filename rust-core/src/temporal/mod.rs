@@ -214,6 +214,7 @@ impl KeyFrames {
         for (fi, f) in self.fields.iter().enumerate() {
             let id = b.add_field(&f.name, f.centering);
             let patches: Vec<Samples> = (0..num_patches)
+                .into_par_iter()
                 .map(|p| match flux {
                     Some((d, rates)) if *d == fi => {
                         let w = blend::hermite_weights(self.times[i + 1] - self.times[i], s);
@@ -231,11 +232,12 @@ impl KeyFrames {
                     }
                 })
                 .collect();
-            let mut p = 0;
+            let mut patches = patches.into_iter();
             for (l, lv) in self.grid.levels.iter().enumerate() {
                 for (m, g) in lv.boxes.iter().enumerate() {
-                    b.set_samples(id, l, m, *g, patches[p].clone())?;
-                    p += 1;
+                    if let Some(samples) = patches.next() {
+                        b.set_samples(id, l, m, *g, samples)?;
+                    }
                 }
             }
         }

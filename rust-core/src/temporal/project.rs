@@ -38,6 +38,14 @@ impl FrameIndex {
     }
 }
 
+/// One field of one key frame, with the frame's box index.
+#[derive(Clone, Copy)]
+struct Source<'a> {
+    frame: &'a Hierarchy,
+    index: &'a FrameIndex,
+    field: &'a Field,
+}
+
 /// Whether a field's samples are all single precision (then its projection is too: no
 /// precision is made up, none is lost).
 pub(crate) fn is_f32(field: &Field) -> bool {
@@ -67,19 +75,27 @@ pub(crate) fn project_field(
         .flat_map(|(l, lv)| lv.boxes.iter().map(move |b| (l, *b)))
         .collect();
     let f32 = is_f32(field);
+    let source = Source {
+        frame,
+        index,
+        field,
+    };
     match field.centering {
         Centering::Cell => patches
             .par_iter()
-            .map(|(l, g)| project_cells(frame, index, field, grid, *l, g).map(|v| from_f64(v, f32)))
+            .map(|(l, g)| project_cells(source, grid, *l, g).map(|v| from_f64(v, f32)))
             .collect(),
         Centering::Vertex => {
             let samplers: Vec<Sampler> = (0..grid.levels.len())
                 .map(|l| Sampler::new(kd, &field.name, l))
                 .collect::<Result<_, Error>>()?;
-            let (lo, hi) = frame.domain_bounds();
+            let bounds = frame.domain_bounds();
             Ok(patches
                 .par_iter()
-                .map(|(l, g)| from_f64(project_vertices(&samplers[*l], grid, *l, g, lo, hi), f32))
+                .map(|(l, g)| {
+                    let v = project_vertices(source, &samplers[*l], grid, *l, g, bounds);
+                    from_f64(v, f32)
+                })
                 .collect())
         }
     }
@@ -89,9 +105,11 @@ pub(crate) fn project_field(
 /// cell of level ≤ l that contains it. Painted from level l down, each cell once; stops as
 /// soon as every cell has its value (usually after the frame's own level l).
 fn project_cells(
-    frame: &Hierarchy,
-    index: &FrameIndex,
-    field: &Field,
+    Source {
+        frame,
+        index,
+        field,
+    }: Source,
     grid: &MergedGrid,
     l: usize,
     g: &IndexBox,
@@ -141,27 +159,59 @@ fn project_cells(
 }
 
 /// Vertex data on merged subgrid `g` of level `l`: the key frame's C0 interpolant over levels
-/// ≤ l at each vertex. Vertices on the domain's upper faces are evaluated a hair (10⁻⁹ of the
-/// domain) inside it, because cells are half-open and point location there finds none.
+/// ≤ l at each vertex. A vertex strictly inside one of the frame's level-l patches is that
+/// patch's sample (all cells around it are the patch's, 5.3); the others — on patch faces,
+/// or where the frame is coarser — go through the sampler. Vertices on the domain's upper
+/// faces are evaluated a hair (10⁻⁹ of the domain) inside it, because cells are half-open
+/// and point location there finds none.
 fn project_vertices(
+    Source {
+        frame,
+        index,
+        field,
+    }: Source,
     sampler: &Sampler,
     grid: &MergedGrid,
     l: usize,
     g: &IndexBox,
-    lo: [f64; 3],
-    hi: [f64; 3],
+    (lo, hi): ([f64; 3], [f64; 3]),
 ) -> Vec<f64> {
+    let vb = IndexBox::new(g.lo, g.hi.map(|v| v + 1));
+    let mut out = vec![f64::NAN; vb.num_cells() as usize];
+    let mut filled = vec![false; out.len()];
+    if l < frame.num_levels() {
+        for (pbox, pid, _) in index.levels[l].overlapping(&vb) {
+            let inner = IndexBox::new(pbox.lo.map(|v| v + 1), pbox.hi);
+            let Some(common) = inner.intersect(&vb) else {
+                continue;
+            };
+            let pv = IndexBox::new(pbox.lo, pbox.hi.map(|v| v + 1));
+            let src = &field.data[pid];
+            for v in common.cells() {
+                let i = vb.linear_index(v);
+                out[i] = src.get(pv.linear_index(v));
+                filled[i] = true;
+            }
+        }
+    }
     let h = grid.levels[l].spacing;
     let o = grid.origin;
-    let vb = IndexBox::new(g.lo, g.hi.map(|v| v + 1));
-    let pts: Vec<[f64; 3]> = vb
-        .cells()
-        .map(|v| {
-            [0, 1, 2].map(|a| {
-                let p = o[a] + v[a] as f64 * h[a];
-                p.min(hi[a] - 1e-9 * (hi[a] - lo[a]))
-            })
+    let rest: Vec<usize> = (0..out.len()).filter(|i| !filled[*i]).collect();
+    let shape = vb.shape();
+    let pts: Vec<[f64; 3]> = rest
+        .iter()
+        .map(|&i| {
+            let i = i as i64;
+            let v = [
+                vb.lo[0] + i % shape[0],
+                vb.lo[1] + (i / shape[0]) % shape[1],
+                vb.lo[2] + i / (shape[0] * shape[1]),
+            ];
+            [0, 1, 2].map(|a| (o[a] + v[a] as f64 * h[a]).min(hi[a] - 1e-9 * (hi[a] - lo[a])))
         })
         .collect();
-    sampler.sample_many(&pts)
+    for (i, value) in rest.into_iter().zip(sampler.sample_many(&pts)) {
+        out[i] = value;
+    }
+    out
 }
