@@ -5,6 +5,7 @@ set(classes
   vtkSAMRCellToPoint
   vtkSAMRHeightField
   vtkSAMRSlice
+  vtkSAMRTemporalInterpolator
   vtkSAMRVolumeMapper)
 
 # Not wrapped, not installed: these include the cxx-generated header.

@@ -239,6 +239,49 @@ mod ffi {
             index: usize,
         ) -> Result<Vec<f64>>;
     }
+
+    /// Levels and patch boxes of a hierarchy, for building a vtkOverlappingAMR from it.
+    struct HierarchyLayout {
+        origin: [f64; 3],
+        /// h_l, 3 per level.
+        spacing: Vec<f64>,
+        /// Ratio refining level l−1 into l, 3 per level (1, 1, 1 on level 0).
+        ratio: Vec<i64>,
+        /// Patches per level.
+        patches_per_level: Vec<u32>,
+        /// lo x, y, z, hi x, y, z per patch, in level order.
+        boxes: Vec<i64>,
+    }
+
+    /// Key frames for temporal interpolation (thesis 5.6): what to project.
+    struct KeyFrameOptions {
+        /// Fields to carry; empty: every field valid in all key frames.
+        fields: Vec<String>,
+        /// Density and three velocity fields for flux-based derivatives; empty: none.
+        density: String,
+        velocity: Vec<String>,
+        /// Berger–Rigoutsos efficiency and minimal extent of the merged subgrids.
+        efficiency: f64,
+        min_extent: i64,
+    }
+
+    extern "Rust" {
+        type KeyFrameList;
+        type SamrKeyFrames;
+
+        fn layout(self: &SamrHierarchy) -> HierarchyLayout;
+        fn new_key_frame_list() -> Box<KeyFrameList>;
+        /// Appends a key frame at `time` (shares the hierarchy, copies nothing).
+        fn add(self: &mut KeyFrameList, time: f64, frame: &SamrHierarchy);
+        /// Merges the key frames' grids and projects their fields onto the merged grid.
+        fn project(self: &KeyFrameList, options: &KeyFrameOptions) -> Result<Box<SamrKeyFrames>>;
+        /// The hierarchy at `time`; `method` is "linear", "hermite" or "flux".
+        fn interpolate(self: &SamrKeyFrames, time: f64, method: &str)
+            -> Result<Box<SamrHierarchy>>;
+        /// Per level of the merged grid: merged cells, union of the key frames' cells, the
+        /// largest key frame's cells, merged patches, the most patches of a key frame.
+        fn merge_counts(self: &SamrKeyFrames) -> Vec<u64>;
+    }
 }
 
 pub struct Builder(Option<HierarchyBuilder>);
@@ -718,5 +761,109 @@ impl SamrHierarchy {
             let s = &f.data[pid];
             Ok((0..s.len()).map(|i| s.get(i)).collect())
         })
+    }
+}
+
+impl SamrHierarchy {
+    fn layout(&self) -> ffi::HierarchyLayout {
+        let h = &self.hierarchy;
+        ffi::HierarchyLayout {
+            origin: h.origin(),
+            spacing: h.levels().iter().flat_map(|l| l.spacing).collect(),
+            ratio: h.levels().iter().flat_map(|l| l.ratio).collect(),
+            patches_per_level: h.levels().iter().map(|l| l.patches.len() as u32).collect(),
+            boxes: h
+                .patches()
+                .iter()
+                .flat_map(|p| p.cells.lo.into_iter().chain(p.cells.hi))
+                .collect(),
+        }
+    }
+}
+
+/// Key frames gathered from C++ before projection.
+#[derive(Default)]
+pub struct KeyFrameList(Vec<(f64, Arc<Hierarchy>)>);
+
+pub struct SamrKeyFrames(samr::temporal::KeyFrames);
+
+fn new_key_frame_list() -> Box<KeyFrameList> {
+    Box::default()
+}
+
+impl KeyFrameList {
+    fn add(&mut self, time: f64, frame: &SamrHierarchy) {
+        self.0.push((time, frame.hierarchy.clone()));
+    }
+
+    fn project(&self, options: &ffi::KeyFrameOptions) -> Result<Box<SamrKeyFrames>, String> {
+        guarded("project", || {
+            let flux = if options.density.is_empty() {
+                None
+            } else {
+                let velocity = <[String; 3]>::try_from(options.velocity.clone()).map_err(|v| {
+                    format!(
+                        "flux interpolation needs 3 velocity fields, got {}",
+                        v.len()
+                    )
+                })?;
+                Some(samr::temporal::FluxFields {
+                    density: options.density.clone(),
+                    velocity,
+                })
+            };
+            let request = samr::temporal::KeyFrameRequest {
+                fields: options.fields.clone(),
+                cluster: samr::cluster::ClusterParams {
+                    efficiency: options.efficiency,
+                    min_extent: options.min_extent,
+                },
+                flux,
+            };
+            samr::temporal::KeyFrames::new(&self.0, &request)
+                .map(|k| Box::new(SamrKeyFrames(k)))
+                .map_err(|e| e.to_string())
+        })
+    }
+}
+
+impl SamrKeyFrames {
+    fn interpolate(&self, time: f64, method: &str) -> Result<Box<SamrHierarchy>, String> {
+        guarded("interpolate", || {
+            use samr::temporal::Interpolant;
+            let method = match method {
+                "linear" => Interpolant::Linear,
+                "hermite" => Interpolant::Hermite,
+                "flux" => Interpolant::Flux,
+                other => {
+                    return Err(format!(
+                        "unknown interpolation method '{other}' (linear, hermite or flux)"
+                    ))
+                }
+            };
+            let h = self
+                .0
+                .interpolate(time, method)
+                .map_err(|e| e.to_string())?;
+            let kd = KdTree::build(&h).map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrHierarchy::new(h, kd)))
+        })
+    }
+
+    fn merge_counts(&self) -> Vec<u64> {
+        self.0
+            .grid()
+            .counts
+            .iter()
+            .flat_map(|c| {
+                [
+                    c.merged_cells,
+                    c.union_cells,
+                    c.max_frame_cells,
+                    c.merged_patches as u64,
+                    c.max_frame_patches as u64,
+                ]
+            })
+            .collect()
     }
 }

@@ -454,6 +454,140 @@ def _array_range(amr, name):
     return (lo, hi if hi > lo else lo + 1.0)
 
 
+def file_time(path):
+    """The simulation time stored with an AMR file: an AMReX plotfile's Header, an Enzo
+    hierarchy's parameter file (InitialTime); None where the format keeps none (.vthb)."""
+    try:
+        if os.path.isdir(path):
+            with open(os.path.join(path, "Header")) as f:
+                lines = f.read().split("\n")
+            nvars = int(lines[1])
+            return float(lines[2 + nvars + 1])
+        if path.endswith(".hierarchy"):
+            with open(path[: -len(".hierarchy")]) as f:
+                for line in f:
+                    key, _, value = line.partition("=")
+                    if key.strip() == "InitialTime":
+                        return float(value.split()[0])
+    except (OSError, ValueError, IndexError) as e:
+        raise CliError(f"{path}: could not read its time ({e}); give --times")
+    return None
+
+
+def key_frame_series(paths, times):
+    """A VTK source over the key frames `paths` at `times`: it reports TIME_STEPS and produces
+    the file of the requested time, read once (what vtkSAMRTemporalInterpolator consumes)."""
+    vtk = _vtk()
+    from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
+
+    class KeyFrameSeries(VTKPythonAlgorithmBase):
+        def __init__(self):
+            VTKPythonAlgorithmBase.__init__(self, nInputPorts=0, nOutputPorts=1,
+                                            outputType="vtkOverlappingAMR")
+            self.readers = {}
+
+        def RequestInformation(self, request, inInfo, outInfo):
+            info = outInfo.GetInformationObject(0)
+            info.Set(vtk.vtkStreamingDemandDrivenPipeline.TIME_STEPS(), list(times), len(times))
+            info.Set(vtk.vtkStreamingDemandDrivenPipeline.TIME_RANGE(), [times[0], times[-1]], 2)
+            return 1
+
+        def RequestData(self, request, inInfo, outInfo):
+            info = outInfo.GetInformationObject(0)
+            t = times[0]
+            if info.Has(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP()):
+                t = info.Get(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP())
+            k = min(range(len(times)), key=lambda i: abs(times[i] - t))
+            if k not in self.readers:
+                self.readers[k] = open_reader(paths[k])
+            out = vtk.vtkOverlappingAMR.GetData(info)
+            out.ShallowCopy(self.readers[k].GetOutputDataObject(0))
+            out.GetInformation().Set(vtk.vtkDataObject.DATA_TIME_STEP(), times[k])
+            return 1
+
+    return KeyFrameSeries()
+
+
+def _key_frame_times(args):
+    if args.times:
+        if len(args.times) != len(args.files):
+            raise CliError(f"--times gives {len(args.times)} times for {len(args.files)} files")
+        times = list(args.times)
+    else:
+        times = [file_time(p) for p in args.files]
+        missing = [p for p, t in zip(args.files, times) if t is None]
+        if missing:
+            raise CliError(f"{missing[0]}: the file stores no time; give --times")
+    if any(b <= a for a, b in zip(times, times[1:])):
+        raise CliError(f"key frame times must increase: {times}")
+    return times
+
+
+def _temporal_interpolator(args, times):
+    import samrvis
+
+    series = key_frame_series(args.files, times)
+    interp = samrvis.vtkSAMRTemporalInterpolator()
+    interp.SetInputConnection(series.GetOutputPort())
+    method = {"linear": interp.LINEAR, "hermite": interp.HERMITE, "flux": interp.FLUX}[args.method]
+    interp.SetInterpolationMethod(method)
+    if args.method == "flux":
+        if not args.density or not args.velocity:
+            raise CliError("--method flux needs --density NAME and --velocity VX VY VZ")
+    if args.density:
+        interp.SetDensityArray(args.density)
+    if args.velocity:
+        interp.SetVelocityArrays(*args.velocity)
+    return interp
+
+
+def cmd_interpolate(args):
+    vtk = _vtk()
+    if len(args.files) not in (2, 4):
+        raise CliError(f"give 2 or 4 key frames, not {len(args.files)}")
+    times = _key_frame_times(args)
+    if args.method == "hermite" and len(args.files) != 4:
+        raise CliError("--method hermite needs 4 key frames (Catmull-Rom derivatives)")
+    lo, hi = (times[1], times[2]) if len(times) == 4 else (times[0], times[1])
+    if not lo <= args.time <= hi:
+        raise CliError(f"--time {args.time} lies outside the key frames' interval [{lo}, {hi}]")
+    interp = _temporal_interpolator(args, times)
+    errors = ErrorCatcher().watch(interp)
+    ProgressBar("interpolate", not args.quiet).watch(interp)
+    interp.UpdateTimeStep(args.time)
+    if errors.messages:
+        raise CliError(errors.messages[-1].splitlines()[-1])
+    amr = interp.GetOutputDataObject(0)
+    if args.array:
+        _keep_array(amr, args.array)
+    writer = vtk.vtkXMLUniformGridAMRWriter()
+    writer.SetFileName(args.output)
+    writer.SetInputData(amr)
+    if not writer.Write() or not os.path.isfile(args.output):
+        raise CliError(f"{args.output}: could not write the hierarchy")
+    blocks = sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))
+    print(f"wrote {args.output}: time {args.time}, {amr.GetNumberOfLevels()} levels, {blocks} blocks "
+          f"({args.method})")
+    return 0
+
+
+def _keep_array(amr, name):
+    """Drops every array but `name` (and VTK's blanking) from the blocks of `amr`."""
+    found = False
+    for level in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(level)):
+            g = amr.GetDataSet(level, i)
+            for attrs in (g.GetCellData(), g.GetPointData()):
+                for k in reversed(range(attrs.GetNumberOfArrays())):
+                    n = attrs.GetArrayName(k)
+                    if n == name:
+                        found = True
+                    elif n != "vtkGhostType":
+                        attrs.RemoveArray(k)
+    if not found:
+        raise CliError(f"no array named '{name}' in the interpolated hierarchy")
+
+
 def cmd_info(args):
     import samrvis
 
@@ -569,6 +703,22 @@ def main(argv=None):
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser("interpolate",
+                       help="write the hierarchy at a time between key frames as .vthb (patches may move)")
+    p.add_argument("files", nargs="+", metavar="KEY",
+                   help="2 key frames, or 4 (then the time lies between the middle two)")
+    p.add_argument("--time", type=float, required=True, help="the time to interpolate")
+    p.add_argument("--method", choices=("linear", "hermite", "flux"), default="linear",
+                   help="linear; hermite (4 key frames, Catmull-Rom); flux (density derivatives "
+                        "from --density and --velocity)")
+    p.add_argument("--density", help="density cell array (flux)")
+    p.add_argument("--velocity", nargs=3, metavar=("VX", "VY", "VZ"), help="velocity cell arrays (flux)")
+    p.add_argument("--times", type=float, nargs="+", metavar="T",
+                   help="key frame times (default: from the files)")
+    p.add_argument("--array", help="write only this array (default: all)")
+    p.add_argument("-o", "--output", required=True, help="output .vthb file")
+    p.set_defaults(run=cmd_interpolate)
 
     args = parser.parse_args(argv)
     try:
