@@ -3,6 +3,7 @@
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 set(samrvis_python_tests
+  temporal
   decomposition
   contour
   slice

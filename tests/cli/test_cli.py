@@ -276,3 +276,39 @@ def test_render_cameras(tmp_path):
     assert r.returncode == 2 and "--camera takes 6 numbers" in r.stderr
     r = run("render", EMBEDDED, "--camera", "0.5", "0.5", "0.5", "0.5", "0.5", "0.5", "-o", str(png))
     assert r.returncode == 2 and "coincide" in r.stderr and "Traceback" not in r.stderr
+
+
+def amrex_step(k):
+    path = os.path.join(DATA, "amrex_advection_amrcore_3d", f"plt000{k}0")
+    if not os.path.isdir(path):
+        pytest.skip(f"{path} is missing")
+    return path
+
+
+def test_interpolate_writes_the_hierarchy_between_key_frames(tmp_path):
+    out = tmp_path / "mid.vthb"
+    r = run("interpolate", amrex_step(1), amrex_step(2), "--time", "0.3", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.is_file() and "3 levels" in r.stdout
+    info = run("info", str(out))
+    assert info.returncode == 0 and "array phi (cell)" in info.stdout, info.stdout + info.stderr
+    four = run("interpolate", *(amrex_step(k) for k in range(4)), "--time", "0.35",
+               "--method", "hermite", "-o", str(tmp_path / "h.vthb"))
+    assert four.returncode == 0, four.stderr
+    times = run("interpolate", amrex_step(1), amrex_step(2), "--times", "0", "1", "--time", "0.5",
+                "--array", "phi", "-o", str(tmp_path / "t.vthb"))
+    assert times.returncode == 0, times.stderr
+
+
+def test_interpolate_errors(tmp_path):
+    out = str(tmp_path / "x.vthb")
+    cases = [
+        (("--time", "5"), "outside"),
+        (("--time", "0.3", "--method", "hermite"), "4 key frames"),
+        (("--time", "0.3", "--method", "flux"), "--density"),
+        (("--time", "0.3", "--times", "1"), "--times gives 1"),
+        (("--time", "0.3", "--array", "nothere"), "no array named"),
+    ]
+    for extra, message in cases:
+        r = run("interpolate", amrex_step(1), amrex_step(2), *extra, "-o", out)
+        assert r.returncode != 0 and message in r.stderr, (extra, r.stderr)

@@ -107,6 +107,8 @@ impl KeyFrames {
             )));
         }
         let hs: Vec<&Hierarchy> = frames.iter().map(|(_, h)| h.as_ref()).collect();
+        // The grids first: key frames of different runs then say so, not that fields differ.
+        merge::check_compatible(&hs)?;
         let names = select_fields(&hs, request)?;
         let grid = merge_grids(&hs, &request.cluster)?;
         let kds: Vec<KdTree> = frames
