@@ -9,13 +9,15 @@ set(classes
 
 # Not wrapped, not installed: these include the cxx-generated header.
 set(private_classes
+  vtkSAMRArraySelection
   vtkSAMRHierarchyCache
-  vtkSAMRHierarchyConverter)
+  vtkSAMRHierarchyConverter
+  vtkSAMROutputBuilder)
 
 vtk_module_add_module(samrvis::SAMR
   CLASSES         ${classes}
   PRIVATE_CLASSES ${private_classes}
-  PRIVATE_HEADERS vtkSAMRProgress.h)
+  PRIVATE_HEADERS vtkSAMRExecution.h vtkSAMRProgress.h)
 
 # The Rust staticlib stays private, and its symbols stay out of the module's exports.
 vtk_module_link(samrvis::SAMR PRIVATE samrvis::rust)

@@ -1,6 +1,9 @@
 #include "vtkSAMRContour.h"
 
+#include "vtkSAMRArraySelection.h"
+#include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
+#include "vtkSAMROutputBuilder.h"
 #include "vtkSAMRProgress.h"
 
 #include "vtkCellData.h"
@@ -14,7 +17,7 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 
-#include <exception>
+#include <stdexcept>
 #include <memory>
 #include <string>
 #include <vector>
@@ -49,102 +52,54 @@ int vtkSAMRContour::FillInputPortInformation(int vtkNotUsed(port), vtkInformatio
 int vtkSAMRContour::RequestData(vtkInformation* vtkNotUsed(request),
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkOverlappingAMR* input = vtkOverlappingAMR::GetData(inputVector[0], 0);
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  if (!input || !output)
-  {
-    vtkErrorMacro(<< "expected a vtkOverlappingAMR input and a vtkPolyData output");
-    return 0;
-  }
   const int numValues = static_cast<int>(this->ContourValues->GetNumberOfContours());
   if (numValues == 0)
   {
     return 1; // nothing asked for: empty output, as vtkContourFilter
   }
-  std::vector<double> isovalues(this->ContourValues->GetValues(),
-    this->ContourValues->GetValues() + numValues);
-  this->UpdateProgress(0.0);
+  const std::vector<double> isovalues(
+    this->ContourValues->GetValues(), this->ContourValues->GetValues() + numValues);
 
-  try
-  {
-    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
-    this->UpdateProgress(0.1);
-    const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
-    if (field.empty())
-    {
-      vtkErrorMacro(<< "the input has no scalar array to contour");
-      return 0;
-    }
-    const rust::Str name(field.data(), field.size());
-    // Smooth cell data is contoured on its resampling to the vertices, kept across
-    // executions: the core's Smooth mode would resample it again every time.
-    const bool resample = this->Mode == SMOOTH && !hierarchy.field_is_vertex(name);
-    const samrcxx::SamrHierarchy& source = resample ? this->Cache->Resampled(field) : hierarchy;
-
-    vtkSAMRProgress progress(this, 0.1, 0.9);
-    const samrcxx::ContourResult c = source.contour(name,
-      rust::Slice<const double>(isovalues.data(), isovalues.size()), this->Mode == SMOOTH,
-      this->MaxLevel, this->Reduction, progress);
-
-    const vtkIdType numPoints = static_cast<vtkIdType>(c.points.size() / 3);
-    const vtkIdType numTris = static_cast<vtkIdType>(c.triangles.size() / 3);
-    if (c.normals.size() != static_cast<std::size_t>(3 * numPoints) ||
-      c.values.size() != static_cast<std::size_t>(numPoints) ||
-      c.level.size() != static_cast<std::size_t>(numTris))
-    {
-      vtkErrorMacro(<< "inconsistent isosurface from the samr core");
-      return 0;
-    }
-
-    vtkSAMRHierarchyConverter::SetTriangles(output, c.points, c.triangles);
-
-    vtkNew<vtkIntArray> level;
-    level->SetName("level");
-    level->SetNumberOfValues(numTris);
-    for (vtkIdType i = 0; i < numTris; ++i)
-    {
-      level->SetValue(i, static_cast<int>(c.level[i]));
-    }
-    output->GetCellData()->AddArray(level);
-    if (this->ComputeScalars)
-    {
-      vtkNew<vtkDoubleArray> scalars;
-      scalars->SetName(field.c_str());
-      scalars->SetNumberOfValues(numPoints);
-      for (vtkIdType i = 0; i < numPoints; ++i)
+  return vtkSAMRExecution::RequestData<vtkPolyData>(this, inputVector, outputVector,
+    [this, &isovalues](vtkOverlappingAMR* input, vtkPolyData* output) {
+      vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+      const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
+      this->UpdateProgress(0.1);
+      const std::string field = vtkSAMRArraySelection::SelectField(arrayInfo, hierarchy);
+      if (field.empty())
       {
-        scalars->SetValue(i, c.values[i]);
+        throw std::runtime_error("the input has no scalar array to contour");
       }
-      output->GetPointData()->SetScalars(scalars);
-    }
-    if (this->ComputeNormals)
-    {
-      vtkNew<vtkFloatArray> normals;
-      normals->SetName("Normals");
-      normals->SetNumberOfComponents(3);
-      normals->SetNumberOfTuples(numPoints);
-      for (vtkIdType i = 0; i < 3 * numPoints; ++i)
-      {
-        normals->SetValue(i, c.normals[i]);
-      }
-      output->GetPointData()->SetNormals(normals);
-    }
-  }
-  catch (const std::exception& e)
-  {
-    output->Initialize();
-    if (this->GetAbortExecute())
-    {
-      return 1; // stopped on request: no output, no error
-    }
-    vtkErrorMacro(<< e.what());
-    return 0;
-  }
+      const rust::Str name(field.data(), field.size());
+      // Smooth cell data is contoured on its resampling to the vertices, kept across
+      // executions: the core's Smooth mode would resample it again every time.
+      const bool resample = this->Mode == SMOOTH && !hierarchy.field_is_vertex(name);
+      const samrcxx::SamrHierarchy& source =
+        resample ? this->Cache->Resampled(field) : hierarchy;
 
-  this->UpdateProgress(1.0);
-  return 1;
+      vtkSAMRProgress progress(this, 0.1, 0.9);
+      const samrcxx::ContourResult c = source.contour(name,
+        rust::Slice<const double>(isovalues.data(), isovalues.size()), this->Mode == SMOOTH,
+        this->MaxLevel, this->Reduction, progress);
+
+      using Out = vtkSAMROutputBuilder;
+      const std::size_t numPoints = c.points.size() / 3;
+      Out::CheckSize(c.normals.size(), 3 * numPoints, "isosurface normals");
+      Out::CheckSize(c.values.size(), numPoints, "isosurface values");
+      Out::CheckSize(c.level.size(), c.triangles.size() / 3, "isosurface levels");
+
+      Out::SetTriangles(output, c.points, c.triangles);
+      output->GetCellData()->AddArray(Out::NewArray<vtkIntArray>("level", c.level));
+      if (this->ComputeScalars)
+      {
+        output->GetPointData()->SetScalars(Out::NewArray<vtkDoubleArray>(field.c_str(), c.values));
+      }
+      if (this->ComputeNormals)
+      {
+        output->GetPointData()->SetNormals(Out::NewArray<vtkFloatArray>("Normals", c.normals, 3));
+      }
+      return true;
+    });
 }
 
 //------------------------------------------------------------------------------

@@ -1,6 +1,8 @@
 #include "vtkSAMRDecomposition.h"
 
+#include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMROutputBuilder.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
@@ -15,7 +17,6 @@
 #include "vtkPolyData.h"
 #include "vtkUnsignedCharArray.h"
 
-#include <exception>
 #include <string>
 #include <vector>
 
@@ -55,114 +56,79 @@ int vtkSAMRDecomposition::RequestData(vtkInformation* vtkNotUsed(request),
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   this->Summary.clear();
-  vtkOverlappingAMR* input = vtkOverlappingAMR::GetData(inputVector[0], 0);
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  if (!input || !output)
-  {
-    vtkErrorMacro(<< "expected a vtkOverlappingAMR input and a vtkPolyData output");
-    return 0;
-  }
-  this->UpdateProgress(0.0);
-
-  try
-  {
-    std::vector<std::string> warnings, notes;
-    rust::Box<samrcxx::SamrHierarchy> hierarchy =
-      vtkSAMRHierarchyConverter::Convert(input, &warnings, &notes);
-    for (const std::string& w : warnings)
-    {
-      vtkWarningMacro(<< w);
-    }
-    for (const std::string& n : notes)
-    {
-      vtkDebugMacro(<< n);
-    }
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-    this->UpdateProgress(0.5);
-
-    const samrcxx::BlockList blocks = hierarchy->kd_blocks(this->MaxLevel, this->LeavesOnly);
-    const vtkIdType numBlocks = static_cast<vtkIdType>(blocks.level.size());
-    if (blocks.bounds.size() != static_cast<std::size_t>(6 * numBlocks) ||
-      blocks.refined.size() != blocks.level.size() ||
-      blocks.patch_id.size() != blocks.level.size() ||
-      blocks.block_id.size() != blocks.level.size())
-    {
-      vtkErrorMacro(<< "inconsistent block list from the samr core");
-      return 0;
-    }
-
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    points->SetNumberOfPoints(PointsPerBlock * numBlocks);
-
-    vtkNew<vtkIdTypeArray> offsets;
-    vtkNew<vtkIdTypeArray> connectivity;
-    offsets->SetNumberOfValues(FacesPerBlock * numBlocks + 1);
-    connectivity->SetNumberOfValues(4 * FacesPerBlock * numBlocks);
-
-    vtkNew<vtkIntArray> level;
-    level->SetName("level");
-    level->SetNumberOfValues(FacesPerBlock * numBlocks);
-    vtkNew<vtkUnsignedCharArray> refined;
-    refined->SetName("refined");
-    refined->SetNumberOfValues(FacesPerBlock * numBlocks);
-    vtkNew<vtkIntArray> patchId;
-    patchId->SetName("patch_id");
-    patchId->SetNumberOfValues(FacesPerBlock * numBlocks);
-    vtkNew<vtkIntArray> blockId;
-    blockId->SetName("block_id");
-    blockId->SetNumberOfValues(FacesPerBlock * numBlocks);
-
-    for (vtkIdType b = 0; b < numBlocks; ++b)
-    {
-      const double* bb = blocks.bounds.data() + 6 * b;
-      for (int k = 0; k < PointsPerBlock; ++k)
+  return vtkSAMRExecution::RequestData<vtkPolyData>(this, inputVector, outputVector,
+    [this](vtkOverlappingAMR* input, vtkPolyData* output) {
+      std::vector<std::string> warnings, notes;
+      rust::Box<samrcxx::SamrHierarchy> hierarchy =
+        vtkSAMRHierarchyConverter::Convert(input, &warnings, &notes);
+      for (const std::string& w : warnings)
       {
-        points->SetPoint(PointsPerBlock * b + k, bb[(k & 1) ? 1 : 0], bb[((k >> 1) & 1) ? 3 : 2],
-          bb[((k >> 2) & 1) ? 5 : 4]);
+        vtkWarningMacro(<< w);
       }
-      for (int f = 0; f < FacesPerBlock; ++f)
+      for (const std::string& n : notes)
       {
-        const vtkIdType cell = FacesPerBlock * b + f;
-        offsets->SetValue(cell, 4 * cell);
-        for (int v = 0; v < 4; ++v)
+        vtkDebugMacro(<< n);
+      }
+      if (this->GetAbortExecute())
+      {
+        return false;
+      }
+      this->UpdateProgress(0.5);
+
+      const samrcxx::BlockList blocks = hierarchy->kd_blocks(this->MaxLevel, this->LeavesOnly);
+      const std::size_t n = blocks.level.size();
+      using Out = vtkSAMROutputBuilder;
+      Out::CheckSize(blocks.bounds.size(), 6 * n, "block bounds");
+      Out::CheckSize(blocks.refined.size(), n, "block list");
+      Out::CheckSize(blocks.patch_id.size(), n, "block list");
+      Out::CheckSize(blocks.block_id.size(), n, "block list");
+      const vtkIdType numBlocks = static_cast<vtkIdType>(n);
+
+      vtkNew<vtkPoints> points;
+      points->SetDataTypeToDouble();
+      points->SetNumberOfPoints(PointsPerBlock * numBlocks);
+      vtkNew<vtkIdTypeArray> offsets;
+      vtkNew<vtkIdTypeArray> connectivity;
+      offsets->SetNumberOfValues(FacesPerBlock * numBlocks + 1);
+      connectivity->SetNumberOfValues(4 * FacesPerBlock * numBlocks);
+      for (vtkIdType b = 0; b < numBlocks; ++b)
+      {
+        const double* bb = blocks.bounds.data() + 6 * b;
+        for (int k = 0; k < PointsPerBlock; ++k)
         {
-          connectivity->SetValue(4 * cell + v, PointsPerBlock * b + Faces[f][v]);
+          points->SetPoint(PointsPerBlock * b + k, bb[(k & 1) ? 1 : 0],
+            bb[((k >> 1) & 1) ? 3 : 2], bb[((k >> 2) & 1) ? 5 : 4]);
         }
-        level->SetValue(cell, blocks.level[b]);
-        refined->SetValue(cell, blocks.refined[b]);
-        patchId->SetValue(cell, blocks.patch_id[b]);
-        blockId->SetValue(cell, blocks.block_id[b]);
+        for (int f = 0; f < FacesPerBlock; ++f)
+        {
+          const vtkIdType cell = FacesPerBlock * b + f;
+          offsets->SetValue(cell, 4 * cell);
+          for (int v = 0; v < 4; ++v)
+          {
+            connectivity->SetValue(4 * cell + v, PointsPerBlock * b + Faces[f][v]);
+          }
+        }
       }
-    }
-    offsets->SetValue(FacesPerBlock * numBlocks, 4 * FacesPerBlock * numBlocks);
+      offsets->SetValue(FacesPerBlock * numBlocks, 4 * FacesPerBlock * numBlocks);
+      vtkNew<vtkCellArray> quads;
+      quads->SetData(offsets, connectivity);
+      output->SetPoints(points);
+      output->SetPolys(quads);
 
-    vtkNew<vtkCellArray> quads;
-    quads->SetData(offsets, connectivity);
+      // One value per block, on each of its faces.
+      vtkCellData* cd = output->GetCellData();
+      cd->AddArray(Out::NewRepeatedArray<vtkIntArray>("level", blocks.level, FacesPerBlock));
+      cd->AddArray(
+        Out::NewRepeatedArray<vtkUnsignedCharArray>("refined", blocks.refined, FacesPerBlock));
+      cd->AddArray(
+        Out::NewRepeatedArray<vtkIntArray>("patch_id", blocks.patch_id, FacesPerBlock));
+      cd->AddArray(
+        Out::NewRepeatedArray<vtkIntArray>("block_id", blocks.block_id, FacesPerBlock));
 
-    output->SetPoints(points);
-    output->SetPolys(quads);
-    output->GetCellData()->AddArray(level);
-    output->GetCellData()->AddArray(refined);
-    output->GetCellData()->AddArray(patchId);
-    output->GetCellData()->AddArray(blockId);
-
-    const rust::String summary = hierarchy->summary();
-    this->Summary.assign(summary.data(), summary.size());
-  }
-  catch (const std::exception& e)
-  {
-    output->Initialize();
-    this->Summary.clear();
-    vtkErrorMacro(<< e.what());
-    return 0;
-  }
-
-  this->UpdateProgress(1.0);
-  return 1;
+      const rust::String summary = hierarchy->summary();
+      this->Summary.assign(summary.data(), summary.size());
+      return true;
+    });
 }
 
 //------------------------------------------------------------------------------

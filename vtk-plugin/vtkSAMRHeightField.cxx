@@ -1,6 +1,9 @@
 #include "vtkSAMRHeightField.h"
 
+#include "vtkSAMRArraySelection.h"
+#include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
+#include "vtkSAMROutputBuilder.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkInformation.h"
@@ -11,7 +14,6 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 
-#include <exception>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -36,79 +38,58 @@ int vtkSAMRHeightField::FillInputPortInformation(int vtkNotUsed(port), vtkInform
 }
 
 //------------------------------------------------------------------------------
+void vtkSAMRHeightField::SetPosition(double position)
+{
+  if (this->Position != position || this->UseDomainCentre)
+  {
+    this->Position = position;
+    this->UseDomainCentre = false; // a position given places the slice there
+    this->Modified();
+  }
+}
+
+//------------------------------------------------------------------------------
 int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkOverlappingAMR* input = vtkOverlappingAMR::GetData(inputVector[0], 0);
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  if (!input || !output)
-  {
-    vtkErrorMacro(<< "expected a vtkOverlappingAMR input and a vtkPolyData output");
-    return 0;
-  }
-  this->UpdateProgress(0.0);
+  return vtkSAMRExecution::RequestData<vtkPolyData>(this, inputVector, outputVector,
+    [this](vtkOverlappingAMR* input, vtkPolyData* output) {
+      if (this->Axis < 0 || this->Axis > 2)
+      {
+        throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
+      }
+      vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+      const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
+      if (this->GetAbortExecute())
+      {
+        return false;
+      }
+      this->UpdateProgress(0.4);
 
-  try
-  {
-    if (this->Axis < 0 || this->Axis > 2)
-    {
-      throw std::runtime_error("Axis " + std::to_string(this->Axis) + " is not 0, 1 or 2");
-    }
-    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-    this->UpdateProgress(0.4);
+      const std::string field = vtkSAMRArraySelection::SelectField(arrayInfo, hierarchy);
+      if (field.empty())
+      {
+        throw std::runtime_error("the input has no scalar array on every block to lift");
+      }
+      double position = this->Position;
+      if (this->UseDomainCentre)
+      {
+        double b[6];
+        input->GetBounds(b);
+        position = 0.5 * (b[2 * this->Axis] + b[2 * this->Axis + 1]);
+      }
 
-    const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
-    if (field.empty())
-    {
-      throw std::runtime_error("the input has no scalar array on every block to lift");
-    }
-    double position = this->Position;
-    if (this->UseDomainCentre)
-    {
-      double b[6];
-      input->GetBounds(b);
-      position = 0.5 * (b[2 * this->Axis] + b[2 * this->Axis + 1]);
-    }
+      const samrcxx::HeightResult m = hierarchy.height_field(
+        rust::Str(field.data(), field.size()), this->Axis, position, this->ScaleFactor,
+        this->MaxLevel);
+      this->UpdateProgress(0.8);
 
-    const samrcxx::HeightResult m = hierarchy.height_field(rust::Str(field.data(), field.size()),
-      this->Axis, position, this->ScaleFactor, this->MaxLevel);
-    this->UpdateProgress(0.8);
-
-    const vtkIdType numPoints = static_cast<vtkIdType>(m.points.size() / 3);
-    const vtkIdType numTriangles = static_cast<vtkIdType>(m.triangles.size() / 3);
-    if (m.points.size() != static_cast<std::size_t>(3 * numPoints) ||
-      m.triangles.size() != static_cast<std::size_t>(3 * numTriangles) ||
-      m.values.size() != static_cast<std::size_t>(numPoints))
-    {
-      vtkErrorMacro(<< "inconsistent height field from the samr core");
-      return 0;
-    }
-
-    vtkNew<vtkDoubleArray> values;
-    values->SetName(field.c_str());
-    values->SetNumberOfValues(numPoints);
-    for (vtkIdType i = 0; i < numPoints; ++i)
-    {
-      values->SetValue(i, m.values[i]);
-    }
-    vtkSAMRHierarchyConverter::SetTriangles(output, m.points, m.triangles);
-    output->GetPointData()->SetScalars(values);
-  }
-  catch (const std::exception& e)
-  {
-    output->Initialize();
-    vtkErrorMacro(<< e.what());
-    return 0;
-  }
-
-  this->UpdateProgress(1.0);
-  return 1;
+      vtkSAMROutputBuilder::CheckSize(m.values.size(), m.points.size() / 3, "height field");
+      vtkSAMROutputBuilder::SetTriangles(output, m.points, m.triangles);
+      output->GetPointData()->SetScalars(
+        vtkSAMROutputBuilder::NewArray<vtkDoubleArray>(field.c_str(), m.values));
+      return true;
+    });
 }
 
 //------------------------------------------------------------------------------

@@ -12,8 +12,9 @@
  * The output is a vtkPolyData of triangles with the value each point was lifted by as point
  * data, under the input array's name. The array is chosen with
  * SetInputArrayToProcess(0, 0, 0, association, name); without one the first scalar array
- * found on every block is used. With UseDomainCentre on (the default), Position is the centre
- * of the domain's bounds along Axis. No array, an unknown array or an axis outside 0..2
+ * found on every block is used. Until a position is set, the slice passes through the centre
+ * of the domain's bounds along Axis (UseDomainCentre, on by default, is turned off by
+ * SetPosition). No array, an unknown array or an axis outside 0..2
  * make the filter report an error and produce no output.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates
@@ -47,15 +48,17 @@ public:
 
   ///@{
   /**
-   * The slice position along Axis (default 0); ignored while UseDomainCentre is on.
+   * The slice position along Axis (default 0). Setting it turns UseDomainCentre off, so that
+   * the slice passes there; UseDomainCentreOn() afterwards goes back to the domain centre.
    */
-  vtkSetMacro(Position, double);
+  virtual void SetPosition(double position);
   vtkGetMacro(Position, double);
   ///@}
 
   ///@{
   /**
-   * When on (the default), the slice passes through the centre of the domain's bounds.
+   * When on, the slice passes through the centre of the domain's bounds instead of
+   * Position. On by default; SetPosition turns it off.
    */
   vtkSetMacro(UseDomainCentre, bool);
   vtkGetMacro(UseDomainCentre, bool);

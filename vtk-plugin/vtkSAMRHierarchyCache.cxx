@@ -1,5 +1,7 @@
 #include "vtkSAMRHierarchyCache.h"
 
+#include "vtkSAMRArraySelection.h"
+
 #include "vtkOverlappingAMR.h"
 
 #include <stdexcept>
@@ -8,14 +10,14 @@
 const samrcxx::SamrHierarchy& vtkSAMRHierarchyCache::Hierarchy(
   vtkObject* reporter, vtkOverlappingAMR* amr, vtkInformation* arrayInfo)
 {
-  const std::string array = vtkSAMRHierarchyConverter::RequestedArray(arrayInfo);
+  const std::string array = vtkSAMRArraySelection::RequestedArray(arrayInfo);
   if (!this->Converted || this->BuiltFrom != amr || this->BuiltTime < amr->GetMTime() ||
     this->BuiltArray != array)
   {
     this->Converted.reset();
     this->ResampledHierarchy.reset();
     this->Converted = vtkSAMRHierarchyConverter::Convert(
-      reporter, amr, vtkSAMRHierarchyConverter::ArrayToConvert(arrayInfo, amr));
+      reporter, amr, vtkSAMRArraySelection::ArrayToConvert(arrayInfo, amr));
     this->BuiltFrom = amr;
     this->BuiltTime = amr->GetMTime();
     this->BuiltArray = array;

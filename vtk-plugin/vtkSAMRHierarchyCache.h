@@ -8,7 +8,7 @@
  * an algorithm's other settings: a mapper rendering frame after frame, or a contour filter
  * whose isovalues change, reuses them while the input stays the same object and unmodified
  * and the array stays the same. Only the array asked for is converted (the default one,
- * vtkSAMRHierarchyConverter::ArrayToConvert, when none is named). Not wrapped, not installed
+ * vtkSAMRArraySelection::ArrayToConvert, when none is named). Not wrapped, not installed
  * (it includes the cxx bridge header through vtkSAMRHierarchyConverter.h).
  */
 

@@ -1,33 +1,21 @@
 #include "vtkSAMRHierarchyConverter.h"
 
+#include "vtkSAMRArraySelection.h" // the array census
+
 #include "vtkAMRBox.h"
 #include "vtkAMRInformation.h"
 #include "vtkAOSDataArrayTemplate.h"
-#include "vtkCellArray.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
-#include "vtkDataObject.h"
 #include "vtkDataSetAttributes.h"
-#include "vtkDoubleArray.h"
-#include "vtkIdTypeArray.h"
-#include "vtkInformation.h"
-#include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
-#include "vtkPoints.h"
-#include "vtkPolyData.h"
-#include "vtkSmartPointer.h"
-#include "vtkTypeInt32Array.h"
-#include "vtkTypeInt64Array.h"
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
-#include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdint>
-#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -51,95 +39,6 @@ std::string BlockName(unsigned int level, unsigned int index)
   std::ostringstream s;
   s << "level " << level << " block " << index;
   return s.str();
-}
-
-// A scalar array usable as a field: 1 component, numeric, named, not the ghost array.
-bool IsScalarField(vtkDataArray* a)
-{
-  return a && a->GetName() && a->GetName()[0] != '\0' &&
-    std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName() &&
-    a->GetNumberOfComponents() == 1;
-}
-
-// The scalar arrays of the blocks: on how many blocks each name is a cell / point array,
-// and the non-scalar arrays (name → components). Null blocks are left out (Convert rejects
-// them before it reads the census).
-struct ArrayCensus
-{
-  std::size_t NumBlocks = 0;
-  std::map<std::string, std::size_t> Cell, Point;
-  std::map<std::string, int> NotScalar;
-
-  // Whether `name` is in `count` (Cell or Point) for every block.
-  bool OnEveryBlock(
-    const std::map<std::string, std::size_t>& count, const std::string& name) const
-  {
-    const auto it = count.find(name);
-    return it != count.end() && it->second == this->NumBlocks;
-  }
-
-  // The first name (in map order) of `count` that is on every block, or "".
-  std::string FirstOnEveryBlock(const std::map<std::string, std::size_t>& count) const
-  {
-    for (const auto& c : count)
-    {
-      if (c.second == this->NumBlocks)
-      {
-        return c.first;
-      }
-    }
-    return std::string();
-  }
-};
-
-ArrayCensus TakeCensus(vtkOverlappingAMR* amr)
-{
-  ArrayCensus c;
-  for (unsigned int l = 0; l < amr->GetNumberOfLevels(); ++l)
-  {
-    for (unsigned int i = 0; i < amr->GetNumberOfDataSets(l); ++i)
-    {
-      vtkUniformGrid* g = amr->GetDataSet(l, i);
-      if (!g)
-      {
-        continue;
-      }
-      ++c.NumBlocks;
-      for (int pass = 0; pass < 2; ++pass)
-      {
-        vtkDataSetAttributes* attrs = pass == 0 ? static_cast<vtkDataSetAttributes*>(g->GetCellData())
-                                                : static_cast<vtkDataSetAttributes*>(g->GetPointData());
-        auto& count = pass == 0 ? c.Cell : c.Point;
-        for (int k = 0; k < attrs->GetNumberOfArrays(); ++k)
-        {
-          vtkDataArray* a = attrs->GetArray(k);
-          if (IsScalarField(a))
-          {
-            ++count[a->GetName()];
-          }
-          else if (a && a->GetName() &&
-            std::string(a->GetName()) != vtkDataSetAttributes::GhostArrayName())
-          {
-            c.NotScalar[a->GetName()] = a->GetNumberOfComponents();
-          }
-        }
-      }
-    }
-  }
-  return c;
-}
-
-// The degenerate axes of 2-D data (VTK stores hi = lo - 1 there in level 0 block 0's box),
-// each a single cell layer for Rust. Any other hi < lo is an empty box, which Rust rejects.
-std::array<bool, 3> FlatAxes(vtkOverlappingAMR* amr)
-{
-  const vtkAMRBox& b = amr->GetAMRBox(0, 0);
-  std::array<bool, 3> flat{};
-  for (int a = 0; a < 3; ++a)
-  {
-    flat[a] = b.GetHiCorner()[a] == b.GetLoCorner()[a] - 1;
-  }
-  return flat;
 }
 
 // Hands one array to Rust without loss: float and double as they are, other numeric
@@ -193,6 +92,7 @@ void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level
 }
 
 } // namespace
+
 
 //------------------------------------------------------------------------------
 rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlappingAMR* amr,
@@ -345,7 +245,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   // Fields: the scalar arrays present on every block (cell data = cell-centred, point
   // data = vertex-centred); only the requested one where it can be used, else all (so that
   // SelectField's error lists what there is).
-  const ArrayCensus census = TakeCensus(amr);
+  const vtkSAMRArraySelection::Census census = vtkSAMRArraySelection::TakeCensus(amr);
   const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
   const bool onlyOne = !only.empty() &&
     (census.OnEveryBlock(census.Cell, only) ||
@@ -459,216 +359,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
 }
 
 //------------------------------------------------------------------------------
-namespace
+std::array<bool, 3> vtkSAMRHierarchyConverter::FlatAxes(vtkOverlappingAMR* amr)
 {
-/// The points of a flat x, y, z array.
-vtkSmartPointer<vtkPoints> PointsOf(const rust::Vec<double>& points)
-{
-  if (points.size() % 3 != 0)
+  const vtkAMRBox& b = amr->GetAMRBox(0, 0);
+  std::array<bool, 3> flat{};
+  for (int a = 0; a < 3; ++a)
   {
-    throw std::runtime_error("point coordinates from the samr core are not x, y, z triples");
+    flat[a] = b.GetHiCorner()[a] == b.GetLoCorner()[a] - 1;
   }
-  vtkNew<vtkDoubleArray> coords;
-  coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(static_cast<vtkIdType>(points.size() / 3));
-  std::copy(points.begin(), points.end(), coords->GetPointer(0));
-  vtkNew<vtkPoints> pts;
-  pts->SetData(coords);
-  return pts.Get();
+  return flat;
 }
 
-/// Triangles of point ids < numPoints as a vtkCellArray stored in `Ids` arrays.
-template <typename Ids>
-vtkSmartPointer<vtkCellArray> TriangleCells(
-  const rust::Vec<std::uint32_t>& triangles, vtkIdType numPoints)
-{
-  const vtkIdType numCells = static_cast<vtkIdType>(triangles.size() / 3);
-  vtkNew<Ids> off;
-  off->SetNumberOfValues(numCells + 1);
-  auto* o = off->GetPointer(0);
-  for (vtkIdType i = 0; i <= numCells; ++i)
-  {
-    o[i] = static_cast<typename Ids::ValueType>(3 * i);
-  }
-  vtkNew<Ids> conn;
-  conn->SetNumberOfValues(static_cast<vtkIdType>(triangles.size()));
-  auto* c = conn->GetPointer(0);
-  for (std::size_t i = 0; i < triangles.size(); ++i)
-  {
-    if (static_cast<vtkIdType>(triangles[i]) >= numPoints)
-    {
-      throw std::runtime_error("triangle point id out of range from the samr core");
-    }
-    c[i] = static_cast<typename Ids::ValueType>(triangles[i]);
-  }
-  vtkNew<vtkCellArray> cells;
-  cells->SetData(off, conn);
-  return cells.Get();
-}
-}
-
-void vtkSAMRHierarchyConverter::SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
-  const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>& offsets)
-{
-  vtkSmartPointer<vtkPoints> pts = PointsOf(points);
-  const vtkIdType numPoints = pts->GetNumberOfPoints();
-  const vtkIdType numCells = offsets.empty() ? 0 : static_cast<vtkIdType>(offsets.size() - 1);
-  vtkNew<vtkIdTypeArray> off;
-  off->SetNumberOfValues(numCells + 1);
-  for (vtkIdType i = 0; i <= numCells; ++i)
-  {
-    off->SetValue(i, offsets.empty() ? 0 : static_cast<vtkIdType>(offsets[i]));
-  }
-  if (off->GetValue(numCells) != static_cast<vtkIdType>(connectivity.size()))
-  {
-    throw std::runtime_error("inconsistent polygons from the samr core");
-  }
-  vtkNew<vtkIdTypeArray> conn;
-  conn->SetNumberOfValues(static_cast<vtkIdType>(connectivity.size()));
-  for (std::size_t i = 0; i < connectivity.size(); ++i)
-  {
-    const vtkIdType id = static_cast<vtkIdType>(connectivity[i]);
-    if (id < 0 || id >= numPoints)
-    {
-      throw std::runtime_error("polygon point id out of range from the samr core");
-    }
-    conn->SetValue(static_cast<vtkIdType>(i), id);
-  }
-  vtkNew<vtkCellArray> polys;
-  polys->SetData(off, conn);
-  out->SetPoints(pts);
-  out->SetPolys(polys);
-}
-
-void vtkSAMRHierarchyConverter::SetTriangles(
-  vtkPolyData* out, const rust::Vec<double>& points, const rust::Vec<std::uint32_t>& triangles)
-{
-  if (triangles.size() % 3 != 0)
-  {
-    throw std::runtime_error("triangle ids from the samr core are not triples");
-  }
-  vtkSmartPointer<vtkPoints> pts = PointsOf(points);
-  // 32-bit storage where every offset fits (ids are 32-bit anyway): half the bytes of
-  // vtkIdType arrays to write, and VTK's filters read either.
-  const bool fits = triangles.size() <= static_cast<std::size_t>(VTK_TYPE_INT32_MAX) &&
-    pts->GetNumberOfPoints() <= VTK_TYPE_INT32_MAX;
-  out->SetPoints(pts);
-  out->SetPolys(fits ? TriangleCells<vtkTypeInt32Array>(triangles, pts->GetNumberOfPoints())
-                     : TriangleCells<vtkTypeInt64Array>(triangles, pts->GetNumberOfPoints()));
-}
-
-//------------------------------------------------------------------------------
-std::string vtkSAMRHierarchyConverter::RequestedArray(vtkInformation* arrayInfo)
-{
-  const char* name = arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME())
-    ? arrayInfo->Get(vtkDataObject::FIELD_NAME())
-    : nullptr;
-  return name ? std::string(name) : std::string();
-}
-
-//------------------------------------------------------------------------------
-std::string vtkSAMRHierarchyConverter::ArrayToConvert(
-  vtkInformation* arrayInfo, vtkOverlappingAMR* amr, bool cellOnly)
-{
-  const std::string requested = RequestedArray(arrayInfo);
-  // Nothing to choose from on input Convert rejects (it says why).
-  if (!requested.empty() || !amr || !amr->GetAMRInfo() || amr->GetNumberOfLevels() == 0 ||
-    amr->GetNumberOfDataSets(0) == 0)
-  {
-    return requested;
-  }
-  // The default: what SelectField picks without a name from a full conversion.
-  const ArrayCensus census = TakeCensus(amr);
-  const std::string cell = census.FirstOnEveryBlock(census.Cell);
-  const std::array<bool, 3> flat = FlatAxes(amr);
-  if (!cell.empty() || cellOnly || flat[0] || flat[1] || flat[2])
-  {
-    return cell;
-  }
-  return census.FirstOnEveryBlock(census.Point);
-}
-
-//------------------------------------------------------------------------------
-std::string vtkSAMRHierarchyConverter::SelectField(vtkInformation* arrayInfo,
-  const samrcxx::SamrHierarchy& hierarchy, bool cellOnly, bool* vertex)
-{
-  const rust::Vec<rust::String> names = hierarchy.field_names();
-  auto has = [&names](const std::string& n) {
-    for (const rust::String& f : names)
-    {
-      if (std::string(f) == n)
-      {
-        return true;
-      }
-    }
-    return false;
-  };
-  const std::string name = RequestedArray(arrayInfo);
-  if (!name.empty())
-  {
-    const int assoc = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
-      ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
-      : vtkDataObject::FIELD_ASSOCIATION_POINTS_THEN_CELLS;
-    for (const samrcxx::RejectedField& r : hierarchy.rejected_fields())
-    {
-      if (std::string(r.name) == name)
-      {
-        Fail("array '" + name + "' cannot be used: " + std::string(r.reason));
-      }
-    }
-    if (!has(name))
-    {
-      Fail("unknown array '" + name +
-        "': it is not a scalar array on every block of the input (available: " +
-        [&names] {
-          std::string all;
-          for (const rust::String& f : names)
-          {
-            all += (all.empty() ? "" : ", ") + std::string(f);
-          }
-          return all.empty() ? std::string("none") : all;
-        }() + ")");
-    }
-    const bool isVertex = hierarchy.field_is_vertex(rust::Str(name.data(), name.size()));
-    if ((assoc == vtkDataObject::FIELD_ASSOCIATION_CELLS && isVertex) ||
-      (assoc == vtkDataObject::FIELD_ASSOCIATION_POINTS && !isVertex))
-    {
-      Fail("array '" + name + "' is " + (isVertex ? "point" : "cell") + " data, not " +
-        (isVertex ? "cell" : "point") + " data");
-    }
-    if (cellOnly && isVertex)
-    {
-      Fail("array '" + name + "' is point data; a cell array is needed");
-    }
-    if (vertex)
-    {
-      *vertex = isVertex;
-    }
-    return name;
-  }
-  for (const rust::String& f : names)
-  {
-    const bool isVertex = hierarchy.field_is_vertex(rust::Str(f.data(), f.size()));
-    if (cellOnly && isVertex)
-    {
-      continue;
-    }
-    if (vertex)
-    {
-      *vertex = isVertex;
-    }
-    return std::string(f);
-  }
-  // The default array (ArrayToConvert) was the one converted and failed validation.
-  const rust::Vec<samrcxx::RejectedField> rejected = hierarchy.rejected_fields();
-  if (!rejected.empty())
-  {
-    Fail("array '" + std::string(rejected[0].name) + "' (the default) cannot be used: " +
-      std::string(rejected[0].reason) + "; choose another with SetInputArrayToProcess");
-  }
-  if (vertex)
-  {
-    *vertex = false;
-  }
-  return std::string();
-}

@@ -2,6 +2,9 @@
  * @class   vtkSAMRHierarchyConverter
  * @brief   translates a vtkOverlappingAMR into the Rust `samr` hierarchy (private helper)
  *
+ * Input conversion only: which array to convert is vtkSAMRArraySelection's job, turning the
+ * core's results back into VTK data is vtkSAMROutputBuilder's.
+ *
  * Not wrapped and not installed: it includes the cxx-generated bridge header, which must
  * stay out of the module's public headers (the VTK wrapper tools parse those before
  * cargo has generated it).
@@ -12,6 +15,9 @@
  * cell and point arrays: every one, or only the one an algorithm asks for. It calls no
  * vtkAMRUtilities function (some abort the process on odd hierarchies); validation is left
  * to Rust, whose errors name level, patch and rule.
+ *
+ * Each call converts one vtkOverlappingAMR into its own, independent hierarchy: an
+ * algorithm with several AMR inputs (time steps, say) calls Convert once per input.
  *
  * Errors are thrown: std::runtime_error for what the converter detects itself,
  * rust::Error (also a std::exception) for what the Rust builder rejects.
@@ -29,14 +35,12 @@
 #pragma GCC visibility pop
 #endif
 
-#include <cstdint>
+#include <array>
 #include <string>
 #include <vector>
 
-class vtkInformation;
 class vtkObject;
 class vtkOverlappingAMR;
-class vtkPolyData;
 
 class vtkSAMRHierarchyConverter
 {
@@ -49,7 +53,8 @@ public:
    * With a non-empty `only` that names a scalar array on every block, only the arrays of
    * that name become fields: an algorithm that uses one array neither copies nor validates
    * the others (nor warns about them). Any other `only` converts every array, so that
-   * SelectField can list what is available.
+   * vtkSAMRArraySelection::SelectField can list what is available. Algorithms pass
+   * vtkSAMRArraySelection::ArrayToConvert(...) here.
    */
   static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
     std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr,
@@ -62,47 +67,10 @@ public:
     vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only = std::string());
 
   /**
-   * The array name an algorithm's input array 0 asks for (`arrayInfo` as
-   * vtkAlgorithm::GetInputArrayInformation(0) returns it), or "" if it names none.
+   * The degenerate axes of 2-D data: VTK stores hi = lo - 1 there in level 0 block 0's box;
+   * the converter makes each a single cell layer for Rust. `amr` must have that block.
    */
-  static std::string RequestedArray(vtkInformation* arrayInfo);
-
-  /**
-   * The array to convert (Convert's `only`) for an algorithm's input array 0: the requested
-   * one; without a name the default, which SelectField then picks: the first scalar cell
-   * array on every block, by name; else (unless `cellOnly`, and not for 2-D data) the first
-   * scalar point array on every block; "" if there is none.
-   */
-  static std::string ArrayToConvert(
-    vtkInformation* arrayInfo, vtkOverlappingAMR* amr, bool cellOnly = false);
-
-  /**
-   * The field to use for an algorithm's input array 0: `arrayInfo` is what
-   * vtkAlgorithm::GetInputArrayInformation(0) returns. A named array must be a field of
-   * `hierarchy` with the matching centring (cell data: cell-centred, point data:
-   * vertex-centred), else std::runtime_error. Without a name: the first field (the first
-   * cell-centred one with `cellOnly`); std::runtime_error if there is none because the
-   * default array failed validation, else "". `vertex` receives whether the chosen field is
-   * vertex-centred.
-   */
-  static std::string SelectField(vtkInformation* arrayInfo,
-    const samrcxx::SamrHierarchy& hierarchy, bool cellOnly = false, bool* vertex = nullptr);
-
-  /**
-   * Sets the points (x, y, z each) and polygons of `out` from the core's flat arrays:
-   * polygon i is connectivity[offsets[i] .. offsets[i+1]). Throws std::runtime_error if an id
-   * is out of range or the offsets do not end at the connectivity's length.
-   */
-  static void SetPolygons(vtkPolyData* out, const rust::Vec<double>& points,
-    const rust::Vec<std::int64_t>& connectivity, const rust::Vec<std::int64_t>& offsets);
-
-  /**
-   * Sets the points (x, y, z each) and triangles (three ids each) of `out`, in a vtkCellArray
-   * with 32-bit storage where the ids fit. Throws std::runtime_error if an id is out of range
-   * or the arrays do not hold whole points and triangles.
-   */
-  static void SetTriangles(
-    vtkPolyData* out, const rust::Vec<double>& points, const rust::Vec<std::uint32_t>& triangles);
+  static std::array<bool, 3> FlatAxes(vtkOverlappingAMR* amr);
 
   vtkSAMRHierarchyConverter() = delete;
 };

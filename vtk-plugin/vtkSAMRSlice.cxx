@@ -1,6 +1,9 @@
 #include "vtkSAMRSlice.h"
 
+#include "vtkSAMRArraySelection.h"
+#include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
+#include "vtkSAMROutputBuilder.h"
 
 #include "vtkCellData.h"
 #include "vtkDoubleArray.h"
@@ -13,7 +16,6 @@
 #include "vtkPointData.h"
 #include "vtkPolyData.h"
 
-#include <exception>
 #include <memory>
 #include <string>
 #include <vector>
@@ -37,104 +39,86 @@ int vtkSAMRSlice::FillInputPortInformation(int vtkNotUsed(port), vtkInformation*
 }
 
 //------------------------------------------------------------------------------
+void vtkSAMRSlice::SetOrigin(double x, double y, double z)
+{
+  if (this->Origin[0] != x || this->Origin[1] != y || this->Origin[2] != z ||
+    this->UseDomainCentre)
+  {
+    this->Origin[0] = x;
+    this->Origin[1] = y;
+    this->Origin[2] = z;
+    this->UseDomainCentre = false; // an origin given places the plane there
+    this->Modified();
+  }
+}
+
+//------------------------------------------------------------------------------
+void vtkSAMRSlice::SetOrigin(const double origin[3])
+{
+  this->SetOrigin(origin[0], origin[1], origin[2]);
+}
+
+//------------------------------------------------------------------------------
 int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
   vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkOverlappingAMR* input = vtkOverlappingAMR::GetData(inputVector[0], 0);
-  vtkPolyData* output = vtkPolyData::GetData(outputVector, 0);
-  if (!input || !output)
-  {
-    vtkErrorMacro(<< "expected a vtkOverlappingAMR input and a vtkPolyData output");
-    return 0;
-  }
-  this->UpdateProgress(0.0);
-
-  try
-  {
-    vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-    const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
-    if (this->GetAbortExecute())
-    {
-      return 1;
-    }
-    this->UpdateProgress(0.4);
-
-    const std::string field =
-      vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
-
-    double origin[3] = { this->Origin[0], this->Origin[1], this->Origin[2] };
-    if (this->UseDomainCentre)
-    {
-      double b[6];
-      input->GetBounds(b);
-      for (int a = 0; a < 3; ++a)
+  return vtkSAMRExecution::RequestData<vtkPolyData>(this, inputVector, outputVector,
+    [this](vtkOverlappingAMR* input, vtkPolyData* output) {
+      vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+      const samrcxx::SamrHierarchy& hierarchy = this->Cache->Hierarchy(this, input, arrayInfo);
+      if (this->GetAbortExecute())
       {
-        origin[a] = 0.5 * (b[2 * a] + b[2 * a + 1]);
+        return false;
       }
-    }
+      this->UpdateProgress(0.4);
 
-    const samrcxx::SliceResult s = hierarchy.slice(rust::Str(field.data(), field.size()),
-      rust::Slice<const double>(origin, 3), rust::Slice<const double>(this->Normal, 3),
-      this->MaxLevel);
-    this->UpdateProgress(0.8);
+      const std::string field = vtkSAMRArraySelection::SelectField(arrayInfo, hierarchy);
 
-    const vtkIdType numPoints = static_cast<vtkIdType>(s.points.size() / 3);
-    const vtkIdType numPolys = s.offsets.empty() ? 0 : static_cast<vtkIdType>(s.offsets.size() - 1);
-    if (s.points.size() != static_cast<std::size_t>(3 * numPoints) ||
-      s.level.size() != static_cast<std::size_t>(numPolys) ||
-      s.patch_id.size() != static_cast<std::size_t>(numPolys) ||
-      (s.has_point_values && s.point_values.size() != static_cast<std::size_t>(numPoints)) ||
-      (s.has_cell_values && s.cell_values.size() != static_cast<std::size_t>(numPolys)))
-    {
-      vtkErrorMacro(<< "inconsistent slice from the samr core");
-      return 0;
-    }
-
-    vtkNew<vtkIntArray> level;
-    level->SetName("level");
-    level->SetNumberOfValues(numPolys);
-    vtkNew<vtkIntArray> patchId;
-    patchId->SetName("patch_id");
-    patchId->SetNumberOfValues(numPolys);
-    for (vtkIdType i = 0; i < numPolys; ++i)
-    {
-      level->SetValue(i, s.level[i]);
-      patchId->SetValue(i, s.patch_id[i]);
-    }
-
-    vtkSAMRHierarchyConverter::SetPolygons(output, s.points, s.connectivity, s.offsets);
-    output->GetCellData()->AddArray(level);
-    output->GetCellData()->AddArray(patchId);
-
-    if (s.has_point_values || s.has_cell_values)
-    {
-      const rust::Vec<double>& v = s.has_point_values ? s.point_values : s.cell_values;
-      vtkNew<vtkDoubleArray> values;
-      values->SetName(field.c_str());
-      values->SetNumberOfValues(static_cast<vtkIdType>(v.size()));
-      for (std::size_t i = 0; i < v.size(); ++i)
+      double origin[3] = { this->Origin[0], this->Origin[1], this->Origin[2] };
+      if (this->UseDomainCentre)
       {
-        values->SetValue(static_cast<vtkIdType>(i), v[i]);
+        double b[6];
+        input->GetBounds(b);
+        for (int a = 0; a < 3; ++a)
+        {
+          origin[a] = 0.5 * (b[2 * a] + b[2 * a + 1]);
+        }
       }
+
+      const samrcxx::SliceResult s = hierarchy.slice(rust::Str(field.data(), field.size()),
+        rust::Slice<const double>(origin, 3), rust::Slice<const double>(this->Normal, 3),
+        this->MaxLevel);
+      this->UpdateProgress(0.8);
+
+      const std::size_t numPoints = s.points.size() / 3;
+      const std::size_t numPolys = s.offsets.empty() ? 0 : s.offsets.size() - 1;
+      using Out = vtkSAMROutputBuilder;
+      Out::CheckSize(s.level.size(), numPolys, "slice levels");
+      Out::CheckSize(s.patch_id.size(), numPolys, "slice patch ids");
       if (s.has_point_values)
       {
-        output->GetPointData()->SetScalars(values);
+        Out::CheckSize(s.point_values.size(), numPoints, "slice point values");
       }
-      else
+      else if (s.has_cell_values)
       {
-        output->GetCellData()->SetScalars(values);
+        Out::CheckSize(s.cell_values.size(), numPolys, "slice cell values");
       }
-    }
-  }
-  catch (const std::exception& e)
-  {
-    output->Initialize();
-    vtkErrorMacro(<< e.what());
-    return 0;
-  }
 
-  this->UpdateProgress(1.0);
-  return 1;
+      Out::SetPolygons(output, s.points, s.connectivity, s.offsets);
+      output->GetCellData()->AddArray(Out::NewArray<vtkIntArray>("level", s.level));
+      output->GetCellData()->AddArray(Out::NewArray<vtkIntArray>("patch_id", s.patch_id));
+      if (s.has_point_values)
+      {
+        output->GetPointData()->SetScalars(
+          Out::NewArray<vtkDoubleArray>(field.c_str(), s.point_values));
+      }
+      else if (s.has_cell_values)
+      {
+        output->GetCellData()->SetScalars(
+          Out::NewArray<vtkDoubleArray>(field.c_str(), s.cell_values));
+      }
+      return true;
+    });
 }
 
 //------------------------------------------------------------------------------

@@ -17,9 +17,9 @@
  * vtkDataObject::FIELD_ASSOCIATION_CELLS or FIELD_ASSOCIATION_POINTS; without one the first
  * scalar array found on every block is used (none if there is none).
  *
- * With UseDomainCentre on (the default), the plane passes through the centre of the
- * domain's bounds instead of Origin. A zero normal or an unknown array make the filter
- * report an error and produce no output.
+ * Until an origin is set, the plane passes through the centre of the domain's bounds
+ * (UseDomainCentre, on by default, is turned off by SetOrigin). A zero normal or an unknown
+ * array make the filter report an error and produce no output.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates
  * pipeline information.
@@ -44,9 +44,12 @@ public:
 
   ///@{
   /**
-   * A point of the plane (default (0, 0, 0)); ignored while UseDomainCentre is on.
+   * A point of the plane (default (0, 0, 0)). Setting it turns UseDomainCentre off, so that
+   * the plane passes through the origin given; UseDomainCentreOn() afterwards goes back to
+   * the domain centre.
    */
-  vtkSetVector3Macro(Origin, double);
+  virtual void SetOrigin(double x, double y, double z);
+  virtual void SetOrigin(const double origin[3]);
   vtkGetVector3Macro(Origin, double);
   ///@}
 
@@ -60,7 +63,8 @@ public:
 
   ///@{
   /**
-   * When on (the default), the plane passes through the centre of the domain's bounds.
+   * When on, the plane passes through the centre of the domain's bounds instead of Origin.
+   * On by default; SetOrigin turns it off.
    */
   vtkSetMacro(UseDomainCentre, bool);
   vtkGetMacro(UseDomainCentre, bool);

@@ -1,5 +1,6 @@
 #include "vtkSAMRVolumeMapper.h"
 
+#include "vtkSAMRArraySelection.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 #include "vtkSAMRProgress.h"
 
@@ -280,7 +281,7 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
       arrayInfo->Set(vtkDataObject::FIELD_NAME(), self->GetArrayName());
     }
     const samrcxx::SamrHierarchy& hierarchy = in.Cache.Hierarchy(self, amr, arrayInfo);
-    const std::string field = vtkSAMRHierarchyConverter::SelectField(arrayInfo, hierarchy);
+    const std::string field = vtkSAMRArraySelection::SelectField(arrayInfo, hierarchy);
     if (field.empty())
     {
       vtkErrorWithObjectMacro(self, << "the input has no scalar array to render");
@@ -350,6 +351,21 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     return false;
   }
   return true;
+}
+
+//------------------------------------------------------------------------------
+std::string vtkSAMRVolumeMapper::GetArrayToRender()
+{
+  if (this->GetArrayName() && this->GetArrayName()[0] != '\0')
+  {
+    return this->GetArrayName();
+  }
+  if (this->GetNumberOfInputConnections(0) == 0)
+  {
+    return std::string();
+  }
+  return vtkSAMRArraySelection::DefaultArray(
+    vtkOverlappingAMR::SafeDownCast(this->GetInputDataObject(0, 0)));
 }
 
 //------------------------------------------------------------------------------

@@ -14,7 +14,7 @@
  * trilinearly, through the vertex resampling of vtkSAMRCellToPoint (kept across frames),
  * with linear interpolation; point data is always trilinear.
  * Opaque geometry occludes the volume through the depth buffer. The scalar array is chosen
- * with SelectScalarArray (cell or point data; default: the first scalar array).
+ * with SelectScalarArray (cell or point data; default: GetArrayToRender()).
  * RenderImage() is a windowless path to an image, for batch use and the samrvis command.
  *
  * All algorithms are implemented in Rust (crate samr); this class only translates camera,
@@ -27,6 +27,7 @@
 #include "vtkSAMRModule.h" // for export macro
 
 #include <memory> // for std::unique_ptr
+#include <string> // for std::string
 
 class vtkCamera;
 class vtkImageData;
@@ -108,6 +109,15 @@ public:
    * Returns 1 on success, 0 on failure (with an error reported).
    */
   int RenderImage(vtkCamera* camera, vtkVolume* volume, int width, int height, vtkImageData* output);
+
+  /**
+   * The name of the array this mapper renders for its input as it is now (update the input
+   * first): the one SelectScalarArray named, else the default every samrvis algorithm uses
+   * (the first scalar cell array on every block, by name; else the first scalar point array
+   * on every block); "" without input or array. The samrvis command takes its default
+   * colour range from this array.
+   */
+  std::string GetArrayToRender();
 
   /**
    * Field evaluations of the last frame (benchmarks compare fixed and adaptive integration).
