@@ -1,4 +1,5 @@
-"""The `samrvis` command on the shared datasets and on bad input (run by ctest)."""
+"""The `samrvis` command on the shared datasets (tests/conftest.py) and on bad input (run by
+ctest)."""
 
 import os
 import subprocess
@@ -7,43 +8,24 @@ import xml.etree.ElementTree as ET
 import pytest
 
 SAMRVIS = os.environ.get("SAMRVIS_CLI", "samrvis")
-DATA = os.environ.get("SAMRVIS_DATA_DIR", "")
 EMBEDDED = os.path.join(os.path.dirname(__file__), "..", "data", "enzo_moving7", "moving7_0010.hierarchy")
-
-DATASETS = {
-    "enzo": "enzo_moving7/DD0010/moving7_0010.hierarchy",
-    "amrex": "amrex_advection_amrcore_3d/plt00000",
-    "chombo": "chombo3d/chombo3d_v1.1.vthb",
-    "vtk_synthetic": "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb",
-}
-
 
 def run(*args):
     return subprocess.run([SAMRVIS, "-q", *args], capture_output=True, text=True, timeout=300)
 
 
-def dataset(name):
-    path = os.path.join(DATA, DATASETS[name])
-    if not DATA or not os.path.exists(path):
-        pytest.skip(f"shared dataset {path} not present")
-    return path
-
-
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_info_reports_every_level(name):
-    path = dataset(name)
+def test_info_reports_every_level(dataset):
+    path = dataset.require()
     r = run("info", path)
     assert r.returncode == 0, r.stderr
     levels = int(r.stdout.split("levels:")[1].split()[0])
-    expect = {"enzo": 8, "amrex": 3, "chombo": 3, "vtk_synthetic": 4}[name]
-    assert levels == expect, r.stdout
+    assert levels == dataset.levels, r.stdout
     assert "leaf blocks per patch" in r.stdout
 
 
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_blocks_writes_vtp_with_arrays(name, tmp_path):
+def test_blocks_writes_vtp_with_arrays(dataset, tmp_path):
     out = tmp_path / "blocks.vtp"
-    r = run("blocks", dataset(name), "-o", str(out))
+    r = run("blocks", dataset.require(), "-o", str(out))
     assert r.returncode == 0, r.stderr
     root = ET.parse(out).getroot()
     piece = root.find("PolyData/Piece")
@@ -75,10 +57,9 @@ def test_unreadable_inputs_give_clear_messages(tmp_path):
     assert "Traceback" not in r.stderr
 
 
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_slice_writes_vtp(name, tmp_path):
+def test_slice_writes_vtp(dataset, tmp_path):
     out = tmp_path / "slice.vtp"
-    r = run("slice", dataset(name), "--normal", "1", "0", "0", "-o", str(out))
+    r = run("slice", dataset.require(), "--normal", "1", "0", "0", "-o", str(out))
     assert r.returncode == 0, r.stderr
     piece = ET.parse(out).getroot().find("PolyData/Piece")
     assert int(piece.get("NumberOfPolys")) > 0
@@ -109,10 +90,9 @@ def test_slice_errors(tmp_path):
     assert "no_such_array" in r.stderr
 
 
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_height_writes_vtp(name, tmp_path):
+def test_height_writes_vtp(dataset, tmp_path):
     out = tmp_path / "h.vtp"
-    r = run("height", dataset(name), "--axis", "2", "--scale", "0.1", "-o", str(out))
+    r = run("height", dataset.require(), "--axis", "2", "--scale", "0.1", "-o", str(out))
     assert r.returncode == 0, r.stderr
     piece = ET.parse(out).getroot().find("PolyData/Piece")
     assert int(piece.get("NumberOfPolys")) > 0
@@ -132,12 +112,11 @@ def test_height_array_position_and_picture(tmp_path):
     assert r.returncode == 2 and "no_such_array" in r.stderr
 
 
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_contour_writes_vtp_and_picture(name, tmp_path):
+def test_contour_writes_vtp_and_picture(dataset, tmp_path):
     out, png = tmp_path / "c.vtp", tmp_path / "c.png"
-    array = {"enzo": "Density", "amrex": "phi", "chombo": "phi", "vtk_synthetic": "TestX"}[name]
-    iso = {"enzo": "1e-24", "amrex": "1.5", "chombo": "-0.01", "vtk_synthetic": "-1.7"}[name]
-    r = run("contour", dataset(name), "--array", array, "--iso", iso, "-o", str(out), "--png", str(png))
+    array = dataset.arrays[0]
+    iso = {"enzo": "1e-24", "amrex": "1.5", "chombo": "-0.01", "synthetic": "-1.7"}[dataset.name]
+    r = run("contour", dataset.require(), "--array", array, "--iso", iso, "-o", str(out), "--png", str(png))
     assert r.returncode == 0, r.stderr
     piece = ET.parse(out).getroot().find("PolyData/Piece")
     assert int(piece.get("NumberOfPolys")) > 0
@@ -159,10 +138,9 @@ def test_contour_errors(tmp_path):
     assert r.returncode == 2 and "nope" in r.stderr and "Traceback" not in r.stderr
 
 
-@pytest.mark.parametrize("name", sorted(DATASETS))
-def test_render_writes_a_picture(name, tmp_path):
+def test_render_writes_a_picture(dataset, tmp_path):
     png = tmp_path / "r.png"
-    r = run("render", dataset(name), "--size", "64", "48", "-o", str(png))
+    r = run("render", dataset.require(), "--size", "64", "48", "-o", str(png))
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "64x48" in r.stdout
@@ -195,9 +173,9 @@ def test_render_errors(tmp_path):
     assert r.returncode == 2 and "no pixels" in r.stderr
 
 
-def write_amr_with_a_nan_array(path):
-    """A two-level .vthb whose cell array 'density' holds one NaN and whose point array
-    'temperature' is fine."""
+def write_amr(path, arrays):
+    """A two-level .vthb (level 0: 8³ cells on [0, 8], level 1: a 6³-cell patch) with
+    `arrays`: (name, "cell" or "point", value of sample i of `level`), in that order."""
     from vtkmodules.vtkCommonCore import vtkDoubleArray
     from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
     from vtkmodules.vtkIOXML import vtkXMLUniformGridAMRWriter
@@ -216,23 +194,49 @@ def write_amr_with_a_nan_array(path):
         grid.SetOrigin([h * x for x in lo])
         grid.SetSpacing(h, h, h)
         grid.SetDimensions([b - a + 2 for a, b in zip(lo, hi)])
-        for name, n, attrs in (
-            ("density", grid.GetNumberOfCells(), grid.GetCellData()),
-            ("temperature", grid.GetNumberOfPoints(), grid.GetPointData()),
-        ):
+        for name, where, value in arrays:
+            n, attrs = ((grid.GetNumberOfCells(), grid.GetCellData()) if where == "cell"
+                        else (grid.GetNumberOfPoints(), grid.GetPointData()))
             a = vtkDoubleArray()
             a.SetName(name)
             a.SetNumberOfValues(n)
             for i in range(n):
-                a.SetValue(i, float(i % 17))
+                a.SetValue(i, value(i, level))
             attrs.AddArray(a)
-        if level == 1:
-            grid.GetCellData().GetArray("density").SetValue(5, float("nan"))
         amr.SetDataSet(level, 0, grid)
     w = vtkXMLUniformGridAMRWriter()
     w.SetInputData(amr)
     w.SetFileName(str(path))
     assert w.Write() == 1
+
+
+def write_amr_with_a_nan_array(path):
+    """A two-level .vthb whose cell array 'density' holds one NaN and whose point array
+    'temperature' is fine."""
+    write_amr(path, [
+        ("density", "cell", lambda i, level: float("nan") if (level, i) == (1, 5) else float(i % 17)),
+        ("temperature", "point", lambda i, level: float(i % 17)),
+    ])
+
+
+def png_pixels(path):
+    """(width, height, pixel(x, y) -> RGB tuple) of a PNG (y = 0 at the bottom)."""
+    from vtkmodules.vtkIOImage import vtkPNGReader
+
+    r = vtkPNGReader()
+    r.SetFileName(str(path))
+    r.Update()
+    img = r.GetOutput()
+    w, h = img.GetDimensions()[:2]
+    scalars = img.GetPointData().GetScalars()
+    return w, h, lambda x, y: tuple(int(c) for c in scalars.GetTuple(y * w + x)[:3])
+
+
+def legend_colours(path, left=0.8):
+    """How many distinct colours the right-hand strip (x >= left · width) of a picture holds,
+    counted column by column: the most in one column."""
+    w, h, pixel = png_pixels(path)
+    return max(len({pixel(x, y) for y in range(h)}) for x in range(int(left * w), w))
 
 
 def test_a_bad_array_is_skipped_with_a_warning(tmp_path):
@@ -276,3 +280,70 @@ def test_render_cameras(tmp_path):
     assert r.returncode == 2 and "--camera takes 6 numbers" in r.stderr
     r = run("render", EMBEDDED, "--camera", "0.5", "0.5", "0.5", "0.5", "0.5", "0.5", "-o", str(png))
     assert r.returncode == 2 and "coincide" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_render_default_colour_range_is_the_rendered_arrays(tmp_path):
+    """Without --array the mapper renders the first scalar cell array *by name* ('alpha'); the
+    colour range must be that array's too, not the first array by index ('zeta', whose values
+    lie far above alpha's)."""
+    path = tmp_path / "two.vthb"
+    write_amr(path, [
+        ("zeta", "cell", lambda i, level: 5000.0 + 1000.0 * (i % 17)),
+        ("alpha", "cell", lambda i, level: float(i % 17)),
+    ])
+    pictures = []
+    for extra in ([], ["--array", "alpha"]):
+        png = tmp_path / f"r{len(pictures)}.png"
+        r = run("render", str(path), "--size", "64", "64", *extra, "-o", str(png))
+        assert r.returncode == 0, r.stderr
+        pictures.append(png.read_bytes())
+    assert pictures[0] == pictures[1]
+    png = tmp_path / "z.png"
+    r = run("render", str(path), "--size", "64", "64", "--array", "zeta", "-o", str(png))
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes() != pictures[0]
+
+
+@pytest.mark.parametrize("command", ["slice", "height", "contour", "render"])
+def test_pictures_have_a_colour_legend(command, tmp_path):
+    """A vertical colour bar at the right edge: many colours in one column there, which
+    --no-scalar-bar leaves out."""
+    counts = []
+    for extra in ([], ["--no-scalar-bar"]):
+        png = tmp_path / f"p{len(counts)}.png"
+        if command == "render":
+            args = ["render", EMBEDDED, "--array", "Temperature", "--size", "240", "200", *extra, "-o", str(png)]
+        else:
+            args = [command, EMBEDDED, "--array", "Density", "-o", str(tmp_path / "p.vtp"), "--png", str(png), *extra]
+            if command == "contour":
+                args += ["--iso", "1e-24"]
+        r = run(*args)
+        assert r.returncode == 0, r.stderr
+        counts.append(legend_colours(png, left=0.85))
+    # Contours are coloured by level: one colour per level.
+    assert counts[0] >= (6 if command == "contour" else 20) and counts[1] < counts[0], counts
+
+
+def test_log_colour_scale(tmp_path):
+    """--log and --linear give different pictures of a field spanning 4 decades; without
+    either the scale is chosen automatically (log here); --log on values that are not all
+    positive is an error."""
+    pictures = {}
+    for name, extra in {"auto": [], "log": ["--log"], "linear": ["--linear"]}.items():
+        png = tmp_path / f"{name}.png"
+        r = run("slice", EMBEDDED, "--array", "Temperature", "--origin", "0.75", "0.75", "0.75",  # 1 .. 9e3 K
+                "-o", str(tmp_path / "s.vtp"), "--png", str(png), *extra)
+        assert r.returncode == 0, r.stderr
+        pictures[name] = png.read_bytes()
+    assert pictures["log"] != pictures["linear"]
+    assert pictures["auto"] == pictures["log"]
+    for name, extra in {"log": ["--log"], "linear": ["--linear"]}.items():
+        png = tmp_path / f"r-{name}.png"
+        r = run("render", EMBEDDED, "--array", "Density", "--size", "64", "64", *extra, "-o", str(png))
+        assert r.returncode == 0, r.stderr
+        pictures["render " + name] = png.read_bytes()
+    assert pictures["render log"] != pictures["render linear"]
+    path = tmp_path / "signed.vthb"
+    write_amr(path, [("phi", "cell", lambda i, level: float(i % 17) - 8.0)])
+    r = run("slice", str(path), "--log", "-o", str(tmp_path / "s.vtp"), "--png", str(tmp_path / "s.png"))
+    assert r.returncode == 2 and "--log needs positive values" in r.stderr, r.stderr

@@ -8,7 +8,7 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, build_amr, make_amr, run, VALID
+from test_decomposition import build_amr, make_amr, run, VALID
 
 
 def linear(p):
@@ -137,12 +137,9 @@ def test_errors():
     assert ok, err
 
 
-@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
-def test_dataset(name, rel, make_reader, arrays):
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+def test_dataset(dataset):
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
     f = samrvis.vtkSAMRCellToPoint()
     f.SetInputConnection(reader.GetOutputPort())
     f.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, arrays[0])

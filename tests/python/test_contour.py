@@ -12,7 +12,7 @@ from vtkmodules.vtkFiltersCore import vtkAppendPolyData, vtkCellDataToPointData,
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, read_dataset, scale_in_place
+from test_decomposition import scale_in_place
 from test_slice import domain_bounds
 
 
@@ -83,13 +83,10 @@ def vtk_per_block(amr, name, iso):
     return append.GetOutput()
 
 
-@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
 @pytest.mark.parametrize("smooth", [False, True], ids=["faces", "smooth"])
-def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+def test_contour_is_watertight(dataset, smooth):
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
     reader.Update()
     amr = reader.GetOutputDataObject(0)
     field = arrays[0]
@@ -118,14 +115,8 @@ def test_contour_is_watertight(name, rel, make_reader, arrays, smooth):
         assert edge_report(unreduced, domain_bounds(amr)) == (0, 0, 0)
 
 
-def test_vtk_route_cracks_where_samrvis_does_not():
-    rel = DATASETS[1][1]  # AMReX: 3 levels, many boxes
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = DATASETS[1][2](path)
-    reader.Update()
-    amr = reader.GetOutputDataObject(0)
+def test_vtk_route_cracks_where_samrvis_does_not(datasets):
+    reader, amr = datasets["amrex"].read()  # AMReX: 3 levels, many boxes
     iso = median(amr, "phi")
     b = domain_bounds(amr)
     cracked = edge_report(vtk_per_block(amr, "phi", iso), b)[0]
@@ -138,8 +129,8 @@ def test_vtk_route_cracks_where_samrvis_does_not():
     assert edge_report(contour.GetOutput(), b)[0] == 0
 
 
-def test_several_values_and_errors():
-    reader, amr = read_dataset(2)
+def test_several_values_and_errors(datasets):
+    reader, amr = datasets["chombo"].read()
     lo, mid, hi = (quantile(amr, "phi", q) for q in (0.25, 0.5, 0.75))
     contour = samrvis.vtkSAMRContour()
     contour.SetInputConnection(reader.GetOutputPort())
@@ -169,11 +160,11 @@ def triangles_of(poly):
 
 
 @pytest.mark.parametrize("smooth", [False, True], ids=["faces", "smooth"])
-def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
+def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth, datasets):
     # The filter keeps its converted input (for Smooth its resampling, and the core's block
     # ranges and unit vertices) across executions while the input is unchanged: new values
     # must give what a fresh filter gives, and a modified input must be converted again.
-    _, amr = read_dataset(2)  # changed in place below; the reader is not rerun
+    _, amr = datasets["chombo"].read()  # changed in place below; the reader is not rerun
     lo, mid, hi = (quantile(amr, "phi", q) for q in (0.3, 0.45, 0.6))
 
     def filt():
@@ -204,10 +195,10 @@ def test_new_values_reuse_the_converted_input_and_input_changes_do_not(smooth):
     assert all(abs(p[a] - q[a]) < 1e-9 for p, q in zip(after, before) for a in range(3))
 
 
-def test_a_kept_filter_follows_the_array_asked_for():
+def test_a_kept_filter_follows_the_array_asked_for(datasets):
     # Only the array asked for is converted and kept: asking for another must convert again,
     # and give what a fresh filter gives (Enzo: cell arrays Density and Temperature).
-    _, amr = read_dataset(0)
+    _, amr = datasets["enzo"].read()
     kept = samrvis.vtkSAMRContour()
     kept.SetInputData(amr)
     for name in ("Density", "Temperature", "Density"):
@@ -238,10 +229,10 @@ def test_a_kept_filter_follows_the_array_asked_for():
     assert triangles_of(unnamed.GetOutput()) == triangles_of(kept.GetOutput())
 
 
-def test_contour_executes_again_only_for_a_new_value():
+def test_contour_executes_again_only_for_a_new_value(datasets):
     # As vtkContourFilter: setting a value the filter already has (ParaView pushes every
     # property on Apply) must not execute it again; a new value, or more values, must.
-    reader, amr = read_dataset(2)
+    reader, amr = datasets["chombo"].read()
     lo, hi = (quantile(amr, "phi", q) for q in (0.3, 0.6))
     c = samrvis.vtkSAMRContour()
     c.SetInputConnection(reader.GetOutputPort())

@@ -2,12 +2,9 @@
 
 Run by ctest with PYTHONPATH pointing at the build tree's site dir, or by hand:
     PYTHONPATH=build/lib/python3.11/site-packages /usr/bin/python3 -m pytest tests/python
-Data sets come from $SAMRVIS_DATA_DIR (default: ../shared/data next to the repository);
-tests of a missing data set are skipped.
+Data sets come from $SAMRVIS_DATA_DIR (default: ../shared/data next to the repository), as
+tests/conftest.py lists them; tests of a missing data set are skipped.
 """
-
-import os
-import pathlib
 
 import pytest
 
@@ -15,20 +12,10 @@ from vtkmodules.util.misc import calldata_type
 from vtkmodules.util.vtkConstants import VTK_STRING
 from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkFloatArray
 from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
-from vtkmodules.vtkIOAMR import vtkAMREnzoReader, vtkAMReXGridReader
-from vtkmodules.vtkIOXML import vtkXMLUniformGridAMRReader
 
 import samrvis
 
 VTK_XYZ_GRID = 8  # vtkStructuredData.h (a macro, not wrapped)
-
-DATA_DIR = pathlib.Path(
-    os.environ.get(
-        "SAMRVIS_DATA_DIR",
-        pathlib.Path(__file__).resolve().parents[2] / ".." / "shared" / "data",
-    )
-)
-
 
 class Errors:
     """Collects ErrorEvents of a filter and its executive (so they are not printed)."""
@@ -324,59 +311,11 @@ def test_bad_array_is_skipped_not_fatal():
     assert c.GetOutput().GetNumberOfCells() == 0
 
 
-# --- real data ------------------------------------------------------------------------------
+# --- real data (the data sets: tests/conftest.py) -------------------------------------
 
-def _enzo(path):
-    r = vtkAMREnzoReader()
-    r.SetFileName(str(path))
-    r.SetMaxLevel(100)
-    r.UpdateInformation()
-    r.GetCellDataArraySelection().EnableAllArrays()
-    return r
-
-
-def _amrex(path):
-    r = vtkAMReXGridReader()
-    r.SetFileName(str(path))
-    r.SetMaxLevel(100)
-    r.UpdateInformation()
-    r.GetCellDataArraySelection().EnableAllArrays()
-    return r
-
-
-def _xml(path):
-    r = vtkXMLUniformGridAMRReader()
-    r.SetFileName(str(path))
-    r.SetMaximumLevelsToReadByDefault(0)
-    return r
-
-
-DATASETS = [
-    ("enzo", "enzo_moving7/DD0010/moving7_0010.hierarchy", _enzo, ["Density", "Temperature"]),
-    ("amrex", "amrex_advection_amrcore_3d/plt00000", _amrex, ["phi"]),
-    ("chombo", "chombo3d/chombo3d_v1.1.vthb", _xml, ["phi"]),
-    ("synthetic", "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb", _xml, ["TestX"]),
-]
-
-
-def read_dataset(index):
-    """The updated reader of DATASETS[index] and its vtkOverlappingAMR; skips the test if the
-    data set is missing."""
-    _, rel, make_reader, _ = DATASETS[index]
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
-    reader.Update()
-    return reader, reader.GetOutputDataObject(0)
-
-
-@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
-def test_dataset(name, rel, make_reader, arrays):
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+def test_dataset(dataset):
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
     f = samrvis.vtkSAMRDecomposition()
     f.SetInputConnection(reader.GetOutputPort())
     ok, err = run(f)

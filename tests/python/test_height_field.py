@@ -8,7 +8,7 @@ from vtkmodules.vtkFiltersCore import vtkCleanPolyData, vtkFeatureEdges
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, make_amr, run, VALID
+from test_decomposition import make_amr, run, VALID
 
 
 def non_manifold_edges(poly):
@@ -74,6 +74,27 @@ def test_hand_built():
     check_mesh(f.GetOutput(), "density", 1, 3.3, 0.01, lo, hi)
 
 
+def test_a_position_set_places_the_slice_there():
+    """UseDomainCentre is on by default, yet SetPosition alone moves the slice; UseDomainCentreOn
+    goes back to the centre."""
+    amr = make_amr(VALID)
+    lo, hi = (1.0, 2.0, 3.0), (5.0, 6.0, 7.0)
+    f = samrvis.vtkSAMRHeightField()
+    f.SetInputData(amr)
+    f.SetAxis(1)
+    f.SetScaleFactor(0.01)
+    f.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, "density")
+    f.SetPosition(3.3)
+    assert not f.GetUseDomainCentre()
+    ok, err = run(f)
+    assert ok, err
+    check_mesh(f.GetOutput(), "density", 1, 3.3, 0.01, lo, hi)
+    f.UseDomainCentreOn()
+    ok, err = run(f)
+    assert ok, err
+    check_mesh(f.GetOutput(), "density", 1, 0.5 * (lo[1] + hi[1]), 0.01, lo, hi)
+
+
 def test_errors():
     f = samrvis.vtkSAMRHeightField()
     f.SetInputData(make_amr(VALID))
@@ -90,12 +111,9 @@ def test_errors():
     assert ok, err
 
 
-@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
-def test_dataset(name, rel, make_reader, arrays):
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+def test_dataset(dataset):
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
     reader.Update()
     amr = reader.GetOutputDataObject(0)
     bb = [0.0] * 6

@@ -13,7 +13,7 @@ from vtkmodules.vtkCommonDataModel import vtkDataObject
 
 import samrvis
 
-from test_decomposition import DATA_DIR, DATASETS, VALID, make_amr, read_dataset, run, scale_in_place
+from test_decomposition import VALID, make_amr, run, scale_in_place
 
 
 def polygon_areas(poly):
@@ -160,6 +160,31 @@ def test_hand_built_cell_and_point():
     assert f.GetOutput().GetCellData().GetArray("temperature") is None
 
 
+def test_an_origin_set_places_the_plane_there():
+    """UseDomainCentre is on by default, yet SetOrigin alone moves the plane (it used to be
+    ignored until UseDomainCentreOff); UseDomainCentreOn goes back to the centre."""
+    amr = make_amr(VALID)
+    b = domain_bounds(amr)
+    f = samrvis.vtkSAMRSlice()
+    f.SetInputData(amr)
+
+    def heights():
+        ok, err = run(f)
+        assert ok, err
+        pts = f.GetOutput().GetPoints()
+        assert pts is not None and pts.GetNumberOfPoints() > 0
+        return {round(pts.GetPoint(i)[2], 12) for i in range(pts.GetNumberOfPoints())}
+
+    assert heights() == {round(0.5 * (b[4] + b[5]), 12)}
+    f.SetOrigin(0.0, 0.0, 4.4)  # through level 1, not the centre
+    assert not f.GetUseDomainCentre()
+    assert heights() == {4.4}
+    f.SetOrigin([0.0, 0.0, 3.2])
+    assert heights() == {3.2}
+    f.UseDomainCentreOn()
+    assert heights() == {round(0.5 * (b[4] + b[5]), 12)}
+
+
 def test_errors():
     amr = make_amr(VALID)
     f = samrvis.vtkSAMRSlice()
@@ -177,12 +202,9 @@ def test_errors():
     assert ok, err
 
 
-@pytest.mark.parametrize("name, rel, make_reader, arrays", DATASETS, ids=[d[0] for d in DATASETS])
-def test_dataset(name, rel, make_reader, arrays):
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    reader = make_reader(path)
+def test_dataset(dataset):
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
     reader.Update()
     amr = reader.GetOutputDataObject(0)
     b = domain_bounds(amr)
@@ -228,11 +250,11 @@ def test_dataset(name, rel, make_reader, arrays):
     assert f.GetOutput().GetCellData().GetArray("level").GetRange()[1] == 0
 
 
-def test_a_modified_input_is_sliced_again():
+def test_a_modified_input_is_sliced_again(datasets):
     # The filter keeps its converted input between executions (a moved plane reuses it);
     # changing the input's data must show in the next slice.
-    _, amr = read_dataset(2)  # changed in place below; the reader is not rerun
-    name = DATASETS[2][3][0]
+    _, amr = datasets["chombo"].read()  # changed in place below; the reader is not rerun
+    name = datasets["chombo"].arrays[0]
     f = samrvis.vtkSAMRSlice()
     f.SetInputData(amr)
     f.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, name)

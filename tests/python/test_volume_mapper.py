@@ -23,7 +23,6 @@ import vtkmodules.vtkRenderingVolumeOpenGL2  # noqa: F401
 import samrvis
 
 from test_contour import quantile
-from test_decomposition import DATA_DIR, DATASETS
 
 SIZE = 96
 
@@ -80,16 +79,6 @@ def grab(win):
     return [arr.GetTuple(i)[:3] for i in range(arr.GetNumberOfTuples())]
 
 
-def reader_or_skip(index):
-    """A reader of DATASETS[index] (not updated) and the data set's arrays; skips the test if
-    the data set is missing."""
-    _, rel, make_reader, arrays = DATASETS[index]
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    return make_reader(path), arrays
-
-
 def windowless(mapper, vol, cam):
     """The RGBA pixels of the mapper's windowless image of `vol` seen by `cam`."""
     img = vtkImageData()
@@ -98,17 +87,9 @@ def windowless(mapper, vol, cam):
     return [arr.GetTuple(i) for i in range(arr.GetNumberOfTuples())]
 
 
-def dataset_params():
-    return [pytest.param(d, id=d[0]) for d in DATASETS]
-
-
-@pytest.mark.parametrize("d", dataset_params())
-def test_every_dataset_renders_in_a_scene(d):
-    name, rel, make_reader, arrays = d
-    path = DATA_DIR / rel
-    if not path.exists():
-        pytest.skip(f"data set {path} is missing")
-    vol, mapper, _ = volume_for(make_reader(path), arrays[0])
+def test_every_dataset_renders_in_a_scene(dataset):
+    name, arrays = dataset.name, dataset.arrays
+    vol, mapper, _ = volume_for(dataset.reader(), arrays[0])
     ren, win = scene(vol)
     pixels = grab(win)
     lit = sum(1 for p in pixels if max(p) > 8)
@@ -127,8 +108,8 @@ def test_every_dataset_renders_in_a_scene(d):
 
 
 @pytest.mark.parametrize("use_gpu", [False, True], ids=["cpu", "gpu"])
-def test_opaque_geometry_occludes_and_intermixes(use_gpu):
-    reader, arrays = reader_or_skip(2)  # Chombo: a cube [0, 8]^3
+def test_opaque_geometry_occludes_and_intermixes(use_gpu, datasets):
+    reader, arrays = datasets["chombo"].reader(), datasets["chombo"].arrays  # Chombo: a cube [0, 8]^3
     vol, mapper, b = volume_for(reader, arrays[0])
     mapper.SetUseGPU(use_gpu)
     ren, win = scene(vol)
@@ -179,8 +160,8 @@ def test_opaque_geometry_occludes_and_intermixes(use_gpu):
     assert all(p[0] > q[0] for p, q in zip(mid, plain_mid)), "the plane behind shows through"
 
 
-def test_errors_are_reported_not_fatal():
-    reader, arrays = reader_or_skip(2)
+def test_errors_are_reported_not_fatal(datasets):
+    reader, arrays = datasets["chombo"].reader(), datasets["chombo"].arrays
     vol, mapper, _ = volume_for(reader, arrays[0])
     img = vtkImageData()
     from vtkmodules.vtkRenderingCore import vtkCamera
@@ -190,10 +171,10 @@ def test_errors_are_reported_not_fatal():
     assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 0
 
 
-def test_interpolation_type_selects_nearest_or_resampled_linear():
+def test_interpolation_type_selects_nearest_or_resampled_linear(datasets):
     """Cell data: nearest per cell by default; linear renders what vtkSAMRCellToPoint's
     resampled point data renders, pixel for pixel."""
-    reader, arrays = reader_or_skip(2)  # Chombo, cell data
+    reader, arrays = datasets["chombo"].reader(), datasets["chombo"].arrays  # Chombo, cell data
     vol, mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(vol)
     cam = ren.GetActiveCamera()
@@ -227,10 +208,10 @@ def test_interpolation_type_selects_nearest_or_resampled_linear():
     assert windowless(point_mapper, point_vol, cam) == linear
 
 
-def test_gpu_frames_match_the_cpu():
+def test_gpu_frames_match_the_cpu(datasets):
     """UseGPU renders through wgpu (lavapipe on machines without a GPU): the same image as the
     CPU raycaster up to f32 rounding, and the mapper says where the frame ran."""
-    reader, arrays = reader_or_skip(2)  # Chombo
+    reader, arrays = datasets["chombo"].reader(), datasets["chombo"].arrays  # Chombo
     vol, mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(vol)
     cam = ren.GetActiveCamera()
@@ -246,11 +227,11 @@ def test_gpu_frames_match_the_cpu():
     assert sum(1 for p in gpu if p[3] > 0) > 0.05 * len(gpu)
 
 
-def test_a_kept_mapper_follows_the_array_selected():
+def test_a_kept_mapper_follows_the_array_selected(datasets):
     # The mapper converts only the array it renders and keeps it across frames: selecting
     # another must convert again and give what a fresh mapper gives (Enzo: Density and
     # Temperature, cell arrays with ranges twenty orders of magnitude apart).
-    reader, arrays = reader_or_skip(0)
+    reader, arrays = datasets["enzo"].reader(), datasets["enzo"].arrays
     kept, kept_mapper, _ = volume_for(reader, arrays[0])
     ren, _ = scene(kept)
     cam = ren.GetActiveCamera()

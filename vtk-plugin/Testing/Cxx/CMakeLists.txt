@@ -1,57 +1,23 @@
 # C++ tests of samrvis::SAMR. Each data-set test skips (return code 125) when
 # SAMRVIS_DATA_DIR or its data set is missing.
-set(DecompositionEnzo_ARGS enzo)
-set(DecompositionAMReX_ARGS amrex)
-set(DecompositionChombo_ARGS chombo)
-set(DecompositionSyntheticBox_ARGS synthetic)
-set(SliceEnzo_ARGS enzo)
-set(SliceAMReX_ARGS amrex)
-set(SliceChombo_ARGS chombo)
-set(SliceSyntheticBox_ARGS synthetic)
-set(CellToPointEnzo_ARGS enzo)
-set(CellToPointAMReX_ARGS amrex)
-set(CellToPointChombo_ARGS chombo)
-set(CellToPointSyntheticBox_ARGS synthetic)
-set(HeightFieldEnzo_ARGS enzo)
-set(HeightFieldAMReX_ARGS amrex)
-set(HeightFieldChombo_ARGS chombo)
-set(HeightFieldSyntheticBox_ARGS synthetic)
-set(ContourEnzo_ARGS enzo)
-set(ContourAMReX_ARGS amrex)
-set(ContourChombo_ARGS chombo)
-set(ContourSyntheticBox_ARGS synthetic)
-set(VolumeMapperEnzo_ARGS enzo)
-set(VolumeMapperAMReX_ARGS amrex)
-set(VolumeMapperChombo_ARGS chombo)
-set(VolumeMapperSyntheticBox_ARGS synthetic)
+# The data sets, as CMake test-name suffix and argument (the table is SAMRTestUtilities'
+# DataSets()); every filter's data test runs on each.
+set(samr_datasets Enzo=enzo AMReX=amrex Chombo=chombo SyntheticBox=synthetic)
+set(samr_data_tests)
+foreach (filter IN ITEMS Decomposition Slice CellToPoint HeightField Contour VolumeMapper)
+  foreach (dataset IN LISTS samr_datasets)
+    string(REPLACE "=" ";" dataset "${dataset}")
+    list(GET dataset 0 suffix)
+    list(GET dataset 1 argument)
+    set("${filter}${suffix}_ARGS" "${argument}")
+    list(APPEND samr_data_tests "${filter}${suffix},TestSAMR${filter}Data.cxx")
+  endforeach ()
+endforeach ()
 
 vtk_add_test_cxx(vtkSAMRCxxTests tests
   NO_DATA NO_VALID NO_OUTPUT
   TestSAMRDecomposition.cxx
-  DecompositionEnzo,TestSAMRDecompositionData.cxx
-  DecompositionAMReX,TestSAMRDecompositionData.cxx
-  DecompositionChombo,TestSAMRDecompositionData.cxx
-  DecompositionSyntheticBox,TestSAMRDecompositionData.cxx
-  SliceEnzo,TestSAMRSliceData.cxx
-  SliceAMReX,TestSAMRSliceData.cxx
-  SliceChombo,TestSAMRSliceData.cxx
-  SliceSyntheticBox,TestSAMRSliceData.cxx
-  CellToPointEnzo,TestSAMRCellToPointData.cxx
-  CellToPointAMReX,TestSAMRCellToPointData.cxx
-  CellToPointChombo,TestSAMRCellToPointData.cxx
-  CellToPointSyntheticBox,TestSAMRCellToPointData.cxx
-  HeightFieldEnzo,TestSAMRHeightFieldData.cxx
-  HeightFieldAMReX,TestSAMRHeightFieldData.cxx
-  HeightFieldChombo,TestSAMRHeightFieldData.cxx
-  HeightFieldSyntheticBox,TestSAMRHeightFieldData.cxx
-  ContourEnzo,TestSAMRContourData.cxx
-  ContourAMReX,TestSAMRContourData.cxx
-  ContourChombo,TestSAMRContourData.cxx
-  ContourSyntheticBox,TestSAMRContourData.cxx
-  VolumeMapperEnzo,TestSAMRVolumeMapperData.cxx
-  VolumeMapperAMReX,TestSAMRVolumeMapperData.cxx
-  VolumeMapperChombo,TestSAMRVolumeMapperData.cxx
-  VolumeMapperSyntheticBox,TestSAMRVolumeMapperData.cxx)
+  ${samr_data_tests})
 list(REMOVE_DUPLICATES tests)
 vtk_test_cxx_executable(vtkSAMRCxxTests tests
   SAMRTestUtilities.cxx)

@@ -247,57 +247,82 @@ std::string CheckDecomposition(
 }
 
 
+const std::vector<DataSet>& DataSets()
+{
+  static const std::vector<DataSet> table = {
+    { "enzo", "enzo_moving7/DD0010/moving7_0010.hierarchy", "", DataSet::Enzo, "Density",
+      { "Density", "Temperature", "x-velocity" } },
+    { "amrex", "amrex_advection_amrcore_3d/plt00000", "Header", DataSet::AMReX, "phi",
+      { "phi" } },
+    { "chombo", "chombo3d/chombo3d_v1.1.vthb", "", DataSet::VTKAMR, "phi", { "phi" } },
+    { "synthetic", "vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb", "",
+      DataSet::VTKAMR, "TestX", { "TestX", "Fractal Volume Fraction" } },
+  };
+  return table;
+}
+
+const DataSet* FindDataSet(const std::string& name)
+{
+  for (const DataSet& d : DataSets())
+  {
+    if (d.Name == name)
+    {
+      return &d;
+    }
+  }
+  return nullptr;
+}
+
+vtkSmartPointer<vtkAlgorithm> OpenDataSet(const DataSet& d, const std::string& dir)
+{
+  const std::string path = dir + "/" + d.Path;
+  if (!vtksys::SystemTools::FileExists(d.ProbeFile.empty() ? path : path + "/" + d.ProbeFile))
+  {
+    return nullptr;
+  }
+  switch (d.Reader)
+  {
+    case DataSet::Enzo:
+    {
+      vtkNew<vtkAMREnzoReader> r;
+      r->SetFileName(path.c_str());
+      r->SetMaxLevel(100);
+      r->UpdateInformation();
+      r->GetCellDataArraySelection()->EnableAllArrays();
+      return vtkSmartPointer<vtkAlgorithm>(r.Get());
+    }
+    case DataSet::AMReX:
+    {
+      vtkNew<vtkAMReXGridReader> r;
+      r->SetFileName(path.c_str());
+      r->SetMaxLevel(100);
+      r->UpdateInformation();
+      r->GetCellDataArraySelection()->EnableAllArrays();
+      return vtkSmartPointer<vtkAlgorithm>(r.Get());
+    }
+    case DataSet::VTKAMR:
+    {
+      vtkNew<vtkXMLUniformGridAMRReader> r;
+      r->SetFileName(path.c_str());
+      r->SetMaximumLevelsToReadByDefault(0);
+      return vtkSmartPointer<vtkAlgorithm>(r.Get());
+    }
+  }
+  return nullptr;
+}
+
 vtkSmartPointer<vtkAlgorithm> OpenDataSet(const std::string& which, const std::string& dir,
   std::string& path, std::string& array, bool& known)
 {
-  known = true;
-  if (which == "enzo")
+  const DataSet* d = FindDataSet(which);
+  known = d != nullptr;
+  if (!d)
   {
-    path = dir + "/enzo_moving7/DD0010/moving7_0010.hierarchy";
-    array = "Density";
-    if (!vtksys::SystemTools::FileExists(path))
-    {
-      return nullptr;
-    }
-    vtkNew<vtkAMREnzoReader> r;
-    r->SetFileName(path.c_str());
-    r->SetMaxLevel(100);
-    r->UpdateInformation();
-    r->GetCellDataArraySelection()->EnableAllArrays();
-    return vtkSmartPointer<vtkAlgorithm>(r.Get());
+    return nullptr;
   }
-  if (which == "amrex")
-  {
-    path = dir + "/amrex_advection_amrcore_3d/plt00000";
-    array = "phi";
-    if (!vtksys::SystemTools::FileExists(path + "/Header"))
-    {
-      return nullptr;
-    }
-    vtkNew<vtkAMReXGridReader> r;
-    r->SetFileName(path.c_str());
-    r->SetMaxLevel(100);
-    r->UpdateInformation();
-    r->GetCellDataArraySelection()->EnableAllArrays();
-    return vtkSmartPointer<vtkAlgorithm>(r.Get());
-  }
-  if (which == "chombo" || which == "synthetic")
-  {
-    path = which == "chombo"
-      ? dir + "/chombo3d/chombo3d_v1.1.vthb"
-      : dir + "/vtk_hierarchicalbox_synthetic/HierarchicalBoxDataset.v1.1.vthb";
-    array = which == "chombo" ? "phi" : "TestX";
-    if (!vtksys::SystemTools::FileExists(path))
-    {
-      return nullptr;
-    }
-    vtkNew<vtkXMLUniformGridAMRReader> r;
-    r->SetFileName(path.c_str());
-    r->SetMaximumLevelsToReadByDefault(0);
-    return vtkSmartPointer<vtkAlgorithm>(r.Get());
-  }
-  known = false;
-  return nullptr;
+  path = dir + "/" + d->Path;
+  array = d->Array;
+  return OpenDataSet(*d, dir);
 }
 
 double PolygonArea(vtkPolyData* pd)
@@ -330,11 +355,17 @@ double PolygonArea(vtkPolyData* pd)
 
 //------------------------------------------------------------------------------
 int OpenFromArguments(int argc, char* argv[], const char* test,
-  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array)
+  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array,
+  std::vector<std::string>* arrays)
 {
   if (argc < 2)
   {
-    std::cerr << "usage: " << test << " enzo|amrex|chombo|synthetic" << std::endl;
+    std::cerr << "usage: " << test << " <data set>: one of";
+    for (const DataSet& d : DataSets())
+    {
+      std::cerr << " " << d.Name;
+    }
+    std::cerr << std::endl;
     return EXIT_FAILURE;
   }
   const std::string dir = SAMRVIS_DATA_DIR;
@@ -349,6 +380,10 @@ int OpenFromArguments(int argc, char* argv[], const char* test,
   {
     std::cerr << "unknown data set '" << argv[1] << "'" << std::endl;
     return EXIT_FAILURE;
+  }
+  if (arrays)
+  {
+    *arrays = FindDataSet(argv[1])->Arrays;
   }
   if (!reader)
   {

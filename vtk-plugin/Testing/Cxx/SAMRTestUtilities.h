@@ -5,6 +5,7 @@
 #include "vtkSmartPointer.h"
 
 #include <string>
+#include <vector>
 
 class vtkAlgorithm;
 class vtkOverlappingAMR;
@@ -27,6 +28,33 @@ void DomainBounds(vtkOverlappingAMR* amr, double bounds[6]);
 std::string CheckDecomposition(
   vtkPolyData* pd, vtkOverlappingAMR* amr, bool leaves, int maxLevel, int* numBlocks = nullptr);
 
+/// One of the shared data sets of SAMRVIS_DATA_DIR: the tests' only table of them.
+struct DataSet
+{
+  enum Format
+  {
+    Enzo,   ///< vtkAMREnzoReader
+    AMReX,  ///< vtkAMReXGridReader
+    VTKAMR, ///< vtkXMLUniformGridAMRReader (.vthb)
+  };
+  std::string Name;                // the tests' argument: enzo | amrex | chombo | synthetic
+  std::string Path;                // relative to the data folder
+  std::string ProbeFile;           // relative to Path ("" for Path itself): present if the data are
+  Format Reader;                   // which VTK 9.1 reader opens it
+  std::string Array;               // a cell array the tests use
+  std::vector<std::string> Arrays; // cell arrays that must reach the samr core
+};
+
+/// The data-set table.
+const std::vector<DataSet>& DataSets();
+
+/// The entry of DataSets() called `name`, or null.
+const DataSet* FindDataSet(const std::string& name);
+
+/// A VTK 9.1 reader of `d` under `dir`, set to load all levels and arrays (not updated);
+/// null if the data set is missing.
+vtkSmartPointer<vtkAlgorithm> OpenDataSet(const DataSet& d, const std::string& dir);
+
 /// A VTK 9.1 reader, set to load all levels and arrays, for one of the shared data sets
 /// (enzo | amrex | chombo | synthetic) under `dir`. `path` receives the file; `array` a cell
 /// array of the data set. Returns null if the data set is missing; `known` is false for an
@@ -36,9 +64,11 @@ vtkSmartPointer<vtkAlgorithm> OpenDataSet(const std::string& which, const std::s
 
 /// The data-set tests' common start: argv[1] names the data set, opened from
 /// SAMRVIS_DATA_DIR. Returns -1 to go on (with `reader` updated), else the exit code:
-/// EXIT_FAILURE for a bad argument, 125 (skip) when the data are missing.
+/// EXIT_FAILURE for a bad argument, 125 (skip) when the data are missing. `arrays`, when
+/// given, receives the data set's Arrays.
 int OpenFromArguments(int argc, char* argv[], const char* test,
-  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array);
+  vtkSmartPointer<vtkAlgorithm>& reader, std::string& path, std::string& array,
+  std::vector<std::string>* arrays = nullptr);
 
 /// Updates `filter`; false if it failed or reported an error. `error` receives the messages
 /// of the filter and of its executive.

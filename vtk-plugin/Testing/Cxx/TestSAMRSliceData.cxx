@@ -15,6 +15,7 @@
 #include "vtkOverlappingAMR.h"
 #include "vtkPolyData.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
@@ -78,6 +79,41 @@ int TestSAMRSliceData(int argc, char* argv[])
     {
       std::cerr << "FAILED: axis " << axis << ": missing or short cell arrays" << std::endl;
       ++failures;
+    }
+  }
+
+  // An origin set places the plane there (UseDomainCentre is on by default); switching
+  // UseDomainCentre back on returns to the centre.
+  {
+    const double z = b[4] + 0.3 * (b[5] - b[4]);
+    const double centre = 0.5 * (b[4] + b[5]);
+    slice->SetNormal(0, 0, 1);
+    slice->SetOrigin(b[0], b[2], z);
+    for (const double want : { z, centre })
+    {
+      if (want == centre)
+      {
+        slice->UseDomainCentreOn();
+      }
+      if (!samrtest::Execute(slice, error))
+      {
+        std::cerr << "FAILED: plane at z = " << want << ": " << error << std::endl;
+        ++failures;
+        continue;
+      }
+      vtkPolyData* pd = slice->GetOutput();
+      double worst = pd->GetNumberOfPoints() == 0 ? 1.0 : 0.0;
+      for (vtkIdType p = 0; p < pd->GetNumberOfPoints(); ++p)
+      {
+        worst = std::max(worst, std::abs(pd->GetPoint(p)[2] - want));
+      }
+      // Some readers keep the AMR bounds (and so the domain centre) in float precision.
+      if (worst > 1e-6 * (b[5] - b[4]))
+      {
+        std::cerr << "FAILED: the plane asked at z = " << want << " is off by " << worst
+                  << " (UseDomainCentre " << slice->GetUseDomainCentre() << ")" << std::endl;
+        ++failures;
+      }
     }
   }
 
