@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The demo: runs samrvis on the embedded Enzo dataset (tests/data/enzo_moving7, 8 levels) and
 # writes to out/: the kd block decomposition, a slice through the collapsing core, a height
-# field over it and a crack-free isosurface, each as .vtp plus a .png picture, and a volume
-# rendering (.png).
+# field over it and a crack-free isosurface, each as .vtp plus a .png picture with a colour
+# legend, and a volume rendering (.png): the density, smooth (trilinear through the C0 vertex
+# resampling) on a log colour scale (it spans 7 decades).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -16,5 +17,6 @@ run slice "$data" --array Temperature --origin 0.75 0.75 0.75 --normal 0 0 1 \
 run height "$data" --array Temperature --axis 2 --position 0.75 --scale 2e-5 \
   -o out/height.vtp --png out/height.png
 run contour "$data" --array Density --iso 1e-24 --smooth -o out/contour.vtp --png out/contour.png
-run render "$data" --array Temperature --range 100 10000 --zoom 1.5 -o out/render.png
+run render "$data" --array Density --log --smooth --zoom 1.5 --unit-distance 0.03 \
+  --background 0.05 0.05 0.08 -o out/render.png
 ls -l out

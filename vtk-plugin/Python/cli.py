@@ -5,6 +5,7 @@ and all levels and arrays are loaded: VTK's AMR readers load only level 0 by def
 """
 
 import argparse
+import math
 import os
 import sys
 
@@ -129,14 +130,17 @@ def write_polydata(poly, path):
         raise CliError(f"{path}: could not write the output file")
 
 
-def write_picture(ren, path, size):
-    """Renders `ren` offscreen and writes it as a PNG."""
+def write_picture(ren, path, size, legend=None):
+    """Renders `ren` (and the `legend` renderer beside it, if any) offscreen and writes it as
+    a PNG."""
     vtk = _vtk()
     ren.ResetCameraClippingRange()
     win = vtk.vtkRenderWindow()
     win.SetOffScreenRendering(1)
     win.SetSize(*size)
     win.AddRenderer(ren)
+    if legend is not None:
+        win.AddRenderer(legend)
     win.Render()
     grab = vtk.vtkWindowToImageFilter()
     grab.SetInput(win)
@@ -181,10 +185,90 @@ def render_png(poly, path, array="level", size=(800, 600), wireframe_edges=True)
     write_picture(ren, path, size)
 
 
-def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
+def use_log_scale(lo, hi, requested):
+    """Whether a colour scale over [lo, hi] is logarithmic: as `requested` (True: --log, False:
+    --linear), else automatically for positive values spanning more than 3 decades. A log
+    scale needs positive values."""
+    positive = lo > 0 and hi > lo
+    if requested is None:
+        return positive and hi / lo > 1e3
+    if requested and not positive:
+        raise CliError(f"--log needs positive values; the range is {lo:g} .. {hi:g}")
+    return requested
+
+
+def scale_choice(args):
+    """--log / --linear as use_log_scale's `requested` (None: automatic)."""
+    if getattr(args, "log", False):
+        return True
+    if getattr(args, "linear", False):
+        return False
+    return None
+
+
+def _label_format(lo, hi, log):
+    if log or max(abs(lo), abs(hi)) >= 1e4 or 0 < max(abs(lo), abs(hi)) < 1e-2:
+        return "%.2g"
+    return "%.3g"
+
+
+def scalar_bar(lut, title, log=False, integers=False):
+    """A vertical colour legend for `lut`, at the right edge of the picture."""
+    vtk = _vtk()
+    bar = vtk.vtkScalarBarActor()
+    bar.SetLookupTable(lut)
+    bar.SetTitle(title)
+    bar.SetOrientationToVertical()
+    bar.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+    bar.GetPositionCoordinate().SetValue(0.1, 0.08)
+    bar.SetWidth(0.85)
+    bar.SetHeight(0.84)
+    bar.SetBarRatio(0.3)
+    lo, hi = lut.GetTableRange()
+    if integers:
+        # One band per value (the table spans lo - 0.5 .. hi + 0.5), named at its middle.
+        bar.SetNumberOfLabels(0)
+        for v in range(round(lo + 0.5), round(hi - 0.5) + 1):
+            lut.SetAnnotation(v, str(v))
+        bar.GetAnnotationTextProperty().SetColor(0.1, 0.1, 0.1)
+        bar.GetAnnotationTextProperty().ShadowOff()
+        bar.GetAnnotationTextProperty().ItalicOff()
+        bar.GetAnnotationTextProperty().SetFontSize(14)
+        bar.SetTextPositionToPrecedeScalarBar()
+    else:
+        bar.SetNumberOfLabels(5)
+        bar.SetLabelFormat(_label_format(lo, hi, log))
+    for tprop in (bar.GetTitleTextProperty(), bar.GetLabelTextProperty()):
+        tprop.SetColor(0.1, 0.1, 0.1)
+        tprop.ShadowOff()
+        tprop.ItalicOff()
+        tprop.BoldOff()
+    bar.UnconstrainedFontSizeOn()
+    bar.GetTitleTextProperty().SetFontSize(15)
+    bar.GetLabelTextProperty().SetFontSize(13)
+    return bar
+
+
+def legend_renderer(bar):
+    """A renderer for the right-hand strip of the picture that holds `bar`."""
+    vtk = _vtk()
+    legend = vtk.vtkRenderer()
+    legend.SetBackground(1, 1, 1)
+    legend.SetViewport(LEGEND_LEFT, 0.0, 1.0, 1.0)
+    legend.AddActor2D(bar)
+    return legend
+
+
+# Where the legend strip of a picture begins (normalised width).
+LEGEND_LEFT = 0.82
+
+
+def render_coloured(poly, path, array, view_normal=None, size=(800, 600), log=None, bar=True):
     """Offscreen picture of a polydata coloured by `array` (point or cell data) through a
-    vtkLookupTable over its range. With `view_normal` the camera looks along -view_normal;
-    otherwise it looks obliquely at the data."""
+    vtkLookupTable over its range, with a scalar bar (unless `bar` is false). The scale is
+    logarithmic as use_log_scale(range, `log`) says; an integer array `level` gets one colour
+    per level. With `view_normal` the camera looks along -view_normal; otherwise it looks
+    obliquely at the data."""
     vtk = _vtk()
     mapper = vtk.vtkPolyDataMapper()
     mapper.SetInputData(poly)
@@ -195,22 +279,33 @@ def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
         arr = poly.GetCellData().GetArray(array)
         if arr is not None:
             mapper.SetScalarModeToUseCellFieldData()
+    ren = vtk.vtkRenderer()
+    ren.SetBackground(1, 1, 1)
+    legend = None
     if arr is not None:
         mapper.SelectColorArray(array)
         lo, hi = arr.GetRange()
+        integers = array == "level" and arr.GetDataType() in (vtk.VTK_INT, vtk.VTK_UNSIGNED_INT)
+        logscale = not integers and use_log_scale(lo, hi, log)
         lut = vtk.vtkLookupTable()
         lut.SetHueRange(0.66, 0.0)
+        if integers:
+            lut.SetNumberOfTableValues(int(hi - lo + 1))
+            lo, hi = lo - 0.5, hi + 0.5
+        elif logscale:
+            lut.SetScaleToLog10()
         lut.SetTableRange(lo, hi if hi > lo else lo + 1.0)
         lut.Build()
         mapper.SetLookupTable(lut)
-        mapper.SetScalarRange(lut.GetTableRange())
+        mapper.UseLookupTableScalarRangeOn()
         mapper.ScalarVisibilityOn()
+        if bar:
+            legend = legend_renderer(scalar_bar(lut, array + (" (log)" if logscale else ""), logscale, integers))
+            ren.SetViewport(0.0, 0.0, LEGEND_LEFT, 1.0)
     else:
         mapper.ScalarVisibilityOff()
     actor = vtk.vtkActor()
     actor.SetMapper(mapper)
-    ren = vtk.vtkRenderer()
-    ren.SetBackground(1, 1, 1)
     ren.AddActor(actor)
     ren.ResetCamera()
     cam = ren.GetActiveCamera()
@@ -228,7 +323,7 @@ def render_coloured(poly, path, array, view_normal=None, size=(800, 600)):
     else:
         cam.Azimuth(35)
         cam.Elevation(25)
-    write_picture(ren, path, size)
+    write_picture(ren, path, size, legend)
 
 
 def _select_array(vtk, flt, amr, name):
@@ -280,12 +375,12 @@ def cmd_slice(args):
 
     flt = samrvis.vtkSAMRSlice()
     if args.origin is not None:
-        flt.UseDomainCentreOff()
-        flt.SetOrigin(*args.origin)
+        flt.SetOrigin(*args.origin)  # turns UseDomainCentre off
     flt.SetNormal(*args.normal)
     return run_polydata_command(
         args, flt, "slice", "polygons",
-        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=args.normal),
+        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=args.normal,
+                                          log=scale_choice(args), bar=not args.no_scalar_bar),
     )
 
 
@@ -295,15 +390,15 @@ def cmd_height(args):
     flt = samrvis.vtkSAMRHeightField()
     flt.SetAxis(args.axis)
     if args.position is not None:
-        flt.UseDomainCentreOff()
-        flt.SetPosition(args.position)
+        flt.SetPosition(args.position)  # turns UseDomainCentre off
     flt.SetScaleFactor(args.scale)
     # Obliquely from above the slice, so that the heights show.
     view = [0.9, -1.2, 0.9]
     view[args.axis] = 1.0
     return run_polydata_command(
         args, flt, "height", "triangles",
-        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=view),
+        lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=view,
+                                          log=scale_choice(args), bar=not args.no_scalar_bar),
     )
 
 
@@ -317,16 +412,28 @@ def cmd_contour(args):
         flt.SetModeToSmooth()
     flt.SetReduction(not args.no_reduction)
     return run_polydata_command(
-        args, flt, "contour", "triangles", lambda poly, png: render_coloured(poly, png, "level")
+        args, flt, "contour", "triangles",
+        lambda poly, png: render_coloured(poly, png, "level", bar=not args.no_scalar_bar)
     )
+
+
+# The default transfer function: (fraction of the range, colour, opacity per unit distance).
+# Transparent at the low end, ramping through saturated colours to opaque at the high end.
+DEFAULT_TF = [
+    (0.0, (0.23, 0.30, 0.75), 0.0),
+    (0.25, (0.10, 0.60, 0.85), 0.08),
+    (0.5, (0.30, 0.75, 0.30), 0.25),
+    (0.75, (0.95, 0.55, 0.10), 0.6),
+    (1.0, (0.75, 0.05, 0.10), 1.0),
+]
 
 
 def parse_tf(spec, lo, hi):
     """Transfer function points `v:r,g,b,a` (value, colour, opacity per unit distance); the
-    default ramps from transparent blue at the low end to opaque yellow at the high end."""
+    default (DEFAULT_TF) ramps from transparent blue at the low end to opaque red at the high
+    end of [lo, hi]."""
     if not spec:
-        return [(lo, (0.1, 0.2, 1.0, 0.0)), (lo + 0.5 * (hi - lo), (0.9, 0.2, 0.3, 0.3)),
-                (hi, (1.0, 0.9, 0.1, 0.9))]
+        return [(lo + t * (hi - lo), (*c, a)) for t, c, a in DEFAULT_TF]
     points = []
     for item in spec:
         try:
@@ -356,10 +463,22 @@ def cmd_render(args):
     mapper.SetAdaptive(args.adaptive)
     mapper.SetTolerance(args.tolerance)
     mapper.SetUseGPU(args.gpu)
-    lo, hi = args.range if args.range else _array_range(amr, args.array)
+    # The colour range of the array the mapper renders (named, or the mapper's default).
+    array = mapper.GetArrayToRender()
+    lo, hi = args.range if args.range else _array_range(amr, array)
+    logscale = use_log_scale(lo, hi, scale_choice(args))
+    to_tf = None  # value -> transfer-function coordinate, where they differ
+    if logscale and not args.tf:
+        # The default transfer function spread evenly in log10 of the value: render log10 of
+        # the array (the mapper's transfer-function table is linear in what it renders).
+        logs = log10_of(reader, amr, array)  # kept: a port does not keep its algorithm alive
+        mapper.SetInputConnection(logs.GetOutputPort())
+        mapper.SelectScalarArray(f"log10({array})")
+        to_tf = math.log10
+    tf_lo, tf_hi = (lo, hi) if to_tf is None else (to_tf(lo), to_tf(hi))
     colour = vtk.vtkColorTransferFunction()
     opacity = vtk.vtkPiecewiseFunction()
-    for v, (r, g, b, a) in parse_tf(args.tf, lo, hi):
+    for v, (r, g, b, a) in parse_tf(args.tf, tf_lo, tf_hi):
         colour.AddRGBPoint(v, r, g, b)
         opacity.AddPoint(v, a)
     prop = vtk.vtkVolumeProperty()
@@ -418,6 +537,8 @@ def cmd_render(args):
     picture = vtk.vtkImageData()
     picture.SetDimensions(args.size[0], args.size[1], 1)
     picture.GetPointData().SetScalars(out)
+    if not args.no_scalar_bar:
+        draw_colour_bar(picture, colour, lo, hi, logscale, array, to_tf, args.background)
     writer = vtk.vtkPNGWriter()
     writer.SetFileName(args.output)
     writer.SetInputData(picture)
@@ -429,22 +550,36 @@ def cmd_render(args):
     return 0
 
 
+def log10_of(reader, amr, name):
+    """A vtkArrayCalculator adding log10 of array `name` (cell data if it is a cell array of
+    `amr`'s first block, else point data) as `log10(name)` to the reader's output."""
+    vtk = _vtk()
+    calc = vtk.vtkArrayCalculator()
+    calc.SetInputConnection(reader.GetOutputPort())
+    block = amr.GetDataSet(0, 0)
+    if block is not None and block.GetCellData().GetArray(name) is None:
+        calc.SetAttributeTypeToPointData()
+    else:
+        calc.SetAttributeTypeToCellData()
+    calc.AddScalarVariable("v", name, 0)  # any array name, even one the parser cannot read
+    calc.SetFunction("log10(v)")
+    calc.SetResultArrayName(f"log10({name})")
+    calc.SetResultArrayType(vtk.VTK_DOUBLE)
+    ErrorCatcher().watch(calc)
+    calc.Update()
+    return calc
+
+
 def _array_range(amr, name):
-    """Range of a cell or point array over all blocks (the first array when `name` is None)."""
+    """Range of the cell or point array `name` over all blocks."""
     lo, hi = float("inf"), float("-inf")
     for level in range(amr.GetNumberOfLevels()):
         for i in range(amr.GetNumberOfDataSets(level)):
             g = amr.GetDataSet(level, i)
-            if g is None:
+            if g is None or not name:
                 continue
             for attrs in (g.GetCellData(), g.GetPointData()):
-                arr = attrs.GetArray(name) if name else None
-                if arr is None and not name:
-                    for k in range(attrs.GetNumberOfArrays()):
-                        a = attrs.GetArray(k)
-                        if a is not None and a.GetName() != "vtkGhostType" and a.GetNumberOfComponents() == 1:
-                            arr = a
-                            break
+                arr = attrs.GetArray(name)
                 if arr is not None:
                     r = arr.GetRange()
                     lo, hi = min(lo, r[0]), max(hi, r[1])
@@ -452,6 +587,77 @@ def _array_range(amr, name):
     if not hi >= lo:
         raise CliError(f"no array {name or ''} to render")
     return (lo, hi if hi > lo else lo + 1.0)
+
+
+def _paste_text(picture, text, x, y, size, anchor_right=False, colour=(0.1, 0.1, 0.1)):
+    """Blends `text` in `colour` into the RGB `picture` with its lower left corner at (x, y),
+    or its lower right corner with `anchor_right`. Needs no window (FreeType alone)."""
+    vtk = _vtk()
+    tprop = vtk.vtkTextProperty()
+    tprop.SetFontSize(size)
+    tprop.SetColor(*colour)
+    image = vtk.vtkImageData()
+    dims = [0, 0]
+    if not vtk.vtkTextRenderer.GetInstance().RenderString(tprop, text, image, dims, 72):
+        return
+    w, h = picture.GetDimensions()[:2]
+    tw, th = image.GetDimensions()[:2]
+    if anchor_right:
+        x -= dims[0]
+    src = image.GetPointData().GetScalars()
+    dst = picture.GetPointData().GetScalars()
+    for ty in range(th):
+        py = y + ty
+        if not 0 <= py < h:
+            continue
+        for tx in range(tw):
+            px = x + tx
+            if not 0 <= px < w:
+                continue
+            r, g, b, a = src.GetTuple4(ty * tw + tx)
+            if a <= 0:
+                continue
+            k = py * w + px
+            bg = dst.GetTuple3(k)
+            t = a / 255.0
+            dst.SetTuple3(k, *(round(c * t + d * (1 - t)) for c, d in zip((r, g, b), bg)))
+
+
+def draw_colour_bar(picture, colour, lo, hi, log, title, to_tf=None, background=(1.0, 1.0, 1.0)):
+    """Draws the colour legend of `colour` over [lo, hi] (log10 spacing with `log`) at the
+    right edge of the RGB `picture`, with the range's end and middle values as labels where
+    the picture is big enough for them. `colour` is looked up at to_tf(value) if given; the
+    labels are dark on a light `background`, light on a dark one."""
+    w, h = picture.GetDimensions()[:2]
+    if w < 24 or h < 24:
+        return
+    bw = max(4, w // 40)
+    x1 = w - max(4, w // 30) - 1
+    x0 = x1 - bw
+    y0, y1 = int(0.12 * h), int(0.82 * h)
+    dst = picture.GetPointData().GetScalars()
+    rgb = [0.0, 0.0, 0.0]
+
+    def value(t):
+        return lo * (hi / lo) ** t if log else lo + t * (hi - lo)
+
+    for y in range(y0, y1 + 1):
+        t = (y - y0) / max(1, y1 - y0)
+        colour.GetColor(value(t) if to_tf is None else to_tf(value(t)), rgb)
+        for x in range(x0, x1 + 1):
+            edge = x in (x0, x1) or y in (y0, y1)
+            dst.SetTuple3(y * w + x, *((40, 40, 40) if edge else (round(255 * c) for c in rgb)))
+    if h < 120:
+        return
+    size = max(10, min(16, h // 30))
+    fmt = _label_format(lo, hi, log)
+    ink = (0.1, 0.1, 0.1) if sum(background) > 1.5 else (0.9, 0.9, 0.9)
+    for t in (0.0, 0.5, 1.0):
+        y = y0 + round(t * (y1 - y0)) - size // 2
+        _paste_text(picture, fmt % value(t), x0 - 4, y, size, anchor_right=True, colour=ink)
+    if title:
+        _paste_text(picture, title + (" (log)" if log else ""), x1, y1 + size // 2 + 4, size,
+                    anchor_right=True, colour=ink)
 
 
 def cmd_info(args):
@@ -482,6 +688,17 @@ def cmd_blocks(args):
     return 0
 
 
+def add_picture_options(p, log=True):
+    """The options of a command's pictures: the colour scale and the legend."""
+    if log:
+        scale = p.add_mutually_exclusive_group()
+        scale.add_argument("--log", action="store_true",
+                           help="logarithmic colour scale (default: automatic, for positive values "
+                                "spanning more than 3 decades)")
+        scale.add_argument("--linear", action="store_true", help="linear colour scale, always")
+    p.add_argument("--no-scalar-bar", action="store_true", help="no colour legend in the picture")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="samrvis", description="Visualise block-structured AMR data.")
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
@@ -509,6 +726,7 @@ def main(argv=None):
     p.add_argument("--array", help="array to carry (default: the first array found)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by the array")
+    add_picture_options(p)
     p.set_defaults(run=cmd_slice)
 
     p = sub.add_parser("height", help="write a height field over an axis-aligned slice as .vtp")
@@ -520,6 +738,7 @@ def main(argv=None):
     p.add_argument("--array", help="array to lift (default: the first array found)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by the array")
+    add_picture_options(p)
     p.set_defaults(run=cmd_height)
 
     p = sub.add_parser("contour", help="write crack-free isosurfaces as .vtp")
@@ -534,17 +753,20 @@ def main(argv=None):
                         "merge across cells (more triangles)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     p.add_argument("--png", help="also write a picture, coloured by level")
+    add_picture_options(p, log=False)
     p.set_defaults(run=cmd_contour)
 
     p = sub.add_parser("render", help="volume-render the hierarchy to a .png (no window needed)")
     p.add_argument("file")
     p.add_argument("-o", "--output", required=True, help="output .png file")
-    p.add_argument("--array", help="array to render (default: the first array found)")
+    p.add_argument("--array", help="array to render (default: the first scalar cell array on every "
+                   "block, by name; else the first point array)")
     p.add_argument("--size", type=int, nargs=2, default=[512, 512], metavar=("W", "H"))
     p.add_argument("--tf", nargs="+", metavar="V:R,G,B,A",
                    help="transfer function points (default: a ramp over the range)")
     p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"),
-                   help="value range of the default transfer function (default: the array range)")
+                   help="value range of the default transfer function and the legend (default: the "
+                        "array range)")
     p.add_argument("--unit-distance", type=float, default=0.0,
                    help="length the opacities refer to (default: 1/20 of the domain diagonal)")
     p.add_argument("--camera", type=float, nargs="+", metavar="X",
@@ -568,6 +790,7 @@ def main(argv=None):
     p.add_argument("--tolerance", type=float, default=3e-3, help="adaptive integration tolerance")
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
+    add_picture_options(p)
     p.set_defaults(run=cmd_render)
 
     args = parser.parse_args(argv)
