@@ -226,15 +226,16 @@ def scalar_bar(lut, title, log=False, integers=False):
     bar.SetBarRatio(0.3)
     lo, hi = lut.GetTableRange()
     if integers:
-        # One band per value (the table spans lo - 0.5 .. hi + 0.5), named at its middle.
+        # One swatch per value of the indexed table, named by its annotation.
         bar.SetNumberOfLabels(0)
-        for v in range(round(lo + 0.5), round(hi - 0.5) + 1):
-            lut.SetAnnotation(v, str(v))
-        bar.GetAnnotationTextProperty().SetColor(0.1, 0.1, 0.1)
-        bar.GetAnnotationTextProperty().ShadowOff()
-        bar.GetAnnotationTextProperty().ItalicOff()
-        bar.GetAnnotationTextProperty().SetFontSize(14)
-        bar.SetTextPositionToPrecedeScalarBar()
+        tprop = bar.GetAnnotationTextProperty()
+        tprop.SetColor(0.1, 0.1, 0.1)
+        tprop.ShadowOff()
+        tprop.ItalicOff()
+        tprop.SetFontSize(14)
+        bar.AnnotationTextScalingOff()
+        bar.GetPositionCoordinate().SetValue(0.45, 0.08)
+        bar.SetWidth(0.5)
     else:
         bar.SetNumberOfLabels(5)
         bar.SetLabelFormat(_label_format(lo, hi, log))
@@ -290,8 +291,11 @@ def render_coloured(poly, path, array, view_normal=None, size=(800, 600), log=No
         lut = vtk.vtkLookupTable()
         lut.SetHueRange(0.66, 0.0)
         if integers:
+            # Indexed: one colour per value, each annotated (the legend lists them).
             lut.SetNumberOfTableValues(int(hi - lo + 1))
-            lo, hi = lo - 0.5, hi + 0.5
+            lut.IndexedLookupOn()
+            for v in range(int(lo), int(hi) + 1):
+                lut.SetAnnotation(vtk.vtkVariant(v), str(v))
         elif logscale:
             lut.SetScaleToLog10()
         lut.SetTableRange(lo, hi if hi > lo else lo + 1.0)
