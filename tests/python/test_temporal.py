@@ -15,7 +15,8 @@ from vtkmodules.vtkIOAMR import vtkAMReXGridReader  # noqa: F401 (registers the 
 import samrvis
 from samrvis import cli
 from test_contour import edge_report
-from test_decomposition import DATA_DIR, run
+from conftest import DATA_DIR
+from test_decomposition import run
 from test_slice import domain_bounds
 
 SERIES = DATA_DIR / "amrex_advection_amrcore_3d"
