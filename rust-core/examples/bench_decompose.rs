@@ -3,9 +3,9 @@
 
 use std::time::Instant;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::{leaf_blocks_per_patch, KdTree};
-use samr::synth::{generate_builder, SynthParams};
+use samr::regrid::ClusterParams;
+use samr::synthetic::{generate_builder, SynthParams};
 
 fn main() -> Result<(), samr::Error> {
     let p = SynthParams {

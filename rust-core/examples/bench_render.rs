@@ -1,6 +1,6 @@
 //! Benchmark (not a test): 512² frames of the CPU raycaster (thesis 5.5) on generated
 //! hierarchies and on hierarchies with the box layouts of the shared datasets (levels and boxes
-//! read from their `vtk_inspect.txt`, field [`samr::synth::analytic`] over the domain, since
+//! read from their `vtk_inspect.txt`, field [`samr::synthetic::analytic`] over the domain, since
 //! the crate has no file readers). Fixed and adaptive integration, cell and vertex data, with
 //! and without a 1-pixel LOD cut.
 //!

@@ -23,7 +23,7 @@ fn main() -> Result<(), Error> {
     let wanted = |name: &str| only.as_deref().is_none_or(|o| name.starts_with(o));
     let mut inputs: Vec<(String, Arc<Hierarchy>)> = Vec::new();
     if wanted("test") {
-        for (i, h) in samr::synth::test_set()?.into_iter().enumerate() {
+        for (i, h) in samr::synthetic::test_set()?.into_iter().enumerate() {
             inputs.push((format!("test set #{i}"), h));
         }
     }

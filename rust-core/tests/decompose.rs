@@ -4,10 +4,10 @@ use std::sync::Arc;
 
 use samr::decompose::{classify_vertex, KdTree, NodeKind, VertexKind};
 use samr::model::{Hierarchy, IndexBox};
-use samr::synth::Rng;
+use samr::synthetic::Rng;
 
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
-    samr::synth::test_set().expect("generated hierarchies are valid")
+    samr::synthetic::test_set().expect("generated hierarchies are valid")
 }
 
 /// Finest level ≤ max_level whose patches contain finest-lattice cell `c` (brute force).

@@ -15,7 +15,7 @@ use samr::render::{
     render, render_with_stops, Camera, Classification, Image, Integration, RenderParams,
     TransferFunction,
 };
-use samr::synth::test_set;
+use samr::synthetic::test_set;
 
 mod common;
 use common::ramp_tf;

@@ -10,13 +10,13 @@ use samr::heightfield::{height_field, height_field_with, HeightData, HeightMesh}
 use samr::interp::Sampler;
 use samr::model::Hierarchy;
 use samr::slice::slice;
-use samr::synth::{analytic, Rng};
+use samr::synthetic::{analytic, Rng};
 
 mod common;
 use common::{cross, length, sub};
 
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
-    samr::synth::test_set()
+    samr::synthetic::test_set()
         .expect("generated hierarchies are valid")
         .into_iter()
         .map(|h| {

@@ -8,11 +8,11 @@ use std::time::Instant;
 use samr::decompose::{classify_vertex, KdTree, NodeKind, VertexKind};
 use samr::interp::{cell_to_vertex, Sampler};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::synth::Rng;
+use samr::synthetic::Rng;
 
 /// The generator setup of the decompose tests: ratios 2, 4 and mixed, 2–4 refinements.
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
-    samr::synth::test_set().expect("generated hierarchies are valid")
+    samr::synthetic::test_set().expect("generated hierarchies are valid")
 }
 
 fn phys(h: &Hierarchy, f: [f64; 3]) -> [f64; 3] {

@@ -16,7 +16,7 @@ use common::{cross, dot, sub};
 
 /// The generator setup of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<Arc<Hierarchy>> {
-    samr::synth::test_set().expect("generated hierarchies are valid")
+    samr::synthetic::test_set().expect("generated hierarchies are valid")
 }
 
 const CENTRE: [f64; 3] = [0.4713, 0.5221, 0.4897];

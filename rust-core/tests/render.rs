@@ -11,7 +11,7 @@ use samr::render::{
     render, render_with_progress, render_with_stops, Accumulation, AdaptiveParams, Camera,
     Classification, Image, Integration, RenderCache, RenderParams, TransferFunction,
 };
-use samr::synth::{generate, SynthParams};
+use samr::synthetic::{generate, SynthParams};
 use samr::Error;
 
 mod common;

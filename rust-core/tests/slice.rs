@@ -7,14 +7,14 @@ use samr::decompose::{KdTree, NodeKind};
 use samr::interp::Sampler;
 use samr::model::{Centering, Hierarchy};
 use samr::slice::{slice, slice_image, slice_with, SliceMesh};
-use samr::synth::{analytic, generate, Rng};
+use samr::synthetic::{analytic, generate, Rng};
 
 mod common;
 use common::{cross, dot, sub, unit};
 
 /// The hierarchies of the decompose tests: ratios 2, 4 and mixed, level jumps ≥ 2.
 fn hierarchies() -> Vec<(Arc<Hierarchy>, KdTree)> {
-    samr::synth::test_set()
+    samr::synthetic::test_set()
         .expect("generated hierarchies are valid")
         .into_iter()
         .map(|h| {
@@ -401,7 +401,7 @@ fn cell_and_point_values_are_the_cells_and_the_function() {
 #[test]
 fn points_are_welded_within_a_block() {
     // One level, one patch: a single block, so no point may appear twice.
-    let h = generate(&samr::synth::test_params(3, vec![])).unwrap();
+    let h = generate(&samr::synthetic::test_params(3, vec![])).unwrap();
     let kd = KdTree::build(&h).unwrap();
     assert_eq!(h.num_patches(), 1);
     let mut rng = Rng::new(5);

@@ -5,9 +5,9 @@
 
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
-use samr::synth::{analytic, generate, SynthParams};
+use samr::regrid::ClusterParams;
+use samr::synthetic::{analytic, generate, SynthParams};
 use samr::Error;
 
 /// Makes one of the hierarchies.
@@ -110,7 +110,7 @@ pub fn large() -> Result<Arc<Hierarchy>, Error> {
 }
 
 /// The box layouts of the shared datasets under `dir` (levels and boxes of the largest
-/// section of each `vtk_inspect.txt`, field [`samr::synth::analytic`] over the domain as
+/// section of each `vtk_inspect.txt`, field [`samr::synthetic::analytic`] over the domain as
 /// cell and vertex data: the crate has no file readers), named "<section> layout". Data sets
 /// whose file is missing or has no usable layout are reported and skipped.
 pub fn shared_layouts(dir: &str) -> Vec<(String, Arc<Hierarchy>)> {

@@ -252,10 +252,10 @@ mod tests {
 
     #[test]
     fn cached_location_equals_kd_location() {
-        let h = crate::synth::generate(&crate::synth::SynthParams::default()).unwrap();
+        let h = crate::synthetic::generate(&crate::synthetic::SynthParams::default()).unwrap();
         let kd = KdTree::build(&h).unwrap();
         let n = 16 * kd.scale(0)[0];
-        let mut rng = crate::synth::Rng::new(11);
+        let mut rng = crate::synthetic::Rng::new(11);
         for m in 0..h.num_levels() {
             let mut loc = Locator::new(&kd, m);
             let mut c = [0i64; 3];
@@ -273,10 +273,10 @@ mod tests {
 
     #[test]
     fn gathered_blocks_equal_kd_location() {
-        let h = crate::synth::generate(&crate::synth::SynthParams::default()).unwrap();
+        let h = crate::synthetic::generate(&crate::synthetic::SynthParams::default()).unwrap();
         let kd = KdTree::build(&h).unwrap();
         let n = 16 * kd.scale(0)[0];
-        let mut rng = crate::synth::Rng::new(5);
+        let mut rng = crate::synthetic::Rng::new(5);
         for m in 0..h.num_levels() {
             let mut loc = Locator::new(&kd, m);
             for _ in 0..5_000 {

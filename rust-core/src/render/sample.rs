@@ -516,7 +516,7 @@ mod tests {
     use super::*;
     use crate::interp::Sampler;
     use crate::model::{HierarchyBuilder, Samples};
-    use crate::synth::{generate, SynthParams};
+    use crate::synthetic::{generate, SynthParams};
 
     /// The generated boxes with a vertex field that differs between patches at shared
     /// vertices (offset by patch id and level), so that the choice of the canonical source
@@ -613,7 +613,7 @@ mod tests {
     /// canonical), so the cache keeps no copies and reads the samples themselves.
     #[test]
     fn resampled_fields_are_read_without_copies() {
-        for h in crate::synth::test_set().unwrap() {
+        for h in crate::synthetic::test_set().unwrap() {
             let kd = KdTree::build(&h).unwrap();
             let rh = crate::interp::cell_to_vertex(&kd, "cell").unwrap();
             let rkd = kd.shared_with(&rh).unwrap();

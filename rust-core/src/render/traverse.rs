@@ -345,7 +345,7 @@ pub(crate) fn walk_ray<F>(
 mod tests {
     use super::*;
     use crate::render::Camera;
-    use crate::synth::{generate, Rng, SynthParams};
+    use crate::synthetic::{generate, Rng, SynthParams};
 
     #[test]
     fn rays_visit_every_block_once_front_to_back() {

@@ -6,8 +6,8 @@
 
 use std::sync::Arc;
 
-use crate::cluster::{berger_rigoutsos, ClusterParams, TagMask};
 use crate::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::regrid::{berger_rigoutsos, ClusterParams, TagMask};
 use crate::Error;
 
 /// Small deterministic PRNG (xorshift64*): tests must not depend on a crate's stream.
