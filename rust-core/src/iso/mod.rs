@@ -10,7 +10,8 @@
 //! * Vertex data (any mode): the C0 trilinear interpolant, contoured by marching cubes with
 //!   the asymptotic decider on the regular leaf cells and by a conforming split into pyramids
 //!   and tetrahedra of the cells at level boundaries (5.4.3.2–5.4.3.3, Fig. 5.11–5.14), see
-//!   `trilinear` and `polyhedra`.
+//!   `trilinear` (with its steps in `trilinear/`), `polyhedra`, `reduce`, `geometry` and
+//!   `triangulator`.
 //! * Cell data, [`IsoMode::Smooth`]: the cell data resampled to the vertices
 //!   ([`crate::interp::cell_to_vertex`], 5.3.0.2) and contoured like vertex data.
 //!
@@ -60,9 +61,12 @@
 //! reduction of the cell-face surfaces ([`IsoMode::Faces`] on cell data).
 
 mod faces;
+mod geometry;
 mod lattice;
 mod mesh;
 mod polyhedra;
+mod reduce;
+mod triangulator;
 mod trilinear;
 
 use rayon::prelude::*;
