@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Debian bookworm packages samrvis builds and tests with (DESIGN.md "Build facts").
+# Debian bookworm packages samrvis builds and tests with: cmake and g++, VTK 9.1 for C++ and
+# Python (libvtk9-dev, python3-vtk9), pytest, and xvfb with Mesa for offscreen rendering.
 # libvulkan1 + mesa-vulkan-drivers give the lavapipe Vulkan adapter the GPU raycaster tests
 # (cargo feature `gpu`) use on machines without a GPU.
 # Installs only what is missing, so repeated runs are quick.

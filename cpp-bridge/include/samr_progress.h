@@ -1,4 +1,5 @@
-// Progress/abort handle that VTK classes pass to long samr calls (DESIGN.md, bridge rules).
+// Progress/abort handle that VTK classes pass to long samr calls, so that long work reports
+// progress (vtkAlgorithm::UpdateProgress) and honours abort (GetAbortExecute).
 // The Rust side calls it only from the thread that made the call, so an implementation may
 // talk to VTK (UpdateProgress, GetAbortExecute) directly.
 #pragma once

@@ -89,8 +89,8 @@ mod ffi {
         /// Empty, or per pixel (rows top to bottom) the world point x, y, z where an opaque
         /// surface stops the ray (NaN where none): intermixing with geometry.
         stop_points: Vec<f64>,
-        /// Render on the GPU (wgpu) where it can: fixed steps and no stop points; otherwise,
-        /// and where no adapter is found, on the CPU.
+        /// Render on the GPU (wgpu) where it can: fixed steps (stop points are honoured there
+        /// too); with adaptive integration, and where no adapter is found, on the CPU.
         gpu: bool,
     }
 

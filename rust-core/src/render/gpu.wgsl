@@ -30,7 +30,8 @@ struct Params {
     vmax: f32,
     inv_unit: f32,
     step0: f32,
-    // bit 0: vertex data (trilinear), bit 1: pre-classification, bit 2: no opacity correction.
+    // bit 0: vertex data (trilinear), bit 1: pre-classification, bit 2: no opacity correction,
+    // bit 3: stop points given (`stop_t` holds each pixel's ray end at opaque geometry).
     flags: u32,
     max_alpha: f32,
 }
