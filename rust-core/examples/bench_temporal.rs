@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use samr::model::Hierarchy;
-use samr::synth::WavePacket;
+use samr::synthetic::WavePacket;
 use samr::temporal::{Interpolant, KeyFrameRequest, KeyFrames};
 use samr::Error;
 

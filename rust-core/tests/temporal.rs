@@ -6,12 +6,12 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use samr::cluster::ClusterParams;
 use samr::decompose::KdTree;
 use samr::interp::Sampler;
 use samr::iso::{contour, IsoMode};
 use samr::model::{Hierarchy, HierarchyBuilder, IndexBox};
-use samr::synth::WavePacket;
+use samr::regrid::ClusterParams;
+use samr::synthetic::WavePacket;
 use samr::temporal::{merge_grids, FluxFields, Interpolant, KeyFrameRequest, KeyFrames};
 use samr::Error;
 
@@ -59,7 +59,8 @@ fn generated_pairs() -> Vec<(Arc<Hierarchy>, Arc<Hierarchy>)> {
     .into_iter()
     .enumerate()
     .map(|(i, ratios)| {
-        let g = |seed| samr::synth::generate(&samr::synth::test_params(seed, ratios.clone()));
+        let g =
+            |seed| samr::synthetic::generate(&samr::synthetic::test_params(seed, ratios.clone()));
         (g(10 + i as u64).unwrap(), g(20 + i as u64).unwrap())
     })
     .collect()

@@ -10,8 +10,8 @@
 use rayon::prelude::*;
 
 use super::box_index::BoxIndex;
-use crate::cluster::{berger_rigoutsos, ClusterParams, TagMask};
 use crate::model::{Hierarchy, HierarchyBuilder, IndexBox};
+use crate::regrid::{berger_rigoutsos, ClusterParams, TagMask};
 use crate::Error;
 
 /// One level of a [`MergedGrid`].

@@ -21,9 +21,9 @@ use rayon::prelude::*;
 
 pub use merge::{merge_grids, LevelCounts, MergedGrid, MergedLevel};
 
-use crate::cluster::ClusterParams;
 use crate::decompose::KdTree;
 use crate::model::{Centering, Hierarchy, Samples};
+use crate::regrid::ClusterParams;
 use crate::Error;
 
 /// The density and velocity fields of flux-based derivatives (cell data).
