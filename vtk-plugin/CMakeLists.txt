@@ -4,6 +4,7 @@ set(classes
   vtkSAMRDecomposition
   vtkSAMRCellToPoint
   vtkSAMRHeightField
+  vtkSAMRSeriesReader
   vtkSAMRSlice
   vtkSAMRTemporalInterpolator
   vtkSAMRVolumeMapper)

@@ -1,6 +1,7 @@
 #include "vtkSAMROutputBuilder.h"
 
 #include "vtkAMRBox.h"
+#include "vtkAMRUtilities.h"
 #include "vtkAbstractArray.h"
 #include "vtkCellArray.h"
 #include "vtkCellData.h"
@@ -139,6 +140,47 @@ void vtkSAMROutputBuilder::SetTriangles(
 }
 
 //------------------------------------------------------------------------------
+namespace
+{
+/// Levels, spacings, ratios and AMR boxes of `output` from the core's layout of a hierarchy.
+void InitializeFromLayout(vtkOverlappingAMR* output, const samrcxx::HierarchyLayout& layout)
+{
+  const std::size_t numLevels = layout.patches_per_level.size();
+  std::vector<int> blocks(layout.patches_per_level.begin(), layout.patches_per_level.end());
+  for (std::size_t l = 1; l < numLevels; ++l)
+  {
+    const std::int64_t* r = &layout.ratio[3 * l];
+    if (r[0] != r[1] || r[0] != r[2])
+    {
+      std::ostringstream s;
+      s << "level " << l << " refines by " << r[0] << "x" << r[1] << "x" << r[2]
+        << ", but vtkOverlappingAMR stores one ratio per level";
+      throw std::runtime_error(s.str());
+    }
+  }
+  output->Initialize(static_cast<int>(numLevels), blocks.data());
+  output->SetOrigin(layout.origin.data());
+  output->SetGridDescription(VTK_XYZ_GRID);
+  std::size_t patch = 0;
+  for (std::size_t l = 0; l < numLevels; ++l)
+  {
+    const unsigned int level = static_cast<unsigned int>(l);
+    output->SetSpacing(level, &layout.spacing[3 * l]);
+    // VTK keeps the ratio from level l to l + 1 on level l; the finest level's is unused and
+    // set to the ratio that made it, as VTK's readers leave a valid number there.
+    const std::size_t from = l + 1 < numLevels ? l + 1 : l;
+    output->SetRefinementRatio(level, std::max<int>(1, static_cast<int>(layout.ratio[3 * from])));
+    for (unsigned int i = 0; i < layout.patches_per_level[l]; ++i, ++patch)
+    {
+      const std::int64_t* b = &layout.boxes[6 * patch];
+      const int lo[3] = { static_cast<int>(b[0]), static_cast<int>(b[1]), static_cast<int>(b[2]) };
+      const int hi[3] = { static_cast<int>(b[3]), static_cast<int>(b[4]), static_cast<int>(b[5]) };
+      output->SetAMRBox(level, i, vtkAMRBox(lo, hi));
+    }
+  }
+}
+}
+
 void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR* structure,
   const samrcxx::SamrHierarchy& hierarchy, const std::vector<std::string>& fields,
   bool passCellArrays)
@@ -149,15 +191,22 @@ void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR
     vertex.push_back(hierarchy.field_is_vertex(rust::Str(f.data(), f.size())));
   }
 
-  output->ShallowCopy(structure);
-  const double* origin = structure->GetOrigin();
-  for (unsigned int l = 0; l < structure->GetNumberOfLevels(); ++l)
+  if (structure)
+  {
+    output->ShallowCopy(structure);
+  }
+  else
+  {
+    InitializeFromLayout(output, hierarchy.layout());
+  }
+  const double* origin = output->GetOrigin();
+  for (unsigned int l = 0; l < output->GetNumberOfLevels(); ++l)
   {
     double h[3];
-    structure->GetSpacing(l, h);
-    for (unsigned int i = 0; i < structure->GetNumberOfDataSets(l); ++i)
+    output->GetSpacing(l, h);
+    for (unsigned int i = 0; i < output->GetNumberOfDataSets(l); ++i)
     {
-      const vtkAMRBox& box = structure->GetAMRBox(l, i);
+      const vtkAMRBox& box = output->GetAMRBox(l, i);
       int dims[3];
       double o[3];
       for (int a = 0; a < 3; ++a)
@@ -203,8 +252,8 @@ void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR
 
       // Without ghost layers the input grid has the same cells: pass its cell arrays on,
       // all but the fields written (one name, one field).
-      vtkUniformGrid* in = structure->GetDataSet(l, i);
-      if (passCellArrays && SameCells(in, grid, h))
+      vtkUniformGrid* in = structure ? structure->GetDataSet(l, i) : nullptr;
+      if (passCellArrays && in && SameCells(in, grid, h))
       {
         vtkCellData* cd = in->GetCellData();
         for (int k = 0; k < cd->GetNumberOfArrays(); ++k)
@@ -219,5 +268,11 @@ void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR
       }
       output->SetDataSet(l, i, grid);
     }
+  }
+  if (!structure)
+  {
+    // A new structure has no blanking yet: VTK's own AMR consumers need it.
+    output->GenerateParentChildInformation();
+    vtkAMRUtilities::BlankCells(output);
   }
 }

@@ -112,7 +112,8 @@ public:
 
   /**
    * Fills `output` with the levels and AMR boxes of `structure` (the vtkOverlappingAMR the
-   * hierarchy was converted from, or one with the same levels and patches) and, on each
+   * hierarchy was converted from, or one with the same levels and patches; nullptr: those of
+   * `hierarchy` itself, blanked by its finer levels, for a hierarchy made by the core) and, on each
    * block, a vtkUniformGrid over the box alone (no ghost layers) carrying `fields` of
    * `hierarchy` (vtkSAMROutputBuilder reads them with patch_values) under their own names:
    * vertex-centred fields as point data, cell-centred ones as cell data; the first of each

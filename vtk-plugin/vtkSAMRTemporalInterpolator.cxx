@@ -1,19 +1,14 @@
 #include "vtkSAMRTemporalInterpolator.h"
 
 #include "vtkSAMRHierarchyConverter.h" // includes the cxx bridge header
+#include "vtkSAMROutputBuilder.h"
 
-#include "vtkAMRBox.h"
-#include "vtkAMRUtilities.h"
-#include "vtkCellData.h"
-#include "vtkDoubleArray.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
 #include "vtkOverlappingAMR.h"
-#include "vtkPointData.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkUniformGrid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,81 +26,6 @@ struct vtkSAMRTemporalInterpolator::Cache
   vtkMTimeType Upstream = 0;
   rust::Box<samrcxx::SamrKeyFrames> KeyFrames;
 };
-
-namespace
-{
-/// A new vtkOverlappingAMR holding the levels, boxes and fields of `h` (double arrays, cell
-/// fields as cell data and vertex fields as point data), blanked by its finer levels.
-void BuildOverlappingAMR(const samrcxx::SamrHierarchy& h, vtkOverlappingAMR* out)
-{
-  const samrcxx::HierarchyLayout layout = h.layout();
-  const std::size_t numLevels = layout.patches_per_level.size();
-  std::vector<int> blocks(layout.patches_per_level.begin(), layout.patches_per_level.end());
-  for (std::size_t l = 1; l < numLevels; ++l)
-  {
-    const std::int64_t* r = &layout.ratio[3 * l];
-    if (r[0] != r[1] || r[0] != r[2])
-    {
-      std::ostringstream s;
-      s << "level " << l << " refines by " << r[0] << "x" << r[1] << "x" << r[2]
-        << ", but vtkOverlappingAMR stores one ratio per level";
-      throw std::runtime_error(s.str());
-    }
-  }
-  out->Initialize(static_cast<int>(numLevels), blocks.data());
-  out->SetOrigin(layout.origin.data());
-  out->SetGridDescription(VTK_XYZ_GRID);
-  const rust::Vec<rust::String> names = h.field_names();
-  std::size_t patch = 0;
-  for (std::size_t l = 0; l < numLevels; ++l)
-  {
-    const double* sp = &layout.spacing[3 * l];
-    out->SetSpacing(static_cast<unsigned int>(l), sp);
-    const std::size_t next = std::min(l + 1, numLevels - 1);
-    out->SetRefinementRatio(
-      static_cast<unsigned int>(l), l + 1 < numLevels ? static_cast<int>(layout.ratio[3 * next]) : 2);
-    for (unsigned int i = 0; i < layout.patches_per_level[l]; ++i, ++patch)
-    {
-      const std::int64_t* b = &layout.boxes[6 * patch];
-      int lo[3], hi[3], dims[3];
-      double o[3];
-      for (int a = 0; a < 3; ++a)
-      {
-        lo[a] = static_cast<int>(b[a]);
-        hi[a] = static_cast<int>(b[3 + a]);
-        dims[a] = hi[a] - lo[a] + 2;
-        o[a] = layout.origin[a] + sp[a] * lo[a];
-      }
-      out->SetAMRBox(static_cast<unsigned int>(l), i, vtkAMRBox(lo, hi));
-      vtkNew<vtkUniformGrid> grid;
-      grid->SetOrigin(o);
-      grid->SetSpacing(sp);
-      grid->SetDimensions(dims);
-      for (const rust::String& n : names)
-      {
-        const rust::Str name(n.data(), n.size());
-        const bool vertex = h.field_is_vertex(name);
-        const rust::Vec<double> values = h.patch_values(name, l, i);
-        const vtkIdType expected = vertex ? grid->GetNumberOfPoints() : grid->GetNumberOfCells();
-        if (static_cast<vtkIdType>(values.size()) != expected)
-        {
-          throw std::runtime_error("the samr core returned the wrong number of values");
-        }
-        vtkNew<vtkDoubleArray> arr;
-        arr->SetName(std::string(n).c_str());
-        arr->SetNumberOfValues(expected);
-        std::copy(values.begin(), values.end(), arr->GetPointer(0));
-        (vertex ? static_cast<vtkDataSetAttributes*>(grid->GetPointData())
-                : static_cast<vtkDataSetAttributes*>(grid->GetCellData()))
-          ->AddArray(arr);
-      }
-      out->SetDataSet(static_cast<unsigned int>(l), i, grid);
-    }
-  }
-  out->GenerateParentChildInformation();
-  vtkAMRUtilities::BlankCells(out);
-}
-}
 
 //------------------------------------------------------------------------------
 vtkSAMRTemporalInterpolator::vtkSAMRTemporalInterpolator()
@@ -334,7 +254,12 @@ int vtkSAMRTemporalInterpolator::Execute(vtkInformation*,
     this->UpdateProgress(0.8);
     rust::Box<samrcxx::SamrHierarchy> result =
       this->KeyFrames->KeyFrames->interpolate(t, methods[this->InterpolationMethod]);
-    BuildOverlappingAMR(*result, output);
+    std::vector<std::string> fields;
+    for (const rust::String& n : result->field_names())
+    {
+      fields.emplace_back(n);
+    }
+    vtkSAMROutputBuilder::BuildAMR(output, nullptr, *result, fields);
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), t);
 
     const rust::Vec<std::uint64_t> counts = this->KeyFrames->KeyFrames->merge_counts();

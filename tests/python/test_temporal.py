@@ -31,8 +31,7 @@ def series_paths():
 
 
 def interpolator(paths, method="linear"):
-    times = [cli.file_time(p) for p in paths]
-    src = cli.key_frame_series(paths, times)
+    src, times = cli.key_frame_series(paths)
     interp = samrvis.vtkSAMRTemporalInterpolator()
     interp.SetInputConnection(src.GetOutputPort())
     interp.SetInterpolationMethod({"linear": 0, "hermite": 1, "flux": 2}[method])
@@ -127,10 +126,11 @@ def test_interpolation_approximates_the_step_in_between():
     points = [((i + 0.5) / 24, (j + 0.5) / 24, 0.25) for i in range(24) for j in range(24)]
     for k in range(1, 5):
         interp, times = interpolator([paths[k - 1], paths[k + 1]])
-        ok, err, out = at(interp, cli.file_time(paths[k]))
+        tk = cli.key_frame_series([paths[k]])[1][0]
+        ok, err, out = at(interp, tk)
         assert ok, err
         stored = probe(read(paths[k]), points)
-        nearer = k - 1 if times[1] - cli.file_time(paths[k]) > cli.file_time(paths[k]) - times[0] else k + 1
+        nearer = k - 1 if times[1] - tk > tk - times[0] else k + 1
         e_interp = rms(probe(out, points), stored)
         e_near = rms(probe(read(paths[nearer]), points), stored)
         print(f"step {k}: RMS against the stored step: interpolated {e_interp:.4f}, "
@@ -161,6 +161,30 @@ def test_filters_and_mapper_consume_the_interpolated_hierarchy():
     assert ok and key.GetNumberOfDataSets(2) == read(paths[3]).GetNumberOfDataSets(2)
 
 
+def test_series_reader_reports_the_files_times_and_refuses_bad_series():
+    paths = series_paths()
+    _, times = cli.key_frame_series(paths)
+    assert times[0] == 0.0 and abs(times[1] - 0.2230) < 1e-4 and abs(times[5] - 1.7448) < 1e-4
+    series = samrvis.vtkSAMRSeriesReader()
+    for p in paths:
+        series.AddFileName(p)
+    for t, step in ((0.0, 0), (0.3, 1), (times[2], 2), (9.0, 5)):
+        series.UpdateTimeStep(t)
+        amr = series.GetOutputDataObject(0)
+        assert amr.GetNumberOfDataSets(1) == read(paths[step]).GetNumberOfDataSets(1), t
+    backwards = samrvis.vtkSAMRSeriesReader()
+    backwards.AddFileName(paths[1])
+    backwards.AddFileName(paths[0])
+    ok, err = run(backwards)
+    assert not ok and "times must increase" in err
+    chombo = DATA_DIR / "chombo3d" / "chombo3d_v1.1.vthb"
+    if chombo.exists():
+        untimed = samrvis.vtkSAMRSeriesReader()
+        untimed.AddFileName(str(chombo))
+        ok, err = run(untimed)
+        assert not ok and "stores no time" in err
+
+
 def test_bad_requests_are_errors():
     paths = series_paths()
     interp, times = interpolator(paths[0:2])
@@ -178,7 +202,7 @@ def test_bad_requests_are_errors():
     assert not ok and "rho" in err
     enzo = DATA_DIR / "enzo_moving7" / "DD0010" / "moving7_0010.hierarchy"
     if enzo.exists():
-        src = cli.key_frame_series([paths[0], str(enzo)], [0.0, 1.0])
+        src, _ = cli.key_frame_series([paths[0], str(enzo)], [0.0, 1.0])
         mixed = samrvis.vtkSAMRTemporalInterpolator()
         mixed.SetInputConnection(src.GetOutputPort())
         ok, err, _ = at(mixed, 0.5)

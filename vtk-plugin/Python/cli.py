@@ -46,14 +46,24 @@ class CliError(Exception):
     pass
 
 
-def open_reader(path):
-    """A VTK AMR reader for `path`, set to read every level and every array."""
-    vtk = _vtk()
+def check_path(path):
+    """Fails with a CliError unless `path` exists and is of a format the readers take."""
     if not os.path.exists(path):
         raise CliError(f"{path}: no such file or folder")
     if os.path.isdir(path):
         if not os.path.isfile(os.path.join(path, "Header")):
             raise CliError(f"{path}: a folder, but not an AMReX plotfile (no Header file)")
+    elif not path.endswith((".hierarchy", ".vthb", ".vth")):
+        raise CliError(
+            f"{path}: unknown format (expected an AMReX plotfile folder, an Enzo .hierarchy or a VTK .vthb)"
+        )
+
+
+def open_reader(path):
+    """A VTK AMR reader for `path`, set to read every level and every array."""
+    vtk = _vtk()
+    check_path(path)
+    if os.path.isdir(path):
         reader = vtk.vtkAMReXGridReader()
         reader.SetFileName(path)
     elif path.endswith(".hierarchy"):
@@ -63,10 +73,6 @@ def open_reader(path):
         reader = vtk.vtkXMLUniformGridAMRReader()
         reader.SetFileName(path)
         reader.SetMaximumLevelsToReadByDefault(0)
-    else:
-        raise CliError(
-            f"{path}: unknown format (expected an AMReX plotfile folder, an Enzo .hierarchy or a VTK .vthb)"
-        )
     errors = ErrorCatcher().watch(reader)
     reader.UpdateInformation()
     if hasattr(reader, "SetMaxLevel"):
@@ -593,79 +599,36 @@ def _array_range(amr, name):
     return (lo, hi if hi > lo else lo + 1.0)
 
 
-def file_time(path):
-    """The simulation time stored with an AMR file: an AMReX plotfile's Header, an Enzo
-    hierarchy's parameter file (InitialTime); None where the format keeps none (.vthb)."""
-    try:
-        if os.path.isdir(path):
-            with open(os.path.join(path, "Header")) as f:
-                lines = f.read().split("\n")
-            nvars = int(lines[1])
-            return float(lines[2 + nvars + 1])
-        if path.endswith(".hierarchy"):
-            with open(path[: -len(".hierarchy")]) as f:
-                for line in f:
-                    key, _, value = line.partition("=")
-                    if key.strip() == "InitialTime":
-                        return float(value.split()[0])
-    except (OSError, ValueError, IndexError) as e:
-        raise CliError(f"{path}: could not read its time ({e}); give --times")
-    return None
-
-
-def key_frame_series(paths, times):
-    """A VTK source over the key frames `paths` at `times`: it reports TIME_STEPS and produces
-    the file of the requested time, read once (what vtkSAMRTemporalInterpolator consumes)."""
-    vtk = _vtk()
-    from vtkmodules.util.vtkAlgorithm import VTKPythonAlgorithmBase
-
-    class KeyFrameSeries(VTKPythonAlgorithmBase):
-        def __init__(self):
-            VTKPythonAlgorithmBase.__init__(self, nInputPorts=0, nOutputPorts=1,
-                                            outputType="vtkOverlappingAMR")
-            self.readers = {}
-
-        def RequestInformation(self, request, inInfo, outInfo):
-            info = outInfo.GetInformationObject(0)
-            info.Set(vtk.vtkStreamingDemandDrivenPipeline.TIME_STEPS(), list(times), len(times))
-            info.Set(vtk.vtkStreamingDemandDrivenPipeline.TIME_RANGE(), [times[0], times[-1]], 2)
-            return 1
-
-        def RequestData(self, request, inInfo, outInfo):
-            info = outInfo.GetInformationObject(0)
-            t = times[0]
-            if info.Has(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP()):
-                t = info.Get(vtk.vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP())
-            k = min(range(len(times)), key=lambda i: abs(times[i] - t))
-            if k not in self.readers:
-                self.readers[k] = open_reader(paths[k])
-            out = vtk.vtkOverlappingAMR.GetData(info)
-            out.ShallowCopy(self.readers[k].GetOutputDataObject(0))
-            out.GetInformation().Set(vtk.vtkDataObject.DATA_TIME_STEP(), times[k])
-            return 1
-
-    return KeyFrameSeries()
-
-
-def _key_frame_times(args):
-    if args.times:
-        if len(args.times) != len(args.files):
-            raise CliError(f"--times gives {len(args.times)} times for {len(args.files)} files")
-        times = list(args.times)
-    else:
-        times = [file_time(p) for p in args.files]
-        missing = [p for p, t in zip(args.files, times) if t is None]
-        if missing:
-            raise CliError(f"{missing[0]}: the file stores no time; give --times")
-    if any(b <= a for a, b in zip(times, times[1:])):
-        raise CliError(f"key frame times must increase: {times}")
-    return times
-
-
-def _temporal_interpolator(args, times):
+def key_frame_series(paths, times=None):
+    """A vtkSAMRSeriesReader over the key frames `paths` (checked as open_reader checks a
+    file), at `times` or at the times the files store; returns it and the times."""
     import samrvis
 
-    series = key_frame_series(args.files, times)
+    vtk = _vtk()
+    series = samrvis.vtkSAMRSeriesReader()
+    for i, path in enumerate(paths):
+        check_path(path)
+        if times:
+            series.AddFileName(path, float(times[i]))
+        else:
+            series.AddFileName(path)
+    errors = ErrorCatcher().watch(series)
+    series.UpdateInformation()
+    if errors.messages:
+        raise CliError(errors.messages[-1].splitlines()[-1])
+    info = series.GetOutputInformation(0)
+    return series, list(info.Get(vtk.vtkStreamingDemandDrivenPipeline.TIME_STEPS()))
+
+
+def _key_frames(args):
+    if args.times and len(args.times) != len(args.files):
+        raise CliError(f"--times gives {len(args.times)} times for {len(args.files)} files")
+    return key_frame_series(args.files, args.times)
+
+
+def _temporal_interpolator(args, series):
+    import samrvis
+
     interp = samrvis.vtkSAMRTemporalInterpolator()
     interp.SetInputConnection(series.GetOutputPort())
     method = {"linear": interp.LINEAR, "hermite": interp.HERMITE, "flux": interp.FLUX}[args.method]
@@ -684,13 +647,13 @@ def cmd_interpolate(args):
     vtk = _vtk()
     if len(args.files) not in (2, 4):
         raise CliError(f"give 2 or 4 key frames, not {len(args.files)}")
-    times = _key_frame_times(args)
+    series, times = _key_frames(args)
     if args.method == "hermite" and len(args.files) != 4:
         raise CliError("--method hermite needs 4 key frames (Catmull-Rom derivatives)")
     lo, hi = (times[1], times[2]) if len(times) == 4 else (times[0], times[1])
     if not lo <= args.time <= hi:
         raise CliError(f"--time {args.time} lies outside the key frames' interval [{lo}, {hi}]")
-    interp = _temporal_interpolator(args, times)
+    interp = _temporal_interpolator(args, series)
     errors = ErrorCatcher().watch(interp)
     ProgressBar("interpolate", not args.quiet).watch(interp)
     interp.UpdateTimeStep(args.time)
