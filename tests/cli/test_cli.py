@@ -385,3 +385,30 @@ def test_log_colour_scale(tmp_path):
     write_amr(path, [("phi", "cell", lambda i, level: float(i % 17) - 8.0)])
     r = run("slice", str(path), "--log", "-o", str(tmp_path / "s.vtp"), "--png", str(tmp_path / "s.png"))
     assert r.returncode == 2 and "--log needs positive values" in r.stderr, r.stderr
+
+
+def test_animate_writes_one_picture_per_frame(tmp_path):
+    out = tmp_path / "frames"
+    r = run("animate", amrex_step(1), amrex_step(2), amrex_step(3), "--frames-between", "2",
+            "--method", "hermite", "--size", "48", "40", "-o", str(out))
+    assert r.returncode == 0, r.stderr
+    frames = sorted(out.glob("frame_*.png"))
+    assert len(frames) == 7 and "wrote 7 frames" in r.stdout
+    pictures = [f.read_bytes() for f in frames]
+    # The interpolated frames are pictures of their own, not copies of the key frames.
+    assert pictures[1] != pictures[0] and pictures[1] != pictures[3] and pictures[2] != pictures[1]
+
+
+def test_animate_errors(tmp_path):
+    a_file = tmp_path / "a.png"
+    a_file.write_bytes(b"")
+    cases = [
+        ((amrex_step(1),), str(tmp_path / "f"), "at least 2 key frames"),
+        ((amrex_step(1), amrex_step(2), "--frames-between", "-1"), str(tmp_path / "f"), "--frames-between"),
+        ((amrex_step(1), amrex_step(2), "--method", "hermite"), str(tmp_path / "f"), "hermite needs"),
+        ((amrex_step(1), amrex_step(2)), str(a_file), "not a folder"),
+        ((amrex_step(2), amrex_step(1)), str(tmp_path / "f"), "times must increase"),
+    ]
+    for extra, out, message in cases:
+        r = run("animate", *extra, "--size", "16", "16", "-o", out)
+        assert r.returncode != 0 and message in r.stderr, (extra, r.stderr)

@@ -458,10 +458,20 @@ def parse_tf(spec, lo, hi):
 
 
 def cmd_render(args):
+    reader = open_reader(args.file)
+    where = render_picture(reader, args, args.output, progress=not args.quiet)
+    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {where}")
+    return 0
+
+
+def render_picture(source, args, output, value_range=None, progress=False):
+    """Volume-renders the AMR output of `source` (updated) with the render options in `args`
+    to the PNG `output`; `value_range` overrides the array's range (an animation keeps one).
+    Returns where it rendered ("on the GPU" or the number of samples)."""
     import samrvis
 
     vtk = _vtk()
-    reader = open_reader(args.file)
+    reader = source
     amr = reader.GetOutputDataObject(0)
     mapper = samrvis.vtkSAMRVolumeMapper()
     mapper.SetInputConnection(reader.GetOutputPort())
@@ -475,7 +485,7 @@ def cmd_render(args):
     mapper.SetUseGPU(args.gpu)
     # The colour range of the array the mapper renders (named, or the mapper's default).
     array = mapper.GetArrayToRender()
-    lo, hi = args.range if args.range else _array_range(amr, array)
+    lo, hi = args.range or value_range or _array_range(amr, array)
     logscale = use_log_scale(lo, hi, scale_choice(args))
     to_tf = None  # value -> transfer-function coordinate, where they differ
     if logscale and not args.tf:
@@ -530,7 +540,7 @@ def cmd_render(args):
     cam.OrthogonalizeViewUp()
     cam.Zoom(args.zoom)
     errors = ErrorCatcher().watch(mapper)
-    ProgressBar("render", not args.quiet).watch(mapper)
+    ProgressBar("render", progress).watch(mapper)
     image = vtk.vtkImageData()
     ok = mapper.RenderImage(cam, volume, args.size[0], args.size[1], image)
     if not ok or errors.messages:
@@ -550,14 +560,12 @@ def cmd_render(args):
     if not args.no_scalar_bar:
         draw_colour_bar(picture, colour, lo, hi, logscale, array, to_tf, args.background)
     writer = vtk.vtkPNGWriter()
-    writer.SetFileName(args.output)
+    writer.SetFileName(output)
     writer.SetInputData(picture)
     writer.Write()
-    if writer.GetErrorCode() != 0 or not os.path.isfile(args.output):
-        raise CliError(f"{args.output}: could not write the picture")
-    where = "on the GPU" if mapper.GetLastFrameOnGPU() else f"{mapper.GetLastEvaluations()} samples"
-    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {where}")
-    return 0
+    if writer.GetErrorCode() != 0 or not os.path.isfile(output):
+        raise CliError(f"{output}: could not write the picture")
+    return "on the GPU" if mapper.GetLastFrameOnGPU() else f"{mapper.GetLastEvaluations()} samples"
 
 
 def log10_of(reader, amr, name):
@@ -670,6 +678,72 @@ def cmd_interpolate(args):
     blocks = sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))
     print(f"wrote {args.output}: time {args.time}, {amr.GetNumberOfLevels()} levels, {blocks} blocks "
           f"({args.method})")
+    return 0
+
+
+class _Fraction:
+    """A progress value for ProgressBar outside a VTK algorithm."""
+
+    def __init__(self):
+        self.value = 0.0
+
+    def GetProgress(self):
+        return self.value
+
+
+def animation_times(times, between):
+    """The key frame times with `between` evenly spaced times inside each interval."""
+    out = []
+    for a, b in zip(times, times[1:]):
+        out.extend(a + (b - a) * j / (between + 1) for j in range(between + 1))
+    return out + [times[-1]]
+
+
+def cmd_animate(args):
+    vtk = _vtk()
+    if len(args.files) < 2:
+        raise CliError(f"give at least 2 key frames, not {len(args.files)}")
+    if args.frames_between < 0:
+        raise CliError(f"--frames-between must be ≥ 0, not {args.frames_between}")
+    if args.method == "hermite" and len(args.files) < 3:
+        raise CliError("--method hermite needs at least 3 key frames (Catmull-Rom derivatives)")
+    if os.path.exists(args.output) and not os.path.isdir(args.output):
+        raise CliError(f"{args.output}: exists and is not a folder")
+    os.makedirs(args.output, exist_ok=True)
+    series, times = _key_frames(args)
+    interp = _temporal_interpolator(args, series)
+    errors = ErrorCatcher().watch(interp)
+    # One colour range for the whole animation: that of the key frames together.
+    value_range = None
+    if not args.range:
+        import samrvis
+
+        lo, hi = float("inf"), float("-inf")
+        for t in times:
+            series.UpdateTimeStep(t)
+            probe = samrvis.vtkSAMRVolumeMapper()
+            probe.SetInputConnection(series.GetOutputPort())
+            if args.array:
+                probe.SelectScalarArray(args.array)
+            r = _array_range(series.GetOutputDataObject(0), probe.GetArrayToRender())
+            lo, hi = min(lo, r[0]), max(hi, r[1])
+        value_range = (lo, hi)
+    frames = animation_times(times, args.frames_between)
+    done = _Fraction()
+    bar = ProgressBar("animate", not args.quiet)
+    for k, t in enumerate(frames):
+        interp.UpdateTimeStep(t)
+        if errors.messages:
+            raise CliError(errors.messages[-1].splitlines()[-1])
+        frame = vtk.vtkTrivialProducer()
+        amr = vtk.vtkOverlappingAMR()
+        amr.ShallowCopy(interp.GetOutputDataObject(0))
+        frame.SetOutput(amr)
+        render_picture(frame, args, os.path.join(args.output, f"frame_{k:04d}.png"), value_range)
+        done.value = (k + 1) / len(frames)
+        bar(done, None)
+    print(f"wrote {len(frames)} frames to {args.output} (times {frames[0]:g} .. {frames[-1]:g}, "
+          f"{args.method})")
     return 0
 
 
@@ -860,6 +934,48 @@ def main(argv=None):
     p = sub.add_parser("render", help="volume-render the hierarchy to a .png (no window needed)")
     p.add_argument("file")
     p.add_argument("-o", "--output", required=True, help="output .png file")
+    add_render_options(p)
+    p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser("animate",
+                       help="volume-render key frames and the times between them, one .png per frame")
+    p.add_argument("files", nargs="+", metavar="KEY", help="the key frames, in time order")
+    p.add_argument("--frames-between", type=int, default=4, metavar="N",
+                   help="interpolated frames between two key frames (default: 4)")
+    add_temporal_options(p)
+    p.add_argument("-o", "--output", required=True, help="output folder (frame_NNNN.png)")
+    add_render_options(p)
+    p.set_defaults(run=cmd_animate)
+
+    p = sub.add_parser("interpolate",
+                       help="write the hierarchy at a time between key frames as .vthb (patches may move)")
+    p.add_argument("files", nargs="+", metavar="KEY",
+                   help="2 key frames, or 4 (then the time lies between the middle two)")
+    p.add_argument("--time", type=float, required=True, help="the time to interpolate")
+    add_temporal_options(p)
+    p.add_argument("--array", help="write only this array (default: all)")
+    p.add_argument("-o", "--output", required=True, help="output .vthb file")
+    p.set_defaults(run=cmd_interpolate)
+
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except CliError as e:
+        print(f"samrvis: error: {e}", file=sys.stderr)
+        return 2
+
+
+def add_temporal_options(p):
+    p.add_argument("--method", choices=("linear", "hermite", "flux"), default="linear",
+                   help="linear; hermite (Catmull-Rom, needs the neighbouring key frames); flux "
+                        "(density derivatives from --density and --velocity)")
+    p.add_argument("--density", help="density cell array (flux)")
+    p.add_argument("--velocity", nargs=3, metavar=("VX", "VY", "VZ"), help="velocity cell arrays (flux)")
+    p.add_argument("--times", type=float, nargs="+", metavar="T",
+                   help="key frame times (default: from the files)")
+
+
+def add_render_options(p):
     p.add_argument("--array", help="array to render (default: the first scalar cell array on every "
                    "block, by name; else the first point array)")
     p.add_argument("--size", type=int, nargs=2, default=[512, 512], metavar=("W", "H"))
@@ -892,30 +1008,6 @@ def main(argv=None):
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")
     add_picture_options(p)
-    p.set_defaults(run=cmd_render)
-
-    p = sub.add_parser("interpolate",
-                       help="write the hierarchy at a time between key frames as .vthb (patches may move)")
-    p.add_argument("files", nargs="+", metavar="KEY",
-                   help="2 key frames, or 4 (then the time lies between the middle two)")
-    p.add_argument("--time", type=float, required=True, help="the time to interpolate")
-    p.add_argument("--method", choices=("linear", "hermite", "flux"), default="linear",
-                   help="linear; hermite (4 key frames, Catmull-Rom); flux (density derivatives "
-                        "from --density and --velocity)")
-    p.add_argument("--density", help="density cell array (flux)")
-    p.add_argument("--velocity", nargs=3, metavar=("VX", "VY", "VZ"), help="velocity cell arrays (flux)")
-    p.add_argument("--times", type=float, nargs="+", metavar="T",
-                   help="key frame times (default: from the files)")
-    p.add_argument("--array", help="write only this array (default: all)")
-    p.add_argument("-o", "--output", required=True, help="output .vthb file")
-    p.set_defaults(run=cmd_interpolate)
-
-    args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except CliError as e:
-        print(f"samrvis: error: {e}", file=sys.stderr)
-        return 2
 
 
 if __name__ == "__main__":
