@@ -397,6 +397,11 @@ def test_animate_writes_one_picture_per_frame(tmp_path):
     pictures = [f.read_bytes() for f in frames]
     # The interpolated frames are pictures of their own, not copies of the key frames.
     assert pictures[1] != pictures[0] and pictures[1] != pictures[3] and pictures[2] != pictures[1]
+    surfaces = tmp_path / "surfaces"
+    r = run("animate", amrex_step(1), amrex_step(2), "--frames-between", "1", "--iso", "1.3",
+            "--size", "48", "40", "-o", str(surfaces))
+    assert r.returncode == 0, r.stderr
+    assert len(list(surfaces.glob("frame_*.png"))) == 3
 
 
 def test_animate_errors(tmp_path):

@@ -156,6 +156,19 @@ def test_filters_and_mapper_consume_the_interpolated_hierarchy():
     for flt in (samrvis.vtkSAMRSlice(), samrvis.vtkSAMRHeightField(), samrvis.vtkSAMRCellToPoint()):
         flt.SetInputData(out)
         assert run(flt)[0], flt.GetClassName()
+    # The volume mapper renders it: some pixels hold the field.
+    from vtkmodules.vtkCommonExecutionModel import vtkTrivialProducer
+    from vtkmodules.vtkRenderingCore import vtkCamera
+    from test_volume_mapper import volume_for, windowless
+
+    producer = vtkTrivialProducer()
+    producer.SetOutput(out)
+    vol, mapper, b = volume_for(producer, "phi")
+    cam = vtkCamera()
+    cam.SetFocalPoint(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 0.5 * (b[4] + b[5]))
+    cam.SetPosition(0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]), 4.0)
+    pixels = windowless(mapper, vol, cam)
+    assert sum(1 for p in pixels if p[3] > 0) > len(pixels) // 4
     # At a key frame's own time the key frame itself comes out.
     ok, err, key = at(interp, times[2])
     assert ok and key.GetNumberOfDataSets(2) == read(paths[3]).GetNumberOfDataSets(2)

@@ -691,6 +691,20 @@ class _Fraction:
         return self.value
 
 
+def contour_of(source, args):
+    """The vtkSAMRContour surface of `source`'s output at args.iso (as `samrvis contour`)."""
+    import samrvis
+
+    flt = samrvis.vtkSAMRContour()
+    for i, v in enumerate(args.iso):
+        flt.SetValue(i, v)
+    if args.smooth:
+        flt.SetModeToSmooth()
+    _select_array(_vtk(), flt, source.GetOutputDataObject(0), args.array)
+    run_filter(flt, source, "contour", True)
+    return flt.GetOutput()
+
+
 def animation_times(times, between):
     """The key frame times with `between` evenly spaced times inside each interval."""
     out = []
@@ -715,7 +729,7 @@ def cmd_animate(args):
     errors = ErrorCatcher().watch(interp)
     # One colour range for the whole animation: that of the key frames together.
     value_range = None
-    if not args.range:
+    if not args.range and not args.iso:
         import samrvis
 
         lo, hi = float("inf"), float("-inf")
@@ -739,7 +753,12 @@ def cmd_animate(args):
         amr = vtk.vtkOverlappingAMR()
         amr.ShallowCopy(interp.GetOutputDataObject(0))
         frame.SetOutput(amr)
-        render_picture(frame, args, os.path.join(args.output, f"frame_{k:04d}.png"), value_range)
+        path = os.path.join(args.output, f"frame_{k:04d}.png")
+        if args.iso:
+            render_coloured(contour_of(frame, args), path, "level", size=tuple(args.size),
+                            bar=not args.no_scalar_bar)
+        else:
+            render_picture(frame, args, path, value_range)
         done.value = (k + 1) / len(frames)
         bar(done, None)
     print(f"wrote {len(frames)} frames to {args.output} (times {frames[0]:g} .. {frames[-1]:g}, "
@@ -944,6 +963,9 @@ def main(argv=None):
                    help="interpolated frames between two key frames (default: 4)")
     add_temporal_options(p)
     p.add_argument("-o", "--output", required=True, help="output folder (frame_NNNN.png)")
+    p.add_argument("--iso", type=float, nargs="+", metavar="V",
+                   help="draw crack-free isosurfaces at these values, coloured by level, instead "
+                        "of volume renderings (--smooth: of the resampled cell data)")
     add_render_options(p)
     p.set_defaults(run=cmd_animate)
 
