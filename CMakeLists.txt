@@ -17,6 +17,9 @@ set(SAMRVIS_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
   "Folder with the real AMR data sets used by the tests (tests skip when it is missing)")
 
 include(GNUInstallDirs)
+# Installed binaries find libvtkSAMR beside themselves or, for the Python extension in
+# <libdir>/../python3/dist-packages/samrvis, relative to it: the prefix can move.
+set(CMAKE_INSTALL_RPATH "$ORIGIN")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
@@ -111,17 +114,44 @@ vtk_module_scan(
   PROVIDES_MODULES  samrvis_modules
   ENABLE_TESTS      "${samrvis_enable_tests}")
 
+# Installed in VTK's layout: headers in include/samrvis, the CMake package in
+# lib/cmake/samrvis (imported target samrvis::SAMR; the Rust static library is inside the
+# shared library, so a consumer needs no cargo).
+set(SAMRVIS_CMAKE_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/samrvis")
 vtk_module_build(
   MODULES             ${samrvis_modules}
   PACKAGE             samrvis
-  INSTALL_HEADERS     OFF
+  INSTALL_HEADERS     ON
+  INSTALL_EXPORT      samrvis
+  HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/samrvis"
+  CMAKE_DESTINATION   "${SAMRVIS_CMAKE_DESTINATION}"
   VERSION             "${PROJECT_VERSION}"
   SOVERSION           "${PROJECT_VERSION_MAJOR}"
   TEST_DIRECTORY_NAME "Testing")
 
+include(CMakePackageConfigHelpers)
+configure_package_config_file(
+  "${CMAKE_CURRENT_SOURCE_DIR}/cmake/samrvisConfig.cmake.in"
+  "${CMAKE_BINARY_DIR}/${SAMRVIS_CMAKE_DESTINATION}/samrvisConfig.cmake"
+  INSTALL_DESTINATION "${SAMRVIS_CMAKE_DESTINATION}")
+write_basic_package_version_file(
+  "${CMAKE_BINARY_DIR}/${SAMRVIS_CMAKE_DESTINATION}/samrvisConfigVersion.cmake"
+  VERSION "${PROJECT_VERSION}"
+  COMPATIBILITY SameMinorVersion)
+install(
+  FILES
+    "${CMAKE_BINARY_DIR}/${SAMRVIS_CMAKE_DESTINATION}/samrvisConfig.cmake"
+    "${CMAKE_BINARY_DIR}/${SAMRVIS_CMAKE_DESTINATION}/samrvisConfigVersion.cmake"
+  DESTINATION "${SAMRVIS_CMAKE_DESTINATION}"
+  COMPONENT   development)
+
 if (SAMRVIS_WRAP_PYTHON)
   vtk_module_python_default_destination(SAMRVIS_PYTHON_DESTINATION)
   set(SAMRVIS_PYTHON_SITE_DIR "${CMAKE_BINARY_DIR}/${SAMRVIS_PYTHON_DESTINATION}")
+  # The extension module links libvtkSAMR in <libdir>.
+  file(RELATIVE_PATH samrvis_lib_from_python
+    "${CMAKE_BINARY_DIR}/${SAMRVIS_PYTHON_DESTINATION}/samrvis" "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
+  list(APPEND CMAKE_INSTALL_RPATH "$ORIGIN/${samrvis_lib_from_python}")
   vtk_module_wrap_python(
     MODULES             ${samrvis_modules}
     TARGET              samrvis::SAMRPythonModules
@@ -146,11 +176,23 @@ if (SAMRVIS_WRAP_PYTHON)
     "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/cli.py"
     "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
     COPYONLY)
+  # The launcher finds the package relative to itself: the same in the build tree and in
+  # any install prefix (bin/ and the package's folder keep their relative place).
+  file(RELATIVE_PATH SAMRVIS_PYTHON_FROM_BIN
+    "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}" "${SAMRVIS_PYTHON_SITE_DIR}")
   configure_file(
     "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/samrvis.in"
     "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis"
     @ONLY
     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  install(
+    FILES       "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
+    DESTINATION "${SAMRVIS_PYTHON_DESTINATION}/samrvis"
+    COMPONENT   python)
+  install(
+    PROGRAMS    "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis"
+    DESTINATION "${CMAKE_INSTALL_BINDIR}"
+    COMPONENT   python)
   message(STATUS "samrvis: Python package in ${SAMRVIS_PYTHON_SITE_DIR}/samrvis")
 endif ()
 
@@ -159,3 +201,21 @@ endif ()
 if (SAMRVIS_BUILD_TESTING AND SAMRVIS_WRAP_PYTHON)
   add_subdirectory(tests)
 endif ()
+
+# --------------------------------------------------------------------------------------
+# A Debian package (`cpack -G DEB` in the build folder): the library, the Python package with
+# the command, the headers and the CMake package.
+set(CPACK_PACKAGE_NAME "samrvis")
+set(CPACK_PACKAGE_VENDOR "samrvis")
+set(CPACK_PACKAGE_CONTACT "samrvis developers <samrvis@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+  "Visualisation of block-structured AMR data on the hierarchy itself (VTK classes, Python, command)")
+set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
+set(CPACK_GENERATOR "DEB")
+set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
+set(CPACK_DEBIAN_FILE_NAME "DEB-DEFAULT")
+set(CPACK_DEBIAN_PACKAGE_SECTION "science")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "libvtk9.1, python3-vtk9, python3 (>= 3.11), libc6, libstdc++6, libgcc-s1")
+set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libvtk9-dev")
+set(CPACK_INSTALL_CMAKE_PROJECTS "${CMAKE_BINARY_DIR};samrvis;ALL;/")
+include(CPack)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test: Rust unit/property tests, formatting and lints, C++ (ctest), Python
-# (pytest with Debian's /usr/bin/python3) and CLI tests (both registered in ctest).
+# (pytest with Debian's /usr/bin/python3) and CLI tests (both registered in ctest), then the
+# install: a C++ application built against an installed prefix and the Debian package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -14,3 +15,4 @@ cargo test --release --locked --workspace
 # GPU raycaster (feature `gpu`) against the CPU one; needs a Vulkan adapter (lavapipe).
 cargo test --release --locked -p samr --features gpu --test gpu
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build --output-on-failure
+bash tools/test_install.sh
