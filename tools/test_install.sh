@@ -34,4 +34,7 @@ for f in usr/bin/samrvis usr/lib/python3/dist-packages/samrvis/__init__.py \
   test -e "$scratch/root/$f" || { echo "$deb: $f missing"; exit 1; }
 done
 ls "$scratch"/root/usr/lib/libvtkSAMR.so* >/dev/null
+# The package's Python extension finds its library beside it (RUNPATH), as under /usr.
+PYTHONPATH="$scratch/root/usr/lib/python3/dist-packages" /usr/bin/python3 -c \
+  "import samrvis; samrvis.vtkSAMRContour(); print('import samrvis from the package: ok')"
 echo "$(basename "$deb"): Depends: $depends; contents: ok"
