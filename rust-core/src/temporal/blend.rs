@@ -75,16 +75,17 @@ pub(crate) fn hermite_weights(dt: f64, s: f64) -> [f64; 4] {
     [h00, h01, dt * h10, dt * h11]
 }
 
-/// Σ_k w_k · source_k over one patch, single precision if every source with a non-zero
-/// weight is single precision.
+/// Σ_k w_k · source_k over one patch; single precision if every source is (whatever the
+/// weights, so that one field keeps one precision at every time). Zero weights are skipped.
 pub(crate) fn blend(sources: &[(&Samples, f64)]) -> Samples {
+    let n = sources.first().map(|(s, _)| s.len()).unwrap_or(0);
+    let single = sources.iter().all(|(s, _)| matches!(s, Samples::F32(_)));
     let used: Vec<(&Samples, f64)> = sources
         .iter()
         .filter(|(_, w)| *w != 0.0)
         .map(|(s, w)| (*s, *w))
         .collect();
-    let n = used.first().map(|(s, _)| s.len()).unwrap_or(0);
-    if used.iter().all(|(s, _)| matches!(s, Samples::F32(_))) {
+    if single {
         let mut out = vec![0.0f32; n];
         blend_into(&used, &mut out, |x| x as f32);
         Samples::F32(out)
@@ -174,5 +175,10 @@ mod tests {
         assert_eq!(blend(&[(&a, 1.0), (&b, 0.0)]), a);
         let c = Samples::F64(vec![0.0, 0.0, 0.0]);
         assert!(matches!(blend(&[(&a, 0.5), (&c, 0.5)]), Samples::F64(_)));
+        // One precision at every time: a zero-weight f64 source still makes the result f64.
+        assert_eq!(
+            blend(&[(&a, 1.0), (&c, 0.0)]),
+            Samples::F64(vec![1.1f32 as f64, 2.2f32 as f64, 3.3f32 as f64])
+        );
     }
 }

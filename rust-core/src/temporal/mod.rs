@@ -204,7 +204,7 @@ impl KeyFrames {
         let flux = match method {
             Interpolant::Flux => Some(self.density_rate.as_ref().ok_or_else(|| {
                 Error::InvalidArgument(
-                    "flux interpolation needs a density and velocity fields given when the key \
+                    "flux interpolation needs the density and velocity fields named when the key \
                      frames are projected (KeyFrameRequest::flux)"
                         .into(),
                 )
