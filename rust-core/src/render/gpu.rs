@@ -48,8 +48,10 @@ use std::sync::{Arc, Weak};
 use glam::DVec3;
 use wgpu::util::DeviceExt;
 
+use super::checks::{level_steps, validate};
+use super::pixel::stop_parameter;
 use super::sample::VertexCache;
-use super::{traverse, validate, Camera, Image, Integration, RenderParams, RenderStats};
+use super::{traverse, Camera, Image, Integration, RenderParams, RenderStats};
 use super::{Classification, TransferFunction};
 use crate::decompose::KdTree;
 use crate::model::{Centering, Hierarchy};
@@ -221,7 +223,7 @@ impl GpuRenderer {
         }
         let max_level = p.max_level.min(h.finest_level());
         // Steps per level exactly as the CPU path computes them (5.5.2).
-        let steps = super::level_steps(h, p.step, max_level)?;
+        let steps = level_steps(h, p.step, max_level)?;
         let (dlo, dhi) = h.domain_bounds();
         let (dlo, dhi) = (DVec3::from(dlo), DVec3::from(dhi));
         let limits = self.device.limits();
@@ -290,7 +292,7 @@ impl GpuRenderer {
                     .flat_map(|y| (0..frame.width).map(move |x| (x, y)))
                     .map(|(x, y)| {
                         let (o, d) = frame.ray(x, y);
-                        super::stop_parameter(o, d, s[y * frame.width + x]) as f32
+                        stop_parameter(o, d, s[y * frame.width + x]) as f32
                     })
                     .collect()
             }

@@ -4,8 +4,10 @@
 
 use glam::DVec3;
 
+use super::exp::exp_neg;
 use super::sample::{BlockCtx, Classifier, Probe};
-use super::transfer::{exp_neg, Coef, StepTable};
+use super::tables::StepTable;
+use super::transfer::Coef;
 use super::AdaptiveParams;
 
 /// Accumulated intensity I (premultiplied colour) and transparency T of a ray, front to back:

@@ -22,7 +22,8 @@ use std::sync::{Arc, Weak};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::transfer::{Coef, StepTable, Tables};
+use super::tables::{StepTable, Tables};
+use super::transfer::Coef;
 use crate::decompose::Block;
 use crate::decompose::KdTree;
 use crate::decompose::Locator;

@@ -1,0 +1,116 @@
+//! What the frames of one hierarchy share ([`RenderCache`]), and the choice between the
+//! CPU and the GPU raycaster.
+
+use super::camera::Camera;
+use super::frame::render_frame;
+#[cfg(feature = "gpu")]
+use super::gpu;
+#[cfg(feature = "gpu")]
+use super::params::Integration;
+use super::params::{Image, RenderParams};
+use super::sample::VertexCache;
+use super::tables::Tables;
+use super::transfer::TransferFunction;
+use crate::decompose::KdTree;
+use crate::Error;
+
+/// What the frames of one hierarchy share that does not depend on the camera: the canonical
+/// vertex values of vertex fields (5.3), per patch and search depth, filled as frames' kd
+/// cuts first render them, and the last transfer function's tables. The free functions start from
+/// an empty cache every frame; a caller rendering a hierarchy repeatedly (interaction,
+/// animation, several views) keeps one and renders through it, so only the first frame pays
+/// for the vertex tables (seconds on hierarchies with ~10⁴ patches). The image is the same
+/// either way. A cache used with another hierarchy drops what it holds and starts over.
+/// Memory: one f64 per vertex of every rendered (patch, depth) pair of a vertex field, none
+/// where a patch's own f64 samples are its canonical values (the cell → vertex resampling at
+/// full depth), which are read in place.
+#[derive(Default)]
+pub struct RenderCache {
+    vertices: VertexCache,
+    /// The last frame's transfer-function tables, reused while the transfer function and
+    /// the level steps stay the same (building them classifies ~10⁴–10⁵ values exactly).
+    tables: Option<Tables>,
+    /// The GPU renderer, made on the first frame that asks for it; `Err` keeps why no
+    /// adapter was found, so later frames do not search again.
+    #[cfg(feature = "gpu")]
+    gpu: Option<Result<gpu::GpuRenderer, String>>,
+}
+
+impl RenderCache {
+    pub fn new() -> RenderCache {
+        RenderCache::default()
+    }
+
+    /// Bytes of the vertex tables held (the GPU's device buffers not counted).
+    pub fn heap_bytes(&self) -> usize {
+        self.vertices.heap_bytes()
+    }
+
+    /// [`render`](super::render) through this cache.
+    pub fn render(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+    ) -> Result<Image, Error> {
+        self.render_with_stops(kd, field, camera, tf, params, None, &mut |_| true)
+    }
+
+    /// [`RenderCache::render_with_stops`], with `use_gpu` on the GPU where it can
+    /// ([`gpu::GpuRenderer`]: fixed steps and an adapter found), else on the CPU;
+    /// also says which ran.
+    #[cfg(feature = "gpu")]
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_preferring_gpu(
+        &mut self,
+        use_gpu: bool,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+        stops: Option<&[[f64; 3]]>,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<(Image, bool), Error> {
+        if use_gpu && params.integration == Integration::Fixed {
+            let slot = self
+                .gpu
+                .get_or_insert_with(|| gpu::GpuRenderer::new().map_err(|e| e.to_string()));
+            if let Ok(g) = slot {
+                return Ok((
+                    g.render_with_stops(kd, field, camera, tf, params, stops)?,
+                    true,
+                ));
+            }
+        }
+        let img = self.render_with_stops(kd, field, camera, tf, params, stops, progress)?;
+        Ok((img, false))
+    }
+
+    /// [`render_with_stops`](super::render_with_stops) through this cache.
+    #[allow(clippy::too_many_arguments)]
+    pub fn render_with_stops(
+        &mut self,
+        kd: &KdTree,
+        field: &str,
+        camera: &Camera,
+        tf: &TransferFunction,
+        params: &RenderParams,
+        stops: Option<&[[f64; 3]]>,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Image, Error> {
+        render_frame(
+            kd,
+            &mut self.vertices,
+            &mut self.tables,
+            field,
+            camera,
+            tf,
+            params,
+            stops,
+            progress,
+        )
+    }
+}
