@@ -25,4 +25,5 @@ pub mod synthetic;
 pub mod temporal;
 
 mod error;
+mod weld;
 pub use error::Error;

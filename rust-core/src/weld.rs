@@ -1,4 +1,5 @@
-//! A small multiplicative hasher for the integer keys of point welding.
+//! A small multiplicative hasher for the integer keys of point welding, shared by the
+//! consumers that weld their output points exactly (slices, height fields, isosurfaces).
 //!
 //! Welding hashes millions of small integer keys; SipHash's DoS resistance buys nothing for
 //! keys derived from lattice indices, and the crate takes no hashing dependency. Lookups only:

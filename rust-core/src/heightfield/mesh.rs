@@ -5,8 +5,8 @@ use rayon::prelude::*;
 use super::{CellFn, HeightMesh};
 use crate::decompose::KdTree;
 use crate::slice::cut::sample_near;
-use crate::slice::hash::WeldMap;
 use crate::slice::{slice_with, Lattice, PointFn};
+use crate::weld::WeldMap;
 use crate::Error;
 
 /// A 2-D point in doubled finest-lattice units (so that cell centres are integral too).

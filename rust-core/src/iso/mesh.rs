@@ -8,7 +8,7 @@
 use super::lattice::Key;
 use super::IsoMesh;
 use crate::model::IndexBox;
-use crate::slice::hash::{WeldHasher, WeldMap};
+use crate::weld::{WeldHasher, WeldMap};
 use hashbrown::HashTable;
 use std::hash::BuildHasher;
 

@@ -8,7 +8,7 @@ use super::geometry::{dist2_point_triangle, unit};
 use super::lattice::Key;
 use super::mesh::{cross, dot, sub};
 use super::polyhedra::{PolyScratch, Tri, SP};
-use crate::slice::hash::WeldMap;
+use crate::weld::WeldMap;
 
 /// Triangle reduction in a split cell, in the spirit of the compact cubes of 5.4.3.3: the
 /// points on the edges to the apex lie inside the cell and are used by this cell's triangles
@@ -20,7 +20,7 @@ use crate::slice::hash::WeldMap;
 /// boundary cycle, Euler characteristic 1), no new edge lies in a face of the cell (where a
 /// neighbour may have it), and every new triangle has an area and faces along the piece's
 /// summed gradient (no fold). Otherwise the piece stays. Keys and lengths only, no
-/// orientation-dependent choice ([`Triangulator`]), so sign inversion still only flips it.
+/// orientation-dependent choice ([`Triangulator`](super::triangulator::Triangulator)), so sign inversion still only flips it.
 pub(super) fn reduce_split_cell(
     tris: &mut Vec<Tri>,
     ii: usize,

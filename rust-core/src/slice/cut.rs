@@ -1,7 +1,7 @@
 //! Plane ∩ cell polygons of one kd block, with the points shared between the block's cells.
 
-use super::hash::WeldMap;
 use crate::decompose::{Block, KdTree};
+use crate::weld::WeldMap;
 use crate::Error;
 
 /// A value function on physical points (`None` where it is undefined, e.g. outside the domain).

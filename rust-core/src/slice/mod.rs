@@ -15,7 +15,6 @@
 //! so linear interpolation across each polygon is continuous across level boundaries.
 
 pub(crate) mod cut;
-pub(crate) mod hash;
 
 use rayon::prelude::*;
 

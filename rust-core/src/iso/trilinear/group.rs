@@ -28,14 +28,14 @@ pub(super) struct GroupNode {
 }
 
 impl Trilinear<'_> {
-    /// The cells of top group `gbox` (at most [`GROUP`] per axis, aligned at its `lo`),
+    /// The cells of top group `gbox` (at most [`GROUP`](super::GROUP) per axis, aligned at its `lo`),
     /// contoured into `out`, with triangle reduction across cells (compact cubes, 5.4.3.3,
     /// Fig. 5.15 right): per isovalue, the whole group's surface is merged if it can be
     /// ([`reduce_group`]: re-triangulated over its points on the group's faces where it is a
     /// disc and stays within [`MERGE_TOL`] cells of every crossing it drops), and otherwise
     /// each of its eight subgroups of half the size in turn, down to single cells. Largest
     /// first: a merge of the subgroups would only be undone by a merge of the whole. Split
-    /// cells take part after their own reduction ([`reduce_split_cell`]): every point they
+    /// cells take part after their own reduction ([`reduce_split_cell`](crate::iso::reduce::reduce_split_cell)): every point they
     /// share with a finer leaf lies on a face or edge that leaf touches, which is outside the
     /// group (its cells are this block's leaves), so on the group's faces, where points are
     /// kept; a face or edge inside the group lies between its own cells only.

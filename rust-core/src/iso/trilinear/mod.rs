@@ -11,24 +11,24 @@
 //! Here:
 //!
 //! * A *regular* leaf cell — no finer leaf touches it along a face or an edge — is contoured
-//!   as a cube ([`polyhedron`]: marching cubes with the asymptotic decider on ambiguous
+//!   as a cube ([`polyhedron`](super::polyhedra::polyhedron): marching cubes with the asymptotic decider on ambiguous
 //!   faces). Its corners may be dangling nodes of a coarser neighbour: that neighbour is split
 //!   and uses them too.
 //! * Every other leaf cell (a finer leaf touches a face, or only an edge — "necessary also for
 //!   coarse cells that share only an edge with a refined cell") gets a new vertex at its
 //!   centre with the trilinear interpolant's value there (the mean of its 8 corners), and a
 //!   pyramid per face with that apex (Fig. 5.13). The pyramid base is the face as the other
-//!   side sees it: the finer neighbours' faces tiling it ([`segments`]). A base with no
+//!   side sees it: the finer neighbours' faces tiling it ([`segments`](super::lattice::segments)). A base with no
 //!   lattice vertex inside its edges is a plain quad, contoured with the same face rule as the
 //!   cube on the other side (so the two agree); any other base is triangulated over all
-//!   lattice vertices on its edges, dangling ones included ([`triangulate`]), and every base
+//!   lattice vertices on its edges, dangling ones included ([`triangulate`](super::lattice::triangulate)), and every base
 //!   triangle plus the apex is a tetrahedron (the cells on the other side are split too and
 //!   triangulate it the same way). The split cell's surface is then re-triangulated without
-//!   the points inside the cell ([`reduce_split_cell`]).
+//!   the points inside the cell ([`reduce_split_cell`](super::reduce::reduce_split_cell)).
 //! * With the same switch, the surface of aligned groups of cells (4³ in one work unit, or
 //!   where that fails its 2³ subgroups; split cells included, after their own reduction) is
 //!   merged over the groups' faces where it stays close to the trilinear isosurface
-//!   ([`Trilinear::group`], [`reduce_group`]: compact cubes, Fig. 5.15 right).
+//!   ([`Trilinear::group`], [`reduce_group`](super::reduce::reduce_group): compact cubes, Fig. 5.15 right).
 //!
 //! Every lattice vertex has one value, whichever cell uses it: the raw sample of the finest
 //! level among the leaf cells around it (from that level's lowest-id patch), i.e. dangling
@@ -37,7 +37,7 @@
 //! is watertight: every surface edge on a cell face is used by the two cells sharing the face
 //! (one on the domain boundary). Edge crossings are interpolated linearly from the end with
 //! the smaller key, so both sides compute the same bits, and kept a millionth of the edge away
-//! from its ends ([`crossing`]). A sample equal to the isovalue counts as above, and its
+//! from its ends ([`crossing`](super::polyhedra::crossing)). A sample equal to the isovalue counts as above, and its
 //! crossings lie next to it rather than on it: the surface of the value lowered by an
 //! infinitesimal. That keeps the surface a manifold where such a sample is a saddle of the
 //! interpolant (there `f = iso` itself is two sheets crossing, which happens with data that
@@ -54,7 +54,7 @@ use super::polyhedra::{PolyScratch, Tri, TV};
 use crate::decompose::Block;
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox};
-use crate::slice::hash::WeldMap;
+use crate::weld::WeldMap;
 
 mod group;
 mod split;

@@ -7,7 +7,7 @@ use crate::decompose::{Block, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::iso::lattice::Loc;
 use crate::model::IndexBox;
-use crate::slice::hash::WeldMap;
+use crate::weld::WeldMap;
 
 /// Marks an octant outside the domain in [`VInfo::levels`].
 pub(super) const OUTSIDE: u16 = u16::MAX;
