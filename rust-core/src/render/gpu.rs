@@ -57,8 +57,37 @@ use crate::decompose::KdTree;
 use crate::model::{Centering, Hierarchy};
 use crate::Error;
 
-/// Words of the shader's `Params` uniform (WGSL layout, 16-byte vec3 alignment).
-const PARAM_WORDS: usize = 36;
+/// The shader's `Params` uniform (gpu.wgsl), field for field under the same names. In WGSL
+/// a `vec3<f32>` is 16-byte aligned and 12 bytes long, and each one here is followed by the
+/// scalar that WGSL packs into the rest of its 16 bytes, so `#[repr(C)]` gives the WGSL
+/// offsets with no padding (checked in the tests below).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    eye: [f32; 3],
+    perspective: u32,
+    fwd: [f32; 3],
+    half_h: f32,
+    right: [f32; 3],
+    aspect: f32,
+    up: [f32; 3],
+    stop_alpha: f32,
+    dom_lo: [f32; 3],
+    root: u32,
+    dom_hi: [f32; 3],
+    width: u32,
+    bg: [f32; 4],
+    height: u32,
+    tf_n: u32,
+    vmin: f32,
+    vmax: f32,
+    inv_unit: f32,
+    step0: f32,
+    /// Bit 0: vertex data, bit 1: pre-classification, bit 2: no opacity correction, bit 3:
+    /// stop points given.
+    flags: u32,
+    max_alpha: f32,
+}
 /// Words of one shader `Block` record.
 const BLOCK_WORDS: usize = 20;
 /// Pixels per workgroup edge (the shader's `@workgroup_size(8, 8, 1)`).
@@ -313,40 +342,35 @@ impl GpuRenderer {
         let bg = p.background;
         let eye = frame.eye - origin;
         let (lo, hi) = (dlo - origin, dhi - origin);
-        let f = |x: f64| (x as f32).to_bits();
+        let f = |x: f64| x as f32;
         let v3 = |v: DVec3| [f(v.x), f(v.y), f(v.z)];
         let flags = u32::from(fld.centering == Centering::Vertex)
             | (u32::from(p.classification == Classification::Pre) << 1)
             | (u32::from(!p.opacity_correction) << 2)
             | (u32::from(stops.is_some()) << 3);
-        let mut pw: Vec<u32> = Vec::with_capacity(PARAM_WORDS);
-        pw.extend(v3(eye));
-        pw.push(u32::from(frame.perspective));
-        pw.extend(v3(frame.fwd));
-        pw.push(f(frame.half_h));
-        pw.extend(v3(frame.right));
-        pw.push(f(frame.aspect));
-        pw.extend(v3(frame.up));
-        pw.push(f(p.early_termination));
-        pw.extend(v3(lo));
-        pw.push(root);
-        pw.extend(v3(hi));
-        pw.push(frame.width as u32);
-        pw.extend([bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]].map(f));
-        pw.extend([
-            frame.height as u32,
-            tf.table().len() as u32,
-            f(vmin),
-            f(vmax),
-        ]);
-        pw.extend([
-            f(1.0 / tf.unit_distance()),
-            f(steps[0]),
+        let params = Params {
+            eye: v3(eye),
+            perspective: u32::from(frame.perspective),
+            fwd: v3(frame.fwd),
+            half_h: f(frame.half_h),
+            right: v3(frame.right),
+            aspect: f(frame.aspect),
+            up: v3(frame.up),
+            stop_alpha: f(p.early_termination),
+            dom_lo: v3(lo),
+            root,
+            dom_hi: v3(hi),
+            width: frame.width as u32,
+            bg: [bg[0] * bg[3], bg[1] * bg[3], bg[2] * bg[3], bg[3]].map(f),
+            height: frame.height as u32,
+            tf_n: tf.table().len() as u32,
+            vmin: f(vmin),
+            vmax: f(vmax),
+            inv_unit: f(1.0 / tf.unit_distance()),
+            step0: f(steps[0]),
             flags,
-            (1.0f32 - f32::EPSILON / 2.0).to_bits(),
-        ]);
-
-        debug_assert_eq!(pw.len(), PARAM_WORDS);
+            max_alpha: 1.0f32 - f32::EPSILON / 2.0,
+        };
 
         let dev = &self.device;
         let oom = dev.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
@@ -361,7 +385,7 @@ impl GpuRenderer {
         let storage = wgpu::BufferUsages::STORAGE;
         let params_buf = init(
             "params",
-            bytemuck::cast_slice(&pw),
+            bytemuck::bytes_of(&params),
             wgpu::BufferUsages::UNIFORM,
         );
         let blocks_buf = init("blocks", bytemuck::cast_slice(&recs), storage);
@@ -583,5 +607,89 @@ impl GpuRenderer {
             root: tree.root().unwrap_or(NONE),
         });
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Params;
+    use std::mem::{align_of, offset_of, size_of};
+
+    /// `Params` has the layout of gpu.wgsl's `struct Params`: WGSL offsets (vec3 and vec4
+    /// at multiples of 16, each scalar after a vec3 in its last 4 bytes), 144 bytes in all,
+    /// a multiple of 16 as a uniform buffer needs.
+    #[test]
+    fn params_match_the_wgsl_layout() {
+        assert_eq!(size_of::<Params>(), 144);
+        assert_eq!(size_of::<Params>() % 16, 0);
+        assert_eq!(align_of::<Params>(), 4);
+        let offsets = [
+            (offset_of!(Params, eye), 0),
+            (offset_of!(Params, perspective), 12),
+            (offset_of!(Params, fwd), 16),
+            (offset_of!(Params, half_h), 28),
+            (offset_of!(Params, right), 32),
+            (offset_of!(Params, aspect), 44),
+            (offset_of!(Params, up), 48),
+            (offset_of!(Params, stop_alpha), 60),
+            (offset_of!(Params, dom_lo), 64),
+            (offset_of!(Params, root), 76),
+            (offset_of!(Params, dom_hi), 80),
+            (offset_of!(Params, width), 92),
+            (offset_of!(Params, bg), 96),
+            (offset_of!(Params, height), 112),
+            (offset_of!(Params, tf_n), 116),
+            (offset_of!(Params, vmin), 120),
+            (offset_of!(Params, vmax), 124),
+            (offset_of!(Params, inv_unit), 128),
+            (offset_of!(Params, step0), 132),
+            (offset_of!(Params, flags), 136),
+            (offset_of!(Params, max_alpha), 140),
+        ];
+        for (i, (got, want)) in offsets.into_iter().enumerate() {
+            assert_eq!(got, want, "field {i}");
+        }
+    }
+
+    /// Every field of the Rust struct is a member of the WGSL struct, in the same order.
+    #[test]
+    fn params_fields_are_named_as_in_the_shader() {
+        let wgsl = include_str!("gpu.wgsl");
+        let start = wgsl
+            .find("struct Params {")
+            .expect("gpu.wgsl declares Params");
+        let body = &wgsl[start..start + wgsl[start..].find('}').unwrap()];
+        let names: Vec<&str> = body
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.trim().split_once(':').map(|(n, _)| n.trim()))
+            .filter(|n| !n.starts_with("//"))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "eye",
+                "perspective",
+                "fwd",
+                "half_h",
+                "right",
+                "aspect",
+                "up",
+                "stop_alpha",
+                "dom_lo",
+                "root",
+                "dom_hi",
+                "width",
+                "bg",
+                "height",
+                "tf_n",
+                "vmin",
+                "vmax",
+                "inv_unit",
+                "step0",
+                "flags",
+                "max_alpha",
+            ]
+        );
     }
 }
