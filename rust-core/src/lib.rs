@@ -6,11 +6,11 @@
 //! [`heightfield`] (bars and transition-fan surfaces over axis slices, 5.4.2), [`iso`]
 //! (crack-free isosurfaces of cell and vertex data, 5.4.3) and [`render`] (front-to-back
 //! raycasting of the kd blocks with opacity correction, adaptive integration and level of
-//! detail, 5.5).
+//! detail, 5.5); [`temporal`] (hierarchies between key frames, 5.6) feeds any of them.
 //!
 //! Beside the data flow: [`regrid`] (Berger–Rigoutsos clustering of tagged cells into
-//! refinement boxes, 2.2.3) and [`synthetic`] (generated hierarchies for tests and
-//! benchmarks, refined with [`regrid`]).
+//! refinement boxes, 2.2.3; [`temporal`] merges key frames' grids with it) and [`synthetic`]
+//! (generated hierarchies for tests and benchmarks, refined with [`regrid`]).
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod decompose;
