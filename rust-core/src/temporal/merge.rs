@@ -158,7 +158,7 @@ pub(crate) fn level_boxes(h: &Hierarchy, l: usize) -> Vec<IndexBox> {
 }
 
 /// Merges the grids of `frames` (eq. 5.3–5.5). Fails, naming the frame, if the root grids or
-/// the ratios differ (see [`check_compatible`]) or if `cluster` is invalid.
+/// the ratios differ or if `cluster` is invalid.
 pub fn merge_grids(frames: &[&Hierarchy], cluster: &ClusterParams) -> Result<MergedGrid, Error> {
     cluster.validate()?;
     check_compatible(frames)?;
