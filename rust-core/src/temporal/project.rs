@@ -12,6 +12,7 @@ use rayon::prelude::*;
 use super::box_index::BoxIndex;
 use super::merge::{level_boxes, MergedGrid};
 use crate::decompose::KdTree;
+use crate::interp::canonical::trilinear_weights;
 use crate::interp::Sampler;
 use crate::model::{Centering, Field, Hierarchy, IndexBox, Samples};
 use crate::Error;
@@ -44,6 +45,8 @@ struct Source<'a> {
     frame: &'a Hierarchy,
     index: &'a FrameIndex,
     field: &'a Field,
+    /// Vertex data: per patch of the frame, its [`interior_cells`].
+    interior: &'a [Vec<bool>],
 }
 
 /// Whether a field's samples are all single precision (then its projection is too: no
@@ -75,10 +78,18 @@ pub(crate) fn project_field(
         .flat_map(|(l, lv)| lv.boxes.iter().map(move |b| (l, *b)))
         .collect();
     let f32 = is_f32(field);
+    let interior: Vec<Vec<bool>> = match field.centering {
+        Centering::Cell => Vec::new(),
+        Centering::Vertex => (0..frame.num_patches())
+            .into_par_iter()
+            .map(|p| interior_cells(frame, p))
+            .collect(),
+    };
     let source = Source {
         frame,
         index,
         field,
+        interior: &interior,
     };
     match field.centering {
         Centering::Cell => patches
@@ -109,6 +120,7 @@ fn project_cells(
         frame,
         index,
         field,
+        ..
     }: Source,
     grid: &MergedGrid,
     l: usize,
@@ -158,6 +170,85 @@ fn project_cells(
     )))
 }
 
+/// Per cell of key-frame patch `p`: whether the C0 interpolant in it is the trilinear
+/// interpolant of the patch's own samples — the cell is off the patch's boundary layer and no
+/// cell within one of it is covered by a finer level, so no corner is a dangling node or takes
+/// a finer level's value (5.3).
+fn interior_cells(frame: &Hierarchy, p: usize) -> Vec<bool> {
+    let cells = frame.patch(p).cells;
+    let covered = frame.covered_mask(p);
+    let mut safe: Vec<bool> = cells
+        .cells()
+        .map(|c| (0..3).all(|a| c[a] > cells.lo[a] && c[a] < cells.hi[a]))
+        .collect();
+    for (c, cov) in cells.cells().zip(&covered) {
+        if *cov {
+            let near = IndexBox::new(c.map(|x| x - 1), c.map(|x| x + 1));
+            if let Some(near) = near.intersect(&cells) {
+                for n in near.cells() {
+                    safe[cells.linear_index(n)] = false;
+                }
+            }
+        }
+    }
+    safe
+}
+
+/// Fills the vertices of `vb` (level `l`) that lie in interior cells ([`interior_cells`]) of
+/// the key frame's coarser patches, finest level first, with the trilinear interpolant of the
+/// patch's samples: the point location and canonical corners the sampler would spend on each
+/// give the same value there.
+fn paint_coarse_interiors(
+    Source {
+        frame,
+        index,
+        field,
+        interior: safe,
+    }: Source,
+    grid: &MergedGrid,
+    l: usize,
+    vb: &IndexBox,
+    out: &mut [f64],
+    filled: &mut [bool],
+) {
+    let mut r = [1i64; 3];
+    for lf in (0..l).rev() {
+        let rl = grid.levels[lf + 1].ratio;
+        r = [0, 1, 2].map(|a| r[a] * rl[a]);
+        if lf >= frame.num_levels() {
+            continue;
+        }
+        for (pbox, pid, _) in index.levels[lf].overlapping(&vb.coarsen(r)) {
+            let Some(region) = IndexBox::new(
+                [0, 1, 2].map(|a| pbox.lo[a] * r[a]),
+                [0, 1, 2].map(|a| (pbox.hi[a] + 1) * r[a]),
+            )
+            .intersect(vb) else {
+                continue;
+            };
+            let pv = IndexBox::new(pbox.lo, pbox.hi.map(|v| v + 1));
+            let src = &field.data[pid];
+            for v in region.cells() {
+                let i = vb.linear_index(v);
+                if filled[i] {
+                    continue;
+                }
+                let ci = [0, 1, 2].map(|a| v[a].div_euclid(r[a]));
+                if !pbox.contains_cell(ci) || !safe[pid][pbox.linear_index(ci)] {
+                    continue;
+                }
+                let t = [0, 1, 2].map(|a| (v[a] - ci[a] * r[a]) as f64 / r[a] as f64);
+                let w = trilinear_weights(t);
+                out[i] = (0..8).fold(0.0, |acc, c| {
+                    let corner = [0, 1, 2].map(|a| ci[a] + ((c >> a) & 1) as i64);
+                    acc + w[c] * src.get(pv.linear_index(corner))
+                });
+                filled[i] = true;
+            }
+        }
+    }
+}
+
 /// Vertex data on merged subgrid `g` of level `l`: the key frame's C0 interpolant over levels
 /// ≤ l at each vertex. A vertex strictly inside one of the frame's level-l patches is that
 /// patch's sample (all cells around it are the patch's, 5.3); the others — on patch faces,
@@ -165,17 +256,19 @@ fn project_cells(
 /// faces are evaluated a hair (10⁻⁹ of the domain) inside it, because cells are half-open
 /// and point location there finds none.
 fn project_vertices(
-    Source {
-        frame,
-        index,
-        field,
-    }: Source,
+    source: Source,
     sampler: &Sampler,
     grid: &MergedGrid,
     l: usize,
     g: &IndexBox,
     (lo, hi): ([f64; 3], [f64; 3]),
 ) -> Vec<f64> {
+    let Source {
+        frame,
+        index,
+        field,
+        ..
+    } = source;
     let vb = IndexBox::new(g.lo, g.hi.map(|v| v + 1));
     let mut out = vec![f64::NAN; vb.num_cells() as usize];
     let mut filled = vec![false; out.len()];
@@ -194,6 +287,7 @@ fn project_vertices(
             }
         }
     }
+    paint_coarse_interiors(source, grid, l, &vb, &mut out, &mut filled);
     let h = grid.levels[l].spacing;
     let o = grid.origin;
     let rest: Vec<usize> = (0..out.len()).filter(|i| !filled[*i]).collect();
