@@ -172,10 +172,14 @@ if (SAMRVIS_WRAP_PYTHON)
     COMPONENT   python)
   # The `samrvis` command: samrvis/cli.py in the package, and a launcher in bin/ that
   # points Debian's /usr/bin/python3 at the package.
-  configure_file(
-    "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/cli.py"
-    "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
-    COPYONLY)
+  # cli.py and its helpers: precheck.py (checks of the files VTK's readers get and of the
+  # command's sizes) and guard.py (the supervised child: Ctrl-C, crashes, no tracebacks).
+  foreach (module IN ITEMS cli precheck guard)
+    configure_file(
+      "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/${module}.py"
+      "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/${module}.py"
+      COPYONLY)
+  endforeach ()
   # The launcher finds the package relative to itself: the same in the build tree and in
   # any install prefix (bin/ and the package's folder keep their relative place).
   file(RELATIVE_PATH SAMRVIS_PYTHON_FROM_BIN

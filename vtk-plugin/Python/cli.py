@@ -9,6 +9,8 @@ import math
 import os
 import sys
 
+from samrvis import guard, precheck
+
 
 def _vtk():
     import vtkmodules.all as vtk  # noqa: F401  (Debian python3-vtk9)
@@ -42,7 +44,7 @@ class ProgressBar:
         return algorithm
 
 
-class CliError(Exception):
+class CliError(precheck.InputError):
     pass
 
 
@@ -50,6 +52,8 @@ def check_path(path):
     """Fails with a CliError unless `path` exists and is of a format the readers take."""
     if not os.path.exists(path):
         raise CliError(f"{path}: no such file or folder")
+    # VTK 9.1's readers crash or loop on corrupted files: check what they will read first.
+    precheck.check_input(path)
     if os.path.isdir(path):
         if not os.path.isfile(os.path.join(path, "Header")):
             raise CliError(f"{path}: a folder, but not an AMReX plotfile (no Header file)")
@@ -63,6 +67,11 @@ def open_reader(path):
     """A VTK AMR reader for `path`, set to read every level and every array."""
     vtk = _vtk()
     check_path(path)
+    with guard.phase("read", path):  # a crash or hang of the reader is named as such
+        return _read(vtk, path)
+
+
+def _read(vtk, path):
     if os.path.isdir(path):
         reader = vtk.vtkAMReXGridReader()
         reader.SetFileName(path)
@@ -132,7 +141,8 @@ def write_polydata(poly, path):
     writer = vtk.vtkXMLPolyDataWriter()
     writer.SetFileName(path)
     writer.SetInputData(poly)
-    if writer.Write() != 1:
+    # vtkXMLWriter::Write returns 1 even where the file could not be opened.
+    if writer.Write() != 1 or writer.GetErrorCode() != 0 or not os.path.isfile(path):
         raise CliError(f"{path}: could not write the output file")
 
 
@@ -449,7 +459,7 @@ def parse_tf(spec, lo, hi):
         try:
             v, rgba = item.split(":")
             c = tuple(float(x) for x in rgba.split(","))
-            if len(c) != 4:
+            if len(c) != 4 or not all(math.isfinite(x) for x in (float(v), *c)):
                 raise ValueError
             points.append((float(v), c))
         except ValueError:
@@ -509,6 +519,7 @@ def render_picture(source, args, output, value_range=None, progress=False):
     bounds = [0.0] * 6
     amr.GetBounds(bounds)
     diag = sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)) ** 0.5
+    precheck.check_steps(args.sample_distance, diag)
     prop.SetScalarOpacityUnitDistance(args.unit_distance or diag / 20.0)
     volume = vtk.vtkVolume()
     volume.SetMapper(mapper)
@@ -545,18 +556,7 @@ def render_picture(source, args, output, value_range=None, progress=False):
     ok = mapper.RenderImage(cam, volume, args.size[0], args.size[1], image)
     if not ok or errors.messages:
         raise CliError(errors.messages[-1].splitlines()[-1] if errors.messages else "rendering failed")
-    # Composite over the background colour for the picture.
-    bg = [int(255 * c) for c in args.background]
-    rgba = image.GetPointData().GetScalars()
-    out = vtk.vtkUnsignedCharArray()
-    out.SetNumberOfComponents(3)
-    out.SetNumberOfTuples(rgba.GetNumberOfTuples())
-    for i in range(rgba.GetNumberOfTuples()):
-        r, g, b, a = rgba.GetTuple4(i)
-        out.SetTuple3(i, *(round(c * a / 255.0 + bk * (1.0 - a / 255.0)) for c, bk in zip((r, g, b), bg)))
-    picture = vtk.vtkImageData()
-    picture.SetDimensions(args.size[0], args.size[1], 1)
-    picture.GetPointData().SetScalars(out)
+    picture = composite_over(image, [int(255 * c) for c in args.background])
     if not args.no_scalar_bar:
         draw_colour_bar(picture, colour, lo, hi, logscale, array, to_tf, args.background)
     writer = vtk.vtkPNGWriter()
@@ -566,6 +566,28 @@ def render_picture(source, args, output, value_range=None, progress=False):
     if writer.GetErrorCode() != 0 or not os.path.isfile(output):
         raise CliError(f"{output}: could not write the picture")
     return "on the GPU" if mapper.GetLastFrameOnGPU() else f"{mapper.GetLastEvaluations()} samples"
+
+
+def composite_over(image, bg):
+    """The RGBA vtkImageData `image` composited over the RGB colour `bg` (0..255) by
+    vtkImageBlend: an RGB unsigned-char image, rgb * a + bg * (1 - a) per pixel (exact where
+    a is 0 or 1, within 1/255 elsewhere), with no per-pixel Python."""
+    vtk = _vtk()
+    w, h, _ = image.GetDimensions()
+    back = vtk.vtkImageData()
+    back.SetDimensions(w, h, 1)
+    back.AllocateScalars(vtk.VTK_UNSIGNED_CHAR, 3)
+    colour = back.GetPointData().GetScalars()
+    for c in range(3):
+        colour.FillComponent(c, bg[c])
+    blend = vtk.vtkImageBlend()
+    blend.AddInputData(back)
+    blend.AddInputData(image)
+    blend.SetOpacity(1, 1.0)
+    blend.Update()
+    picture = vtk.vtkImageData()
+    picture.ShallowCopy(blend.GetOutput())
+    return picture
 
 
 def log10_of(reader, amr, name):
@@ -980,11 +1002,19 @@ def main(argv=None):
     p.set_defaults(run=cmd_interpolate)
 
     args = parser.parse_args(argv)
-    try:
-        return args.run(args)
-    except CliError as e:
-        print(f"samrvis: error: {e}", file=sys.stderr)
-        return 2
+
+    def command():
+        try:
+            precheck.check_args(args)  # limits and finite numbers, before any work
+            return args.run(args)
+        except precheck.InputError as e:  # CliError too
+            print(f"samrvis: error: {e}", file=sys.stderr)
+            return 2
+
+    # As the command: in a supervised child (guard.py), so that Ctrl-C, crashes and hangs of
+    # VTK's readers come out as one line and an exit status.
+    outputs = [getattr(args, "output", None), getattr(args, "png", None)]
+    return guard.run(command, outputs, supervise=__name__ == "__main__")
 
 
 def add_temporal_options(p):
