@@ -31,3 +31,16 @@ set_tests_properties("samrvis-cli" PROPERTIES
   ENVIRONMENT
     "SAMRVIS_CLI=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis;SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
   LABELS "cli")
+
+# The fault suite of the command (tests/faults, issue 19): corrupted and truncated copies of
+# the shared data, absurd arguments, unwritable outputs, Ctrl-C during a long render. Each
+# case has its own timeout; the whole suite one more.
+add_test(
+  NAME    "samrvis-faults"
+  COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/faults/test_faults.py")
+set_tests_properties("samrvis-faults" PROPERTIES
+  ENVIRONMENT
+    "SAMRVIS_CLI=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis;SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 2400
+  LABELS "cli;faults")

@@ -13,7 +13,9 @@ run() executes the command in a forked child process while the parent only waits
 - In the child (and without supervision), any exception the command does not turn into its
   own error is one line, exit 1; KeyboardInterrupt is exit 130 with the outputs removed.
 
-The child tells the parent what it is doing through a pipe: phase("read", path).
+The child tells the parent what it is doing through a pipe: phase("read", path). For the
+fault suite, SAMRVIS_TEST_CRASH=read / SAMRVIS_TEST_HANG=read make the child crash or hang
+when it enters that phase.
 """
 
 import contextlib
@@ -38,6 +40,12 @@ def _say(message):
 def phase(what, path=""):
     """Marks a phase of the command (e.g. ("read", path)) for the supervising parent."""
     _tell(f"{what}\t{path}")
+    # Fault injection for the fault suite (tests/faults): a crash or a hang in this phase.
+    if os.environ.get("SAMRVIS_TEST_CRASH") == what:
+        os.kill(os.getpid(), signal.SIGSEGV)
+    if os.environ.get("SAMRVIS_TEST_HANG") == what:
+        while True:
+            time.sleep(1)
     try:
         yield
     finally:

@@ -708,6 +708,14 @@ def check_output(path, option="-o"):
 def check_args(args):
     """The command's numeric arguments: finite numbers, ints a VTK setter takes, picture
     sizes and steps per ray within the limits, output paths that can be written."""
+    size = getattr(args, "size", None)
+    if size is not None:
+        w, h = size
+        if w < 1 or h < 1:
+            raise InputError(f"--size {w} {h}: no pixels; width and height must be 1 .. {MAX_IMAGE_SIDE}")
+        if w > MAX_IMAGE_SIDE or h > MAX_IMAGE_SIDE or w * h > MAX_PIXELS:
+            raise InputError(f"--size {w} {h}: too large; the limit is {MAX_IMAGE_SIDE} pixels per side "
+                             f"and {MAX_PIXELS} pixels in all")
     for name, value in sorted(vars(args).items()):
         option = "--" + name.replace("_", "-")
         items = value if isinstance(value, list) else [value]
@@ -718,14 +726,6 @@ def check_args(args):
                 raise InputError(f"{option} {v}: out of range (the limit is {INT_LIMIT})")
             if isinstance(v, float) and not math.isfinite(v):
                 raise InputError(f"{option} {v}: not a finite number")
-    size = getattr(args, "size", None)
-    if size is not None:
-        w, h = size
-        if w < 1 or h < 1:
-            raise InputError(f"--size {w} {h}: no pixels; width and height must be 1 .. {MAX_IMAGE_SIDE}")
-        if w > MAX_IMAGE_SIDE or h > MAX_IMAGE_SIDE or w * h > MAX_PIXELS:
-            raise InputError(f"--size {w} {h}: too large; the limit is {MAX_IMAGE_SIDE} pixels per side "
-                             f"and {MAX_PIXELS} pixels in all")
     for opt in ("output", "png"):
         if opt == "output" and getattr(args, "command", None) == "animate":
             continue  # a folder of frames
