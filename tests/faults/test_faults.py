@@ -85,6 +85,11 @@ def truncate(path, nbytes):
     path.write_bytes(data[:nbytes])
 
 
+def random_bytes(n, seed):
+    rnd = random.Random(seed)
+    return bytes(rnd.randrange(256) for _ in range(n))
+
+
 def garble(path, start, stop, seed=19):
     data = bytearray(path.read_bytes())
     rnd = random.Random(seed)
@@ -110,7 +115,7 @@ def _cell_h(level, fn):
 
 AMREX_CASES = [
     ("header-empty", lambda p: (p / "Header").write_text(""), r"Header is empty", "Header"),
-    ("header-binary", lambda p: (p / "Header").write_bytes(bytes(random.Random(1).randrange(256) for _ in range(900))),
+    ("header-binary", lambda p: (p / "Header").write_bytes(random_bytes(900, 1)),
      r"binary data", "Header"),
     ("header-text-only", lambda p: (p / "Header").write_text("this is not a plotfile\n" * 30),
      r"not an integer", "Header"),
@@ -120,7 +125,8 @@ AMREX_CASES = [
     ("nvars-not-a-number", _header_line(1, "phi"), r"not an integer", "Header"),
     ("dim-7", _header_line(3, "7"), r"dimension is 7; the limit is 3", "Header"),
     ("time-nan", _header_line(4, "nan"), r"time is 'nan', not a finite", "Header"),
-    ("99-levels", _header_line(5, "98"), r"refinement ratio line has 2 numbers for 99 levels", "Header"),
+    ("99-levels", _header_line(5, "98"), r"finest level is 98; the limit is 63", "Header"),
+    ("41-levels", _header_line(5, "40"), r"refinement ratio line has 2 numbers for 41 levels", "Header"),
     ("levels-over-limit", _header_line(5, "500"), r"finest level is 500; the limit is 63", "Header"),
     ("finest-negative", _header_line(5, "-1"), r"at least 0", "Header"),
     ("prob-lo-nan", _header_line(6, "nan 0 0"), r"not a finite number", "Header"),
@@ -190,6 +196,9 @@ AMREX_CASES = [
      "Cell_D_00000"),
     ("cell-d-fab-box-100000", lambda p: replace(p / "Level_1" / "Cell_D_00000", b"((16,32,0) (31,47,15) (0,0,0))",
                                                 b"((0,0,0) (100000,100000,100000) (0,0,0))"),
+     r"limit per box is 2147483647", "Cell_D_00000"),
+    ("cell-d-fab-box-shifted", lambda p: replace(p / "Level_1" / "Cell_D_00000", b"((16,32,0) (31,47,15) (0,0,0))",
+                                                 b"((16,32,0) (31,47,16) (0,0,0))"),
      r"is not the Cell_H box", "Cell_D_00000"),
     ("cell-d-fab-ncomp-1e8", lambda p: replace(p / "Level_1" / "Cell_D_00000", b"(0,0,0)) 1\n", b"(0,0,0)) 100000000\n"),
      r"limit is 4096", "Cell_D_00000"),
@@ -244,7 +253,7 @@ def _nth_line(prefix, n, new=None):
 
 ENZO_CASES = [
     ("hierarchy-empty", lambda d: (d / H).write_text(""), r"hierarchy file is empty", H),
-    ("hierarchy-binary", lambda d: (d / H).write_bytes(bytes(random.Random(2).randrange(256) for _ in range(3000))),
+    ("hierarchy-binary", lambda d: (d / H).write_bytes(random_bytes(3000, 2)),
      r"binary data", H),
     ("hierarchy-truncated-100-bytes", lambda d: truncate(d / H, 100), r"truncated", H),
     ("hierarchy-truncated-half", lambda d: truncate(d / H, (d / H).stat().st_size // 2), r"truncated", H),
@@ -275,11 +284,11 @@ ENZO_CASES = [
     ("no-number-of-particles", _hier_replace("NumberOfParticles   = 4962\n", ""), r"grid 1 has no NumberOfParticles", H),
     ("particles-negative", _hier_replace("NumberOfParticles   = 4962", "NumberOfParticles   = -3"),
      r"NumberOfParticles is -3", H),
-    ("no-grid-left-edge", _hier_replace("GridLeftEdge      = 0 0 0\n", ""), r"grid 1 has no GridLeftEdge", H),
+    ("no-grid-left-edge", _nth_line("GridLeftEdge", 1), r"grid 1 has no GridLeftEdge", H),
     ("pointer-garbled", _hier_replace("Pointer: Grid[1]->NextGridThisLevel = 0", "Pointer: Grid[1->NextGrid"),
      r"is not 'Pointer: Grid", H),
     ("pointer-to-grid-99", _hier_replace("Pointer: Grid[1]->NextGridNextLevel = 2", "Pointer: Grid[1]->NextGridNextLevel = 99"),
-     r"points at grid 99, which does not exist", H),
+     r"points at grid 99, which the file does not list", H),
     ("pointer-of-undefined-grid", _hier_replace("Pointer: Grid[1]->NextGridThisLevel = 0",
                                                 "Pointer: Grid[50]->NextGridThisLevel = 0"),
      r"grid 50, which is not \(yet\) defined", H),
@@ -378,7 +387,7 @@ VTHB_CASES = [
     ("type-wrong", _vthb_replace('type="vtkOverlappingAMR"', 'type="PolyData"'), r"is not vtkOverlappingAMR", VTHB),
     ("root-wrong", lambda d: (d / VTHB).write_text("<Other/>"), r"not <VTKFile>", VTHB),
     ("empty", lambda d: (d / VTHB).write_text(""), r"\.vthb file is empty", VTHB),
-    ("binary", lambda d: (d / VTHB).write_bytes(bytes(random.Random(3).randrange(256) for _ in range(2000))),
+    ("binary", lambda d: (d / VTHB).write_bytes(random_bytes(2000, 3)),
      r"binary data|not well-formed", VTHB),
     ("truncated-half", lambda d: truncate(d / VTHB, 800), r"not well-formed XML", VTHB),
     ("truncated-100", lambda d: truncate(d / VTHB, 100), r"not well-formed XML", VTHB),

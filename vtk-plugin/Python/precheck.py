@@ -474,8 +474,11 @@ def check_enzo(path):
             if (g, which) not in pointers:
                 _fail(path, f"grid {g} has no {which} pointer (truncated?)")
             dst = pointers[(g, which)]
-            if not (dst == 0 or 1 <= dst <= len(grids)) or dst == g:
-                _fail(path, f"grid {g}'s {which} points at grid {dst}, which does not exist")
+            if dst > len(grids):
+                _fail(path, f"grid {g}'s {which} points at grid {dst}, which the file does not list "
+                            "(truncated?)")
+            if dst < 0 or dst == g:
+                _fail(path, f"grid {g}'s {which} points at grid {dst}, which cannot be")
     _check_enzo_levels(path, grids, pointers)
     for data, ids in files.items():
         _check_hdf5(data, sorted(set(ids)), path)
