@@ -191,6 +191,8 @@ if (SAMRVIS_WRAP_PYTHON)
     FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
   install(
     FILES       "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
+                "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/precheck.py"
+                "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/guard.py"
     DESTINATION "${SAMRVIS_PYTHON_DESTINATION}/samrvis"
     COMPONENT   python)
   install(
