@@ -342,7 +342,7 @@ def test_enzo_garbled_data_is_no_crash(tmp_path, seed):
     then reads garbage or crashes: never a crash of the command, never a hang."""
     d = copy_tree(ENZO_EMBEDDED, tmp_path / "enzo")
     garble(d / CPU, 0.001, 0.6, seed)
-    r = run("info", d / H)
+    r = run("info", d / H, env={"SAMRVIS_READ_TIMEOUT": "15"})
     assert r.returncode >= 0 and "Traceback" not in r.stderr, r.stderr
     if r.returncode != 0:
         assert_error(r, r".", None)
