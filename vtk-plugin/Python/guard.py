@@ -28,9 +28,12 @@ import time
 _PHASE_FD = None  # the child's end of the phase pipe
 
 
-def _say(message):
+def _say(message, fresh_line=False):
+    """One line of the command's own on stderr; `fresh_line` starts it on a new line, for when
+    the child was killed or crashed in the middle of a line of its own (a library's
+    diagnostics, the progress bar)."""
     try:
-        sys.stderr.write(f"samrvis: {message}\n")
+        sys.stderr.write(("\n" if fresh_line else "") + f"samrvis: {message}\n")
         sys.stderr.flush()
     except (OSError, ValueError):
         pass
@@ -144,6 +147,7 @@ def run(fn, outputs=(), supervise=True):
     sys.stdout.flush()
     sys.stderr.flush()
     r, w = os.pipe()
+    parent = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: does the work
         global _PHASE_FD
@@ -152,6 +156,8 @@ def run(fn, outputs=(), supervise=True):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         _die_with_parent()
+        if os.getppid() != parent:  # the parent died (Ctrl-C) before the line above took effect
+            os._exit(130)
         code = 1
         try:
             code = protected(fn, outputs)
@@ -209,7 +215,7 @@ def _wait(pid, r, shot):
         code, message = (e.code, e.message) if isinstance(e, _Stop) else (130, "interrupted")
         _kill(pid)
         _remove_changed(shot)
-        _say(message)
+        _say(message, fresh_line=True)
         return code
     finally:
         signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -220,9 +226,10 @@ def _wait(pid, r, shot):
         what, path = current
         if what == "read":
             _say(f"error: {path}: VTK's reader crashed on it ({_signal_name(sig)}): the file is "
-                 "corrupted or of a form the reader cannot read")
+                 "corrupted or of a form the reader cannot read", fresh_line=True)
             return 2
-        _say(f"error: the command crashed ({_signal_name(sig)})" + (f" while {what} {path}" if what != "run" else ""))
+        _say(f"error: the command crashed ({_signal_name(sig)})" + (f" while {what} {path}" if what != "run" else ""),
+             fresh_line=True)
         return 70
     return os.WEXITSTATUS(status)
 
