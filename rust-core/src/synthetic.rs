@@ -288,3 +288,66 @@ impl WavePacket {
         b.build()
     }
 }
+
+/// Cell field `cell` and vertex field `vertex` sampling [`analytic`] on the given levels
+/// (spacing, ratio, boxes), over origin 0.
+fn with_analytic_fields(
+    levels: &[([f64; 3], [i64; 3], Vec<IndexBox>)],
+) -> Result<HierarchyBuilder, Error> {
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    let cell = b.add_field("cell", Centering::Cell);
+    let vertex = b.add_field("vertex", Centering::Vertex);
+    for (l, (h, r, boxes)) in levels.iter().enumerate() {
+        b.add_level(*h, *r);
+        for bx in boxes {
+            let m = b.add_patch(l, *bx)?;
+            let at =
+                |c: [i64; 3], off: f64| analytic([0, 1, 2].map(|a| (c[a] as f64 + off) * h[a]));
+            let cv: Vec<f64> = bx.cells().map(|c| at(c, 0.5)).collect();
+            let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
+            let vv: Vec<f64> = vb.cells().map(|c| at(c, 0.0)).collect();
+            b.set_samples(cell, l, m, *bx, Samples::F64(cv))?;
+            b.set_samples(vertex, l, m, *bx, Samples::F64(vv))?;
+        }
+    }
+    Ok(b)
+}
+
+/// Many small patches (the shape of issue 19's cost probe): level 0 one patch of
+/// `root_cells` over \[0,1\]³, level 1 (ratio 2) one 2³ patch per coarse cell, so
+/// `root_cells` multiplied out is the number of level-1 patches (50×50×40: 10⁵). Fields as
+/// [`generate`]'s (both f64). Unvalidated; `build` validates.
+pub fn patch_per_cell_builder(root_cells: [i64; 3]) -> Result<HierarchyBuilder, Error> {
+    let h0 = root_cells.map(|n| 1.0 / n as f64);
+    let root = IndexBox::new([0; 3], root_cells.map(|n| n - 1));
+    let fine: Vec<IndexBox> = root
+        .cells()
+        .map(|c| IndexBox::new(c.map(|x| 2 * x), c.map(|x| 2 * x + 1)))
+        .collect();
+    with_analytic_fields(&[
+        (h0, [1; 3], vec![root]),
+        (h0.map(|h| h / 2.0), [2; 3], fine),
+    ])
+}
+
+/// A deep zoom (as yt's DeeplyNestedZoom sample): `levels` levels of one patch of `cells`³
+/// cells each (`cells` a multiple of 4), each covering the central half of the one below at
+/// ratio 2, over \[0,1\]³. Fields as [`generate`]'s (both f64). Unvalidated.
+pub fn deep_zoom_builder(levels: usize, cells: i64) -> Result<HierarchyBuilder, Error> {
+    let mut lv = vec![(
+        [1.0 / cells as f64; 3],
+        [1; 3],
+        vec![IndexBox::new([0; 3], [cells - 1; 3])],
+    )];
+    for _ in 1..levels {
+        let (h, _, b) = &lv[lv.len() - 1];
+        let lo = b[0].lo.map(|x| 2 * (x + cells / 4));
+        let next = (
+            [0, 1, 2].map(|a| h[a] / 2.0),
+            [2; 3],
+            vec![IndexBox::new(lo, lo.map(|x| x + cells - 1))],
+        );
+        lv.push(next);
+    }
+    with_analytic_fields(&lv)
+}
