@@ -8,9 +8,10 @@
 //! objects. When a region holds one patch, its children are first enclosed in their minimal
 //! bounding box and the outer shell is cut off (Fig. 5.2), which never adds blocks.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 
-use crate::model::{Hierarchy, IndexBox};
+use crate::model::{BoxTree, ChildPiece, Hierarchy, IndexBox};
 use crate::Error;
 
 /// What a kd node stands for (the three node types of 5.2).
@@ -75,21 +76,27 @@ struct Obj {
 impl KdTree {
     pub fn build(h: &Arc<Hierarchy>) -> Result<KdTree, Error> {
         let f = h.finest_level();
-        let scale = (0..h.num_levels()).map(|l| h.ratio_between(l, f)).collect();
-        let mut t = KdTree {
-            hierarchy: h.clone(),
-            nodes: Arc::new(Vec::new()),
-            root: None,
-            scale,
+        let scale: Vec<[i64; 3]> = (0..h.num_levels()).map(|l| h.ratio_between(l, f)).collect();
+        let mut b = Build {
+            h,
+            scale: &scale,
+            nodes: Vec::new(),
+            child_trees: HashMap::new(),
         };
         let l0: Vec<usize> = h.level(0).patches.clone();
         let mut region = h.patch(l0[0]).cells;
         for &p in &l0 {
             region = region.union_bounds(&h.patch(p).cells);
         }
-        let objs = t.objects(0, &region, &l0);
-        t.root = t.split_region(0, region, objs)?;
-        Ok(t)
+        let objs = b.objects(0, &region, &l0);
+        let root = b.split_region(0, region, objs)?;
+        let nodes = b.nodes;
+        Ok(KdTree {
+            hierarchy: h.clone(),
+            nodes: Arc::new(nodes),
+            root,
+            scale,
+        })
     }
 
     /// The tree of hierarchy `h`, which has this tree's levels and patches (spacings, ratios,
@@ -138,155 +145,6 @@ impl KdTree {
     /// Finest-lattice scale of level `l`.
     pub fn scale(&self, l: usize) -> [i64; 3] {
         self.scale[l]
-    }
-
-    /// Level-l patch pieces and coarsened level-(l+1) patches inside `region`, from the level-l
-    /// candidates `patches` (the children of those are the only possible finer objects).
-    fn objects(&self, l: usize, region: &IndexBox, patches: &[usize]) -> Vec<Obj> {
-        let h = &self.hierarchy;
-        let mut out = Vec::new();
-        let r = h.levels().get(l + 1).map(|lv| lv.ratio);
-        for &p in patches {
-            let Some(piece) = h.patch(p).cells.intersect(region) else {
-                continue;
-            };
-            out.push(Obj {
-                b: piece,
-                patch: p,
-                is_child: false,
-            });
-            if let Some(r) = r {
-                for c in h.nesting().children(p) {
-                    if let Some(cb) = c.piece.coarsen(r).intersect(&piece) {
-                        out.push(Obj {
-                            b: cb,
-                            patch: c.patch,
-                            is_child: true,
-                        });
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    fn push(&mut self, n: KdNode) -> Result<u32, Error> {
-        let id = u32::try_from(self.nodes.len())
-            .map_err(|_| Error::InvalidHierarchy("more than 2³² kd nodes".into()))?;
-        Arc::make_mut(&mut self.nodes).push(n);
-        Ok(id)
-    }
-
-    /// Builds the subtree of `region` on level `l`. Recursion depth is bounded by the number
-    /// of distinct object boundaries, each split consuming at least one.
-    fn split_region(
-        &mut self,
-        l: usize,
-        region: IndexBox,
-        objs: Vec<Obj>,
-    ) -> Result<Option<u32>, Error> {
-        let pieces: Vec<&Obj> = objs.iter().filter(|o| !o.is_child).collect();
-        if pieces.is_empty() {
-            return Ok(None); // outside the domain (only possible on level 0)
-        }
-        if pieces.len() == 1 {
-            let patch = pieces[0].patch;
-            let piece = pieces[0].b;
-            if piece != region {
-                // Only on level 0: shrink to the part inside the domain.
-                return self.split_region(l, piece, objs);
-            }
-            let children: Vec<&Obj> = objs.iter().filter(|o| o.is_child).collect();
-            if children.is_empty() {
-                return Ok(Some(self.push(KdNode::Leaf(Block {
-                    level: l,
-                    cells: region,
-                    patch,
-                }))?));
-            }
-            if children.iter().all(|c| c.b == region) {
-                return self.refined(l, region, patch).map(Some);
-            }
-            // Fig. 5.2: cut the shell outside the children's minimal bounding box first.
-            let mut bb = children[0].b;
-            for c in &children {
-                bb = bb.union_bounds(&c.b);
-            }
-            for a in 0..3 {
-                if bb.lo[a] > region.lo[a] {
-                    return self.cut(l, region, objs, a, bb.lo[a]).map(Some);
-                }
-                if bb.hi[a] < region.hi[a] {
-                    return self.cut(l, region, objs, a, bb.hi[a] + 1).map(Some);
-                }
-            }
-        }
-        let (axis, plane) = best_plane(&region, &objs).ok_or_else(|| {
-            Error::InvalidHierarchy(format!(
-                "level {l}: region {region} cannot be split into same-level blocks (patches overlap?)"
-            ))
-        })?;
-        self.cut(l, region, objs, axis, plane).map(Some)
-    }
-
-    /// A split node at cell index `plane` of level `l` along `axis`.
-    fn cut(
-        &mut self,
-        l: usize,
-        region: IndexBox,
-        objs: Vec<Obj>,
-        axis: usize,
-        plane: i64,
-    ) -> Result<u32, Error> {
-        let mut lo_r = region;
-        lo_r.hi[axis] = plane - 1;
-        let mut hi_r = region;
-        hi_r.lo[axis] = plane;
-        let clip = |r: &IndexBox| -> Vec<Obj> {
-            objs.iter()
-                .filter_map(|o| o.b.intersect(r).map(|b| Obj { b, ..*o }))
-                .collect()
-        };
-        let (lo_o, hi_o) = (clip(&lo_r), clip(&hi_r));
-        drop(objs);
-        let lower = self.split_region(l, lo_r, lo_o)?;
-        let upper = self.split_region(l, hi_r, hi_o)?;
-        let plane = plane * self.scale[l][axis];
-        self.push(KdNode::Split {
-            axis: axis as u8,
-            plane,
-            lower,
-            upper,
-        })
-    }
-
-    /// A refined block and the subtree of its cells on level l+1.
-    fn refined(&mut self, l: usize, region: IndexBox, patch: usize) -> Result<u32, Error> {
-        let h = self.hierarchy.clone();
-        let r = h.level(l + 1).ratio;
-        let fine = region.refine(r);
-        // The level-(l+1) patches over this region are children of `patch` (nesting).
-        let cands: Vec<usize> = h
-            .nesting()
-            .children(patch)
-            .iter()
-            .map(|c| c.patch)
-            .collect();
-        let objs = self.objects(l + 1, &fine, &cands);
-        let child = self.split_region(l + 1, fine, objs)?.ok_or_else(|| {
-            Error::InvalidHierarchy(format!(
-                "level {}: refined region {fine} has no patch",
-                l + 1
-            ))
-        })?;
-        self.push(KdNode::Refined {
-            block: Block {
-                level: l,
-                cells: region,
-                patch,
-            },
-            child,
-        })
     }
 
     /// All blocks down to `max_level`: leaves, refined blocks, and the refined blocks at
@@ -459,6 +317,190 @@ impl KdTree {
             out.reverse();
         }
         out
+    }
+}
+
+/// The state of one [`KdTree::build`].
+struct Build<'a> {
+    h: &'a Hierarchy,
+    scale: &'a [[i64; 3]],
+    nodes: Vec<KdNode>,
+    /// Per patch with many children, a box tree over their coarsened pieces (ids: positions
+    /// in [`crate::model::Nesting::children`]), so that a region meeting a small part of a
+    /// large patch finds its few children without scanning them all.
+    child_trees: HashMap<usize, BoxTree>,
+}
+
+/// Patches with more children than this get a box tree for the child lookup.
+const CHILD_SCAN: usize = 32;
+
+impl Build<'_> {
+    /// Level-l patch pieces and coarsened level-(l+1) patches inside `region`, from the level-l
+    /// candidates `patches` (the children of those are the only possible finer objects).
+    fn objects(&mut self, l: usize, region: &IndexBox, patches: &[usize]) -> Vec<Obj> {
+        let h = self.h;
+        let mut out = Vec::new();
+        let r = h.levels().get(l + 1).map(|lv| lv.ratio);
+        for &p in patches {
+            let Some(piece) = h.patch(p).cells.intersect(region) else {
+                continue;
+            };
+            out.push(Obj {
+                b: piece,
+                patch: p,
+                is_child: false,
+            });
+            let Some(r) = r else { continue };
+            let children = h.nesting().children(p);
+            let mut add = |c: &ChildPiece| {
+                if let Some(cb) = c.piece.coarsen(r).intersect(&piece) {
+                    out.push(Obj {
+                        b: cb,
+                        patch: c.patch,
+                        is_child: true,
+                    });
+                }
+            };
+            if children.len() <= CHILD_SCAN || piece == h.patch(p).cells {
+                children.iter().for_each(add);
+            } else {
+                // The children meeting the piece, in the order of the list.
+                let tree = self.child_trees.entry(p).or_insert_with(|| {
+                    BoxTree::new(
+                        children
+                            .iter()
+                            .enumerate()
+                            .map(|(i, c)| (c.piece.coarsen(r), i)),
+                    )
+                });
+                for i in tree.meeting(&piece) {
+                    add(&children[i]);
+                }
+            }
+        }
+        out
+    }
+
+    fn push(&mut self, n: KdNode) -> Result<u32, Error> {
+        let id = u32::try_from(self.nodes.len())
+            .map_err(|_| Error::InvalidHierarchy("more than 2³² kd nodes".into()))?;
+        self.nodes.push(n);
+        Ok(id)
+    }
+
+    /// Builds the subtree of `region` on level `l`. Recursion depth is bounded by the number
+    /// of distinct object boundaries, each split consuming at least one.
+    fn split_region(
+        &mut self,
+        l: usize,
+        region: IndexBox,
+        objs: Vec<Obj>,
+    ) -> Result<Option<u32>, Error> {
+        let pieces: Vec<&Obj> = objs.iter().filter(|o| !o.is_child).collect();
+        if pieces.is_empty() {
+            return Ok(None); // outside the domain (only possible on level 0)
+        }
+        if pieces.len() == 1 {
+            let patch = pieces[0].patch;
+            let piece = pieces[0].b;
+            if piece != region {
+                // Only on level 0: shrink to the part inside the domain.
+                return self.split_region(l, piece, objs);
+            }
+            let children: Vec<&Obj> = objs.iter().filter(|o| o.is_child).collect();
+            if children.is_empty() {
+                return Ok(Some(self.push(KdNode::Leaf(Block {
+                    level: l,
+                    cells: region,
+                    patch,
+                }))?));
+            }
+            if children.iter().all(|c| c.b == region) {
+                // The level-(l+1) patches over the region are those children (each child
+                // piece of `patch` meeting the region is among the objects, once).
+                let cands: Vec<usize> = children.iter().map(|c| c.patch).collect();
+                return self.refined(l, region, patch, &cands).map(Some);
+            }
+            // Fig. 5.2: cut the shell outside the children's minimal bounding box first.
+            let mut bb = children[0].b;
+            for c in &children {
+                bb = bb.union_bounds(&c.b);
+            }
+            for a in 0..3 {
+                if bb.lo[a] > region.lo[a] {
+                    return self.cut(l, region, objs, a, bb.lo[a]).map(Some);
+                }
+                if bb.hi[a] < region.hi[a] {
+                    return self.cut(l, region, objs, a, bb.hi[a] + 1).map(Some);
+                }
+            }
+        }
+        let (axis, plane) = best_plane(&region, &objs).ok_or_else(|| {
+            Error::InvalidHierarchy(format!(
+                "level {l}: region {region} cannot be split into same-level blocks (patches overlap?)"
+            ))
+        })?;
+        self.cut(l, region, objs, axis, plane).map(Some)
+    }
+
+    /// A split node at cell index `plane` of level `l` along `axis`.
+    fn cut(
+        &mut self,
+        l: usize,
+        region: IndexBox,
+        objs: Vec<Obj>,
+        axis: usize,
+        plane: i64,
+    ) -> Result<u32, Error> {
+        let mut lo_r = region;
+        lo_r.hi[axis] = plane - 1;
+        let mut hi_r = region;
+        hi_r.lo[axis] = plane;
+        let clip = |r: &IndexBox| -> Vec<Obj> {
+            objs.iter()
+                .filter_map(|o| o.b.intersect(r).map(|b| Obj { b, ..*o }))
+                .collect()
+        };
+        let (lo_o, hi_o) = (clip(&lo_r), clip(&hi_r));
+        drop(objs);
+        let lower = self.split_region(l, lo_r, lo_o)?;
+        let upper = self.split_region(l, hi_r, hi_o)?;
+        let plane = plane * self.scale[l][axis];
+        self.push(KdNode::Split {
+            axis: axis as u8,
+            plane,
+            lower,
+            upper,
+        })
+    }
+
+    /// A refined block and the subtree of its cells on level l+1.
+    /// `cands` are the children of `patch` meeting the region, in the order of its child list.
+    fn refined(
+        &mut self,
+        l: usize,
+        region: IndexBox,
+        patch: usize,
+        cands: &[usize],
+    ) -> Result<u32, Error> {
+        let h = self.h;
+        let r = h.level(l + 1).ratio;
+        let fine = region.refine(r);
+        let objs = self.objects(l + 1, &fine, cands);
+        let child = self.split_region(l + 1, fine, objs)?.ok_or_else(|| {
+            Error::InvalidHierarchy(format!(
+                "level {}: refined region {fine} has no patch",
+                l + 1
+            ))
+        })?;
+        self.push(KdNode::Refined {
+            block: Block {
+                level: l,
+                cells: region,
+                patch,
+            },
+            child,
+        })
     }
 }
 

@@ -47,10 +47,6 @@ impl BoxTree {
         BoxTree::new(boxes.iter().copied().zip(0..))
     }
 
-    pub(crate) fn len(&self) -> usize {
-        self.items.len()
-    }
-
     fn build(&mut self, start: usize, end: usize) -> usize {
         let items = &mut self.items[start..end];
         let mut bounds = items[0].0;
@@ -128,7 +124,7 @@ mod tests {
         for n in [0, 1, 7, 8, 9, 100, 1000] {
             let boxes: Vec<IndexBox> = (0..n).map(|_| rand_box(60, 12)).collect();
             let t = BoxTree::over(&boxes);
-            assert_eq!(t.len(), n);
+            assert_eq!(t.items.len(), n);
             for _ in 0..200 {
                 let q = rand_box(70, 20);
                 let want: Vec<usize> = (0..n)

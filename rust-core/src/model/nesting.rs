@@ -2,6 +2,7 @@
 //! induced tree of 5.2), plus the structural checks that need them: no overlap on a level and
 //! every fine patch covered by the next coarser level (Λ_{l+1} ⊆ Λ_l).
 
+use super::box_tree::BoxTree;
 use super::hierarchy::{Level, Patch};
 use super::index_box::IndexBox;
 use crate::Error;
@@ -136,29 +137,17 @@ fn check_union_aligned(l: usize, r: [i64; 3], boxes: &[IndexBox]) -> Result<(), 
     Ok(())
 }
 
-/// All pairs (i, j) with `a[i]` grown by `grow` cells intersecting `b[j]`, by sort and sweep
-/// along x: O((n + k) log n) instead of all pairs, which matters for 10⁴-patch levels.
+/// All pairs (i, j) with `a[i]` grown by `grow` cells intersecting `b[j]`, ascending, from a
+/// box tree over `b`: O((n + k) log n) instead of all pairs, also for 10⁵-patch levels whose
+/// patches share every x slab.
 pub(crate) fn touching_pairs(a: &[IndexBox], b: &[IndexBox], grow: i64) -> Vec<(usize, usize)> {
-    let mut order_b: Vec<usize> = (0..b.len()).collect();
-    order_b.sort_by_key(|&j| b[j].lo[0]);
-    let mut order_a: Vec<usize> = (0..a.len()).collect();
-    order_a.sort_by_key(|&i| a[i].lo[0] - grow);
-    // Largest x-extent in b bounds how far back a candidate's lo can lie.
-    let max_ext_b = b.iter().map(|x| x.extent(0)).max().unwrap_or(0);
+    let tree = BoxTree::over(b);
     let mut out = Vec::new();
-    for &i in &order_a {
-        let g = IndexBox::new(a[i].lo.map(|v| v - grow), a[i].hi.map(|v| v + grow));
-        // b[j] intersects g in x iff b.lo ≤ g.hi and b.hi ≥ g.lo, i.e. b.lo ≥ g.lo − ext + 1.
-        let start = order_b.partition_point(|&j| b[j].lo[0] < g.lo[0] - max_ext_b + 1);
-        for &j in &order_b[start..] {
-            if b[j].lo[0] > g.hi[0] {
-                break;
-            }
-            if g.intersect(&b[j]).is_some() {
-                out.push((i, j));
-            }
-        }
+    for (i, ai) in a.iter().enumerate() {
+        let g = IndexBox::new(ai.lo.map(|v| v - grow), ai.hi.map(|v| v + grow));
+        let start = out.len();
+        tree.for_each_meeting(&g, |_, j| out.push((i, j)));
+        out[start..].sort_unstable();
     }
-    out.sort_unstable();
     out
 }
