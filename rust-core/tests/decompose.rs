@@ -269,3 +269,100 @@ fn trees_of_one_layout_share_their_nodes() {
         assert!(kd.shared_with(other).is_err(), "h{i}: another layout");
     }
 }
+
+/// Exact block cover, checked in time linear in the cells: per level, every cell of every
+/// patch lies in exactly one block of that patch; refined blocks are exactly the covered
+/// cells and leaves the others; and `locate_cell` on one finest cell per leaf block finds it.
+fn assert_exact_cover(h: &Hierarchy, kd: &KdTree) {
+    let blocks = kd.blocks(h.finest_level());
+    let mut count: Vec<Vec<u8>> = h
+        .patches()
+        .iter()
+        .map(|p| vec![0; p.cells.num_cells() as usize])
+        .collect();
+    let masks: Vec<Vec<bool>> = (0..h.num_patches()).map(|p| h.covered_mask(p)).collect();
+    for (_, kind, b) in &blocks {
+        let p = h.patch(b.patch);
+        assert_eq!(p.level, b.level, "block {} on the wrong level", b.cells);
+        assert!(p.cells.contains_box(&b.cells), "block outside its patch");
+        for c in b.cells.cells() {
+            let i = p.cells.linear_index(c);
+            count[b.patch][i] += 1;
+            assert_eq!(
+                masks[b.patch][i],
+                *kind == NodeKind::Refined,
+                "level {}: block {} mixes refined and unrefined cells",
+                b.level,
+                b.cells
+            );
+        }
+        if *kind == NodeKind::Leaf {
+            let s = kd.scale(b.level);
+            let c = [0, 1, 2].map(|a| b.cells.hi[a] * s[a] + s[a] - 1);
+            assert_eq!(kd.locate_cell(c, h.finest_level()), Some(*b));
+        }
+    }
+    for (p, cs) in count.iter().enumerate() {
+        assert!(
+            cs.iter().all(|&n| n == 1),
+            "patch {p}: a cell in {} blocks",
+            cs.iter().find(|&&n| n != 1).unwrap_or(&0)
+        );
+    }
+    let leaves: u64 = blocks
+        .iter()
+        .filter(|b| b.1 == NodeKind::Leaf)
+        .map(|b| b.2.cells.num_cells())
+        .sum();
+    assert_eq!(leaves, h.leaf_cell_count());
+}
+
+/// The shape of issue 19's cost probe: 10⁵ level-1 patches of 2³ cells, one per cell of a
+/// single 50×50×40 level-0 patch. Near-linear model and kd builds take about a second in a
+/// release build (the former candidate scan took about a minute); no time is asserted.
+#[test]
+fn hundred_thousand_patches_are_covered_exactly() {
+    let h = samr::synthetic::patch_per_cell_builder([50, 50, 40])
+        .unwrap()
+        .build()
+        .unwrap();
+    assert_eq!(h.num_patches(), 100_001);
+    assert_eq!(h.nesting().children(0).len(), 100_000);
+    let kd = KdTree::build(&h).unwrap();
+    assert_exact_cover(&h, &kd);
+    let leaves = kd
+        .blocks(1)
+        .iter()
+        .filter(|b| b.1 == NodeKind::Leaf)
+        .count();
+    assert_eq!(leaves, 100_000, "one leaf block per fine patch");
+    // Every finest cell lies in the fine patch over its coarse cell (patch ids follow the
+    // coarse cells, x fastest, after the level-0 patch).
+    let mut rng = Rng::new(19);
+    for _ in 0..2000 {
+        let c = [100, 100, 80].map(|n| rng.below(n) as i64);
+        let b = kd.locate_cell(c, 1).unwrap();
+        let k = (c[0] / 2 + 50 * (c[1] / 2 + 50 * (c[2] / 2))) as usize;
+        assert_eq!((b.level, b.patch), (1, 1 + k));
+    }
+}
+
+/// A 30-level deep zoom (yt's DeeplyNestedZoom kind): one 16³ patch per level over the
+/// central half of the one below; finest-lattice coordinates reach 2²⁹·16.
+#[test]
+fn thirty_level_zoom_is_covered_exactly() {
+    let h = samr::synthetic::deep_zoom_builder(30, 16)
+        .unwrap()
+        .build()
+        .unwrap();
+    assert_eq!(h.num_levels(), 30);
+    let kd = KdTree::build(&h).unwrap();
+    assert_exact_cover(&h, &kd);
+    // The domain's centre lies in the finest patch, a corner cell in the root.
+    let mid = kd.scale(0).map(|s| s * 8);
+    assert_eq!(kd.locate_cell(mid, 29).map(|b| b.level), Some(29));
+    assert_eq!(kd.locate_cell([0; 3], 29).map(|b| b.level), Some(0));
+    for m in [0, 7, 15, 29] {
+        assert_eq!(kd.locate_cell(mid, m).map(|b| b.level), Some(m));
+    }
+}

@@ -75,6 +75,12 @@ struct Obj {
 
 impl KdTree {
     pub fn build(h: &Arc<Hierarchy>) -> Result<KdTree, Error> {
+        KdTree::build_with(h, CHILD_SCAN)
+    }
+
+    /// [`KdTree::build`] with the child lists longer than `child_scan` looked up through box
+    /// trees (the tree is the same for any threshold; tests compare them).
+    fn build_with(h: &Arc<Hierarchy>, child_scan: usize) -> Result<KdTree, Error> {
         let f = h.finest_level();
         let scale: Vec<[i64; 3]> = (0..h.num_levels()).map(|l| h.ratio_between(l, f)).collect();
         let mut b = Build {
@@ -82,6 +88,7 @@ impl KdTree {
             scale: &scale,
             nodes: Vec::new(),
             child_trees: HashMap::new(),
+            child_scan,
         };
         let l0: Vec<usize> = h.level(0).patches.clone();
         let mut region = h.patch(l0[0]).cells;
@@ -329,6 +336,8 @@ struct Build<'a> {
     /// in [`crate::model::Nesting::children`]), so that a region meeting a small part of a
     /// large patch finds its few children without scanning them all.
     child_trees: HashMap<usize, BoxTree>,
+    /// Child lists up to this length are scanned.
+    child_scan: usize,
 }
 
 /// Patches with more children than this get a box tree for the child lookup.
@@ -361,7 +370,7 @@ impl Build<'_> {
                     });
                 }
             };
-            if children.len() <= CHILD_SCAN || piece == h.patch(p).cells {
+            if children.len() <= self.child_scan || piece == h.patch(p).cells {
                 children.iter().for_each(add);
             } else {
                 // The children meeting the piece, in the order of the list.
@@ -536,4 +545,52 @@ fn best_plane(region: &IndexBox, objs: &[Obj]) -> Option<(usize, i64)> {
         }
     }
     best.map(|(_, _, a, c)| (a, c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::HierarchyBuilder;
+
+    /// Level 0: 6×5×4 patches of 4³; level 1: one patch over all of them; level 2: a 2³ patch
+    /// on every other level-1 cell of a band, so that the level-1 patch is cut into many
+    /// refined regions each meeting a few of its hundreds of children.
+    fn many_children() -> Arc<Hierarchy> {
+        let mut b = HierarchyBuilder::new([0.0; 3]);
+        b.add_level([1.0 / 24.0; 3], [1; 3]);
+        for k in 0..4 {
+            for j in 0..5 {
+                for i in 0..6 {
+                    let lo = [4 * i, 4 * j, 4 * k];
+                    b.add_patch(0, IndexBox::new(lo, lo.map(|x| x + 3)))
+                        .unwrap();
+                }
+            }
+        }
+        b.add_level([1.0 / 48.0; 3], [2; 3]);
+        b.add_patch(1, IndexBox::new([2; 3], [45, 37, 29])).unwrap();
+        b.add_level([1.0 / 96.0; 3], [2; 3]);
+        for c in IndexBox::new([2, 2, 6], [45, 37, 9]).cells() {
+            if (c[0] + c[1]) % 2 == 0 {
+                b.add_patch(2, IndexBox::new(c.map(|x| 2 * x), c.map(|x| 2 * x + 1)))
+                    .unwrap();
+            }
+        }
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn child_lookup_through_box_trees_gives_the_same_tree() {
+        let mut hs = crate::synthetic::test_set().unwrap();
+        hs.push(many_children());
+        assert!(hs[hs.len() - 1].nesting().children(120).len() > 300);
+        for h in hs {
+            let scan = KdTree::build_with(&h, usize::MAX).unwrap();
+            for t in [0, 4, CHILD_SCAN] {
+                let tree = KdTree::build_with(&h, t).unwrap();
+                assert_eq!(tree.nodes(), scan.nodes(), "threshold {t}");
+                assert_eq!(tree.root(), scan.root());
+            }
+        }
+    }
 }
