@@ -2,10 +2,12 @@
 //! about 10⁴ patches on 6 levels, then the "many patches" cases: level 0 one patch, level 1
 //! one 2³ patch per coarse cell (10⁴, 2.5·10⁴ and 10⁵ patches), and a 30-level deep zoom,
 //! each with model build, kd build, cell → vertex resampling and contours (cell faces on
-//! the cell field, trilinear on the vertex field), and a fingerprint of each result (equal
+//! the cell field, trilinear on the vertex field) and a 256² volume rendering of the cell
+//! field, and a fingerprint of each result (equal
 //! fingerprints: bit-identical output).
 //! Run: `cargo run --release -p samr --example bench_decompose [threads]`
-//! (`BENCH_MANY=1e4,2.5e4,1e5,zoom` picks the many-patch cases, `none` skips them;
+//! (`BENCH_MANY=1e4,2.5e4,1e5,zoom` picks the many-patch cases (also `1e6` and `zoom40`,
+//! a 40-level zoom), `none` skips them;
 //! `BENCH_MANY_STEPS=kd` stops each case after the kd build).
 
 use std::time::Instant;
@@ -15,10 +17,13 @@ use samr::interp::cell_to_vertex;
 use samr::iso::{contour, IsoMesh, IsoMode};
 use samr::model::{HierarchyBuilder, Samples};
 use samr::regrid::ClusterParams;
+use samr::render::{render, RenderParams};
 use samr::synthetic::{deep_zoom_builder, generate_builder, patch_per_cell_builder, SynthParams};
 
 #[path = "common/cases.rs"]
 mod cases;
+#[path = "common/view.rs"]
+mod view;
 
 /// FNV-1a over a stream of words.
 fn fnv(words: impl Iterator<Item = u64>) -> u64 {
@@ -103,8 +108,15 @@ fn many(name: &str, builder: HierarchyBuilder, kd_only: bool) -> Result<(), samr
     let t = Instant::now();
     let tri = contour(&kd, "vertex", &[1.2], IsoMode::Smooth, max)?;
     let t_tri = t.elapsed().as_secs_f64();
+    let (cam, diag) = view::view(&h, 256, 256);
+    let tf = view::transfer(h.field("cell")?.range(), diag)?;
+    let t = Instant::now();
+    let img = render(&kd, "cell", &cam, &tf, &RenderParams::default())?;
+    let t_render = t.elapsed().as_secs_f64();
+    let img_fp = fnv(img.rgba.iter().map(|x| x.to_bits() as u64));
+    println!();
     println!(
-        " | cell_to_vertex {t_c2v:.3}s ({c2v_fp:016x}) | contour faces {t_faces:.3}s ({} tris, {:016x}) | contour vertex {t_tri:.3}s ({} tris, {:016x})",
+        "    cell_to_vertex {t_c2v:.3}s ({c2v_fp:016x}) | contour faces {t_faces:.3}s ({} tris, {:016x}) | contour vertex {t_tri:.3}s ({} tris, {:016x}) | render 256² {t_render:.3}s ({img_fp:016x})",
         faces.triangles.len(),
         mesh_fingerprint(&faces),
         tri.triangles.len(),
@@ -171,7 +183,9 @@ fn main() -> Result<(), samr::Error> {
                 patch_per_cell_builder([50, 50, 40])?,
                 kd_only,
             )?,
+            "1e6" => many("1e6 patches", patch_per_cell_builder([100; 3])?, kd_only)?,
             "zoom" => many("30-level zoom", deep_zoom_builder(30, 16)?, kd_only)?,
+            "zoom40" => many("40-level zoom", deep_zoom_builder(40, 16)?, kd_only)?,
             _ => {}
         }
     }

@@ -1,5 +1,7 @@
 //! The view and transfer function the raycaster benchmarks share, so that their frames are
 //! comparable, and the line that introduces each case.
+// Included by several examples, each of which uses part of it.
+#![allow(dead_code)]
 
 use samr::decompose::KdTree;
 use samr::model::Hierarchy;

@@ -31,21 +31,22 @@ pub fn summary(h: &Hierarchy, kd: &KdTree) -> String {
         "bounds: [{:.6}, {:.6}] x [{:.6}, {:.6}] x [{:.6}, {:.6}]",
         lo[0], hi[0], lo[1], hi[1], lo[2], hi[2]
     );
-    let blocks = kd.blocks(h.finest_level());
+    // Leaf and refined blocks per level, in one pass.
+    let mut per_level = vec![(0usize, 0usize); h.num_levels()];
+    for (_, kind, b) in kd.blocks(h.finest_level()) {
+        match kind {
+            NodeKind::Leaf => per_level[b.level].0 += 1,
+            NodeKind::Refined => per_level[b.level].1 += 1,
+            NodeKind::Split => {}
+        }
+    }
     for (l, lv) in h.levels().iter().enumerate() {
         let cells: u64 = lv
             .patches
             .iter()
             .map(|&p| h.patch(p).cells.num_cells())
             .sum();
-        let leaves = blocks
-            .iter()
-            .filter(|b| b.2.level == l && b.1 == NodeKind::Leaf)
-            .count();
-        let refined = blocks
-            .iter()
-            .filter(|b| b.2.level == l && b.1 == NodeKind::Refined)
-            .count();
+        let (leaves, refined) = per_level[l];
         let _ = writeln!(
             s,
             "level {l}: patches {} ratio {:?} spacing [{:.6e}, {:.6e}, {:.6e}] cells {cells} kd leaf blocks {leaves} refined blocks {refined}",
