@@ -99,6 +99,18 @@ impl BoxTree {
         }
     }
 
+    /// The (box, id, intersection with `q`) of every box meeting `q`, ascending by id.
+    pub(crate) fn overlapping(&self, q: &IndexBox) -> Vec<(IndexBox, usize, IndexBox)> {
+        let mut out = Vec::new();
+        self.for_each_meeting(q, |b, id| {
+            if let Some(i) = b.intersect(q) {
+                out.push((*b, id, i));
+            }
+        });
+        out.sort_by_key(|(_, id, _)| *id);
+        out
+    }
+
     /// The ids of the boxes meeting `q`, ascending.
     pub(crate) fn meeting(&self, q: &IndexBox) -> Vec<usize> {
         let mut out = Vec::new();

@@ -9,8 +9,7 @@
 
 use rayon::prelude::*;
 
-use super::box_index::BoxIndex;
-use crate::model::{Hierarchy, HierarchyBuilder, IndexBox};
+use crate::model::{BoxTree, Hierarchy, HierarchyBuilder, IndexBox};
 use crate::regrid::{berger_rigoutsos, ClusterParams, TagMask};
 use crate::Error;
 
@@ -81,7 +80,7 @@ pub(crate) fn check_compatible(frames: &[&Hierarchy]) -> Result<(), Error> {
     let bad = |m: String| Err(Error::InvalidHierarchy(m));
     let h0 = first.level(0).spacing;
     let root0: Vec<IndexBox> = level_boxes(first, 0);
-    let root_index = BoxIndex::new(root0.iter().copied().zip(0..));
+    let root_index = BoxTree::new(root0.iter().copied().zip(0..));
     let root_cells: u64 = root0.iter().map(IndexBox::num_cells).sum();
     for (k, f) in frames.iter().enumerate().skip(1) {
         let (o0, o) = (first.origin(), f.origin());
@@ -102,6 +101,7 @@ pub(crate) fn check_compatible(frames: &[&Hierarchy]) -> Result<(), Error> {
         let covered = |b: &IndexBox| {
             root_index
                 .overlapping(b)
+                .into_iter()
                 .map(|(_, _, i)| i.num_cells())
                 .sum::<u64>()
                 == b.num_cells()
@@ -191,7 +191,7 @@ pub fn merge_grids(frames: &[&Hierarchy], cluster: &ClusterParams) -> Result<Mer
         let (spacing, ratio) = (with[0].level(fine).spacing, with[0].level(fine).ratio);
         // Every key frame's level-`fine` cells, as coarse cells of level fine − 1 (boxes are
         // aligned to the ratio, so a coarse cell is refined entirely or not at all).
-        let refined = BoxIndex::new(
+        let refined = BoxTree::new(
             with.iter()
                 .flat_map(|f| level_boxes(f, fine))
                 .map(|b| b.coarsen(ratio))
@@ -242,7 +242,7 @@ pub fn merge_grids(frames: &[&Hierarchy], cluster: &ClusterParams) -> Result<Mer
 /// clustered by Berger–Rigoutsos.
 fn cluster_parent(
     g: &IndexBox,
-    refined: &BoxIndex,
+    refined: &BoxTree,
     cluster: &ClusterParams,
 ) -> Result<(Vec<IndexBox>, u64), Error> {
     let mut tags = vec![false; g.num_cells() as usize];

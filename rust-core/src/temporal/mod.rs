@@ -10,7 +10,6 @@
 //! frames costs only [`KeyFrames::interpolate`], one pass over the samples.
 
 mod blend;
-mod box_index;
 mod flux;
 mod merge;
 mod project;

@@ -9,18 +9,17 @@
 
 use rayon::prelude::*;
 
-use super::box_index::BoxIndex;
 use super::merge::{level_boxes, MergedGrid};
 use crate::decompose::KdTree;
 use crate::interp::canonical::trilinear_weights;
 use crate::interp::Sampler;
-use crate::model::{Centering, Field, Hierarchy, IndexBox, Samples};
+use crate::model::{BoxTree, Centering, Field, Hierarchy, IndexBox, Samples};
 use crate::Error;
 
 /// The patch boxes of every level of one key frame, indexed for box queries (id = global
 /// patch id).
 pub(crate) struct FrameIndex {
-    levels: Vec<BoxIndex>,
+    levels: Vec<BoxTree>,
 }
 
 impl FrameIndex {
@@ -28,7 +27,7 @@ impl FrameIndex {
         FrameIndex {
             levels: (0..h.num_levels())
                 .map(|l| {
-                    BoxIndex::new(
+                    BoxTree::new(
                         level_boxes(h, l)
                             .into_iter()
                             .zip(h.level(l).patches.iter().copied()),
