@@ -87,10 +87,12 @@ fn main() -> Result<(), Error> {
                 bytes += out + read;
             }
             let blend = t.elapsed().as_secs_f64() / runs as f64;
+            let peer = stream_rate(bytes / runs);
             println!(
                 "  {label}, {} key frames: merged {} cells (+{:.1} % over the largest key frame), {} \
                  patches (key frames up to {max_patches}); merge + projection {setup:.2} s; \
-                 blend {blend:.3} s per frame = {:.2} GB/s",
+                 blend {blend:.3} s per frame = {:.2} GB/s (a parallel w·a + b stream of the \
+                 same bytes here: {peer:.2} GB/s)",
                 window.len(),
                 grid.num_cells(),
                 100.0 * (grid.num_cells() as f64 / max_cells as f64 - 1.0),
@@ -100,6 +102,22 @@ fn main() -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// GB/s of a parallel `out = w·a + b` over f64 arrays (fresh output, as a blend allocates
+/// one) moving `bytes` in all: the memory-speed reference for the blend.
+fn stream_rate(bytes: usize) -> f64 {
+    use rayon::prelude::*;
+    let n = (bytes / 24).max(1);
+    let (a, b) = (vec![1.0f64; n], vec![2.0f64; n]);
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t = Instant::now();
+        let out: Vec<f64> = a.par_iter().zip(&b).map(|(x, y)| 0.5 * x + y).collect();
+        std::hint::black_box(&out);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    (24 * n) as f64 / best / 1e9
 }
 
 fn cells_of(h: &Hierarchy) -> u64 {

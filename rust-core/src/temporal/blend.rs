@@ -85,7 +85,25 @@ pub(crate) fn blend(sources: &[(&Samples, f64)]) -> Samples {
         .filter(|(_, w)| *w != 0.0)
         .map(|(s, w)| (*s, *w))
         .collect();
-    if single {
+    let f32s: Option<Vec<(&[f32], f64)>> = used
+        .iter()
+        .map(|(s, w)| match s {
+            Samples::F32(v) => Some((v.as_slice(), *w)),
+            Samples::F64(_) => None,
+        })
+        .collect();
+    let f64s: Option<Vec<(&[f64], f64)>> = used
+        .iter()
+        .map(|(s, w)| match s {
+            Samples::F64(v) => Some((v.as_slice(), *w)),
+            Samples::F32(_) => None,
+        })
+        .collect();
+    if let (true, Some(srcs)) = (single, &f32s) {
+        Samples::F32(blend_one_type(srcs, n, |x| x as f32))
+    } else if let Some(srcs) = &f64s {
+        Samples::F64(blend_one_type(srcs, n, |x| x))
+    } else if single {
         let mut out = vec![0.0f32; n];
         blend_into(&used, &mut out, |x| x as f32);
         Samples::F32(out)
@@ -94,6 +112,21 @@ pub(crate) fn blend(sources: &[(&Samples, f64)]) -> Samples {
         blend_into(&used, &mut out, |x| x);
         Samples::F64(out)
     }
+}
+
+/// The blend of sources of one precision, element by element into a fresh vector (no pass to
+/// zero it first): memory speed. The sum runs over the sources in order from 0, as in
+/// [`blend_into`], so both give the same bits.
+fn blend_one_type<S, T>(srcs: &[(&[S], f64)], n: usize, cast: impl Fn(f64) -> T + Sync) -> Vec<T>
+where
+    S: Copy + Into<f64> + Sync,
+    T: Send,
+{
+    (0..n)
+        .into_par_iter()
+        .with_min_len(1 << 14)
+        .map(|i| cast(srcs.iter().fold(0.0, |acc, (s, w)| acc + w * s[i].into())))
+        .collect()
 }
 
 /// The blend in chunks small enough for the cache: each source is read once and the output
