@@ -695,7 +695,7 @@ def cmd_interpolate(args):
     writer = vtk.vtkXMLUniformGridAMRWriter()
     writer.SetFileName(args.output)
     writer.SetInputData(amr)
-    if not writer.Write() or not os.path.isfile(args.output):
+    if not writer.Write() or writer.GetErrorCode() != 0 or not os.path.isfile(args.output):
         raise CliError(f"{args.output}: could not write the hierarchy")
     blocks = sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))
     print(f"wrote {args.output}: time {args.time}, {amr.GetNumberOfLevels()} levels, {blocks} blocks "
@@ -745,9 +745,9 @@ def cmd_animate(args):
         raise CliError("--method hermite needs at least 3 key frames (Catmull-Rom derivatives)")
     if os.path.exists(args.output) and not os.path.isdir(args.output):
         raise CliError(f"{args.output}: exists and is not a folder")
-    os.makedirs(args.output, exist_ok=True)
     series, times = _key_frames(args)
     interp = _temporal_interpolator(args, series)
+    os.makedirs(args.output, exist_ok=True)
     errors = ErrorCatcher().watch(interp)
     # One colour range for the whole animation: that of the key frames together.
     value_range = None
