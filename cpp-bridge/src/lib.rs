@@ -9,7 +9,7 @@ use std::pin::Pin;
 use std::sync::Arc;
 
 use samr::decompose::{KdTree, NodeKind};
-use samr::iso::IsoMode;
+use samr::iso::{IsoMode, IsoRequest};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 
 #[cxx::bridge(namespace = "samrcxx")]
@@ -367,7 +367,6 @@ impl Builder {
             .unwrap_or(usize::MAX)
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn set_samples(
         &mut self,
         field: usize,
@@ -581,16 +580,15 @@ impl SamrHierarchy {
             } else {
                 IsoMode::Faces
             };
+            let req = IsoRequest {
+                field,
+                isovalues,
+                mode,
+                max_level: self.max_level(max_level),
+                reduce,
+            };
             let m = locked(&self.contour_cache)
-                .contour(
-                    &self.kd,
-                    field,
-                    isovalues,
-                    mode,
-                    self.max_level(max_level),
-                    reduce,
-                    &mut |f| progress.as_mut().report(f),
-                )
+                .contour(&self.kd, &req, &mut |f| progress.as_mut().report(f))
                 .map_err(|e| e.to_string())?;
             // Flattened in place: the arrays cross as they are, without a copy each.
             Ok(ffi::ContourResult {
@@ -610,7 +608,8 @@ impl SamrHierarchy {
         mut progress: Pin<&mut ffi::ProgressHandle>,
     ) -> Result<ffi::RenderResult, String> {
         use samr::render::{
-            AdaptiveParams, Camera, Classification, Integration, RenderParams, TransferFunction,
+            AdaptiveParams, Camera, Classification, Integration, RenderParams, RenderRequest,
+            TransferFunction,
         };
         guarded("render", || {
             let camera = if r.perspective {
@@ -687,17 +686,15 @@ impl SamrHierarchy {
                 )
             };
             let mut cache = self.render_cache();
+            let req = RenderRequest {
+                field,
+                camera: &camera,
+                tf: &tf,
+                params: &params,
+                stops: stops.as_deref(),
+            };
             let (img, on_gpu) = cache
-                .render_preferring_gpu(
-                    r.gpu,
-                    &self.kd,
-                    field,
-                    &camera,
-                    &tf,
-                    &params,
-                    stops.as_deref(),
-                    &mut |f| progress.as_mut().report(f),
-                )
+                .render_preferring_gpu(r.gpu, &self.kd, &req, &mut |f| progress.as_mut().report(f))
                 .map_err(err)?;
             Ok(ffi::RenderResult {
                 width: img.width,

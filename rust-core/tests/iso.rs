@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use samr::decompose::{KdTree, NodeKind};
-use samr::iso::{contour, contour_with_progress, ContourCache, IsoMesh, IsoMode};
+use samr::iso::{contour, contour_with_progress, ContourCache, IsoMesh, IsoMode, IsoRequest};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 use samr::Error;
 
@@ -433,9 +433,14 @@ fn a_kept_cache_gives_the_fresh_surfaces() {
                         true
                     })
                     .unwrap();
-                let kept = cache
-                    .contour(&kd, field, &[iso], mode, max_level, reduce, &mut |_| true)
-                    .unwrap();
+                let req = IsoRequest {
+                    field,
+                    isovalues: &[iso],
+                    mode,
+                    max_level,
+                    reduce,
+                };
+                let kept = cache.contour(&kd, &req, &mut |_| true).unwrap();
                 assert!(!fresh.triangles.is_empty(), "{what}");
                 assert_eq!(fresh, kept, "{what}");
             }

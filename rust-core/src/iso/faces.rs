@@ -67,6 +67,15 @@ pub(super) struct Faces<'a> {
     pub max_level: usize,
 }
 
+/// A cell face to emit: its rectangle on the finest lattice, the samples on its `+a` side
+/// (`v_plus`) and its `−a` side (`v_minus`), and the level of the cell it bounds.
+struct Face {
+    r: Rect,
+    v_plus: f64,
+    v_minus: f64,
+    level: usize,
+}
+
 impl Faces<'_> {
     /// The faces of the cells `sub` (⊆ block `b`) that these cells emit, cell by cell in
     /// raster order (x fastest).
@@ -282,16 +291,21 @@ impl Faces<'_> {
                             None => continue, // flagged only with an entry
                         }
                     };
-                    let r = self.face(l, ci, a, up);
                     let (v_plus, v_minus) = if up { (vn, vc) } else { (vc, vn) };
+                    let face = Face {
+                        r: self.face(l, ci, a, up),
+                        v_plus,
+                        v_minus,
+                        level: l,
+                    };
                     if plain {
                         // The face's corner c00 on the unit's level: cell ci's, shifted up.
                         let mut c00 = ci;
                         c00[a] += i64::from(up);
-                        self.emit_quad(&r, c00, v_plus, v_minus, l, &mut sc.weld, out);
+                        self.emit_quad(&face, c00, &mut sc.weld, out);
                     } else {
-                        sc.lp.build(loc, &r, &mut sc.buf);
-                        self.emit_face(&r, v_plus, v_minus, l, sc, out);
+                        sc.lp.build(loc, &face.r, &mut sc.buf);
+                        self.emit_face(&face, sc, out);
                     }
                 }
             }
@@ -337,17 +351,19 @@ impl Faces<'_> {
     /// [`Self::emit_face`] of a face without points inside its edges, a plain quad: the two
     /// triangles [`triangulate`] gives it (the fan from `c00`), its points added in the order
     /// those triangles first use them, without the face loop.
-    #[allow(clippy::too_many_arguments)]
     fn emit_quad(
         &self,
-        r: &Rect,
+        face: &Face,
         c00: [i64; 3],
-        v_plus: f64,
-        v_minus: f64,
-        level: usize,
         weld: &mut [LatticeWeld],
         out: &mut [LocalMesh],
     ) {
+        let Face {
+            ref r,
+            v_plus,
+            v_minus,
+            level,
+        } = *face;
         // The corners c00, c10, c11, c01 on the unit's level, and their keys.
         let (u, v) = r.uv();
         let corner = |du: i64, dv: i64| {
@@ -384,17 +400,15 @@ impl Faces<'_> {
         }
     }
 
-    /// Triangulates face `r` (its boundary in `sc.lp`) and emits it for every isovalue
-    /// between the samples on its `+a` side (`v_plus`) and its `−a` side (`v_minus`).
-    fn emit_face(
-        &self,
-        r: &Rect,
-        v_plus: f64,
-        v_minus: f64,
-        level: usize,
-        sc: &mut Scratch,
-        out: &mut [LocalMesh],
-    ) {
+    /// Triangulates `face` (its boundary in `sc.lp`) and emits it for every isovalue between
+    /// the samples on its `+a` side (`v_plus`) and its `−a` side (`v_minus`).
+    fn emit_face(&self, face: &Face, sc: &mut Scratch, out: &mut [LocalMesh]) {
+        let Face {
+            ref r,
+            v_plus,
+            v_minus,
+            level,
+        } = *face;
         sc.tris.clear();
         triangulate(&sc.lp, &mut sc.tris);
         for (ii, &iso) in self.isos.iter().enumerate() {

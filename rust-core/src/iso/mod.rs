@@ -107,6 +107,18 @@ pub enum IsoMode {
     Smooth,
 }
 
+/// One contour to compute: the isosurfaces of `field` for every value in `isovalues`, cell
+/// data taken by `mode`, on the leaf cells of the kd tree cut at `max_level` (clamped to the
+/// finest level), with the triangle reduction if `reduce` (see [`contour_with_progress`]).
+#[derive(Clone, Copy, Debug)]
+pub struct IsoRequest<'a> {
+    pub field: &'a str,
+    pub isovalues: &'a [f64],
+    pub mode: IsoMode,
+    pub max_level: usize,
+    pub reduce: bool,
+}
+
 /// The isosurfaces of `field` for every value in `isovalues` on the leaf cells of the kd
 /// tree cut at `max_level` (clamped to the finest level). See the module docs for the paths.
 ///
@@ -137,7 +149,14 @@ pub fn contour_with_progress(
     reduce: bool,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<IsoMesh, Error> {
-    ContourCache::once().contour(kd, field, isovalues, mode, max_level, reduce, progress)
+    let req = IsoRequest {
+        field,
+        isovalues,
+        mode,
+        max_level,
+        reduce,
+    };
+    ContourCache::once().contour(kd, &req, progress)
 }
 
 fn sample_bytes(d: &Samples) -> usize {
@@ -200,17 +219,19 @@ impl ContourCache {
     }
 
     /// [`contour_with_progress`], with the block ranges kept in the cache.
-    #[allow(clippy::too_many_arguments)]
     pub fn contour(
         &mut self,
         kd: &KdTree,
-        field: &str,
-        isovalues: &[f64],
-        mode: IsoMode,
-        max_level: usize,
-        reduce: bool,
+        req: &IsoRequest,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<IsoMesh, Error> {
+        let &IsoRequest {
+            field,
+            isovalues,
+            mode,
+            max_level,
+            reduce,
+        } = req;
         let h = kd.hierarchy();
         let f = h.field(field)?;
         if let Some(v) = isovalues.iter().find(|v| !v.is_finite()) {
@@ -235,8 +256,8 @@ impl ContourCache {
                     self.ranges(kd, field, max_level)?,
                     isovalues,
                     progress,
-                    |loc, sc: &mut faces::Scratch, b, sub, _, _, out| {
-                        job.unit(loc, b, sub, sc, out);
+                    |loc, sc: &mut faces::Scratch, u, out| {
+                        job.unit(loc, u.block, u.cells, sc, out);
                         None
                     },
                 )
@@ -327,9 +348,7 @@ fn vertex_path(
         ranges,
         isovalues,
         progress,
-        |loc, sc: &mut trilinear::Scratch, b, sub, kept, keep, out| {
-            job.unit(loc, b, sub, kept, keep, sc, out)
-        },
+        |loc, sc: &mut trilinear::Scratch, u, out| job.unit(loc, u, sc, out),
     )
 }
 
@@ -371,6 +390,15 @@ const CHUNKS: u64 = 32;
 /// nobody sees.
 const MIN_CHUNK_CELLS: u64 = 1 << 16;
 
+/// One work unit handed to a job by [`drive`]: the cells `cells` of leaf block `block`, the
+/// vertices an earlier contour kept for it, and whether to keep this contour's.
+struct Unit<'a> {
+    block: &'a Block,
+    cells: &'a IndexBox,
+    kept: Option<&'a trilinear::UnitVertices>,
+    keep: bool,
+}
+
 /// Cuts the leaf blocks into work units (halving the longest axis, a fixed rule), runs `work`
 /// on them in parallel chunks, and welds the unit meshes in unit order.
 fn drive<S, W>(
@@ -383,16 +411,7 @@ fn drive<S, W>(
 ) -> Result<IsoMesh, Error>
 where
     S: Default,
-    W: Fn(
-            &mut Loc,
-            &mut S,
-            &Block,
-            &IndexBox,
-            Option<&trilinear::UnitVertices>,
-            bool,
-            &mut [LocalMesh],
-        ) -> Option<trilinear::UnitVertices>
-        + Sync,
+    W: Fn(&mut Loc, &mut S, &Unit, &mut [LocalMesh]) -> Option<trilinear::UnitVertices> + Sync,
 {
     // (index of the block in the leaves, block, unit)
     let mut units: Vec<(usize, Block, IndexBox)> = Vec::new();
@@ -443,8 +462,13 @@ where
                 |(loc, sc), (bi, b, sub)| {
                     let mut out: Vec<LocalMesh> =
                         isovalues.iter().map(|_| LocalMesh::default()).collect();
-                    let k = kept.get(&(*bi, sub.lo));
-                    let new = work(loc, sc, b, sub, k, keep, &mut out);
+                    let unit = Unit {
+                        block: b,
+                        cells: sub,
+                        kept: kept.get(&(*bi, sub.lo)),
+                        keep,
+                    };
+                    let new = work(loc, sc, &unit, &mut out);
                     (out, new)
                 },
             )

@@ -7,7 +7,7 @@ use super::frame::render_frame;
 use super::gpu;
 #[cfg(feature = "gpu")]
 use super::params::Integration;
-use super::params::{Image, RenderParams};
+use super::params::{Image, RenderParams, RenderRequest};
 use super::sample::VertexCache;
 use super::tables::Tables;
 use super::transfer::TransferFunction;
@@ -55,62 +55,49 @@ impl RenderCache {
         tf: &TransferFunction,
         params: &RenderParams,
     ) -> Result<Image, Error> {
-        self.render_with_stops(kd, field, camera, tf, params, None, &mut |_| true)
+        let req = RenderRequest {
+            field,
+            camera,
+            tf,
+            params,
+            stops: None,
+        };
+        self.render_with_stops(kd, &req, &mut |_| true)
     }
 
     /// [`RenderCache::render_with_stops`], with `use_gpu` on the GPU where it can
     /// ([`gpu::GpuRenderer`]: fixed steps and an adapter found), else on the CPU;
     /// also says which ran.
     #[cfg(feature = "gpu")]
-    #[allow(clippy::too_many_arguments)]
     pub fn render_preferring_gpu(
         &mut self,
         use_gpu: bool,
         kd: &KdTree,
-        field: &str,
-        camera: &Camera,
-        tf: &TransferFunction,
-        params: &RenderParams,
-        stops: Option<&[[f64; 3]]>,
+        req: &RenderRequest,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<(Image, bool), Error> {
-        if use_gpu && params.integration == Integration::Fixed {
+        if use_gpu && req.params.integration == Integration::Fixed {
             let slot = self
                 .gpu
                 .get_or_insert_with(|| gpu::GpuRenderer::new().map_err(|e| e.to_string()));
             if let Ok(g) = slot {
                 return Ok((
-                    g.render_with_stops(kd, field, camera, tf, params, stops)?,
+                    g.render_with_stops(kd, req.field, req.camera, req.tf, req.params, req.stops)?,
                     true,
                 ));
             }
         }
-        let img = self.render_with_stops(kd, field, camera, tf, params, stops, progress)?;
+        let img = self.render_with_stops(kd, req, progress)?;
         Ok((img, false))
     }
 
     /// [`render_with_stops`](super::render_with_stops) through this cache.
-    #[allow(clippy::too_many_arguments)]
     pub fn render_with_stops(
         &mut self,
         kd: &KdTree,
-        field: &str,
-        camera: &Camera,
-        tf: &TransferFunction,
-        params: &RenderParams,
-        stops: Option<&[[f64; 3]]>,
+        req: &RenderRequest,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Image, Error> {
-        render_frame(
-            kd,
-            &mut self.vertices,
-            &mut self.tables,
-            field,
-            camera,
-            tf,
-            params,
-            stops,
-            progress,
-        )
+        render_frame(kd, &mut self.vertices, &mut self.tables, req, progress)
     }
 }

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::cache::RenderCache;
 use super::camera::Camera;
 use super::checks::{level_steps, validate};
-use super::params::{Image, RenderParams, RenderStats};
+use super::params::{Image, RenderParams, RenderRequest, RenderStats};
 use super::pixel::{Ctx, Scratch};
 use super::sample::{Classifier, VertexCache};
 use super::tables::Tables;
@@ -56,22 +56,31 @@ pub fn render_with_stops(
     stops: Option<&[[f64; 3]]>,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Image, Error> {
-    RenderCache::default().render_with_stops(kd, field, camera, tf, params, stops, progress)
+    let req = RenderRequest {
+        field,
+        camera,
+        tf,
+        params,
+        stops,
+    };
+    RenderCache::default().render_with_stops(kd, &req, progress)
 }
 
 /// One frame, the work of [`RenderCache::render_with_stops`].
-#[allow(clippy::too_many_arguments)]
 pub(super) fn render_frame(
     kd: &KdTree,
     cache: &mut VertexCache,
     tables: &mut Option<Tables>,
-    field: &str,
-    camera: &Camera,
-    tf: &TransferFunction,
-    params: &RenderParams,
-    stops: Option<&[[f64; 3]]>,
+    req: &RenderRequest,
     progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Image, Error> {
+    let &RenderRequest {
+        field,
+        camera,
+        tf,
+        params,
+        stops,
+    } = req;
     let frame = camera.frame()?;
     if let Some(s) = stops {
         if s.len() != frame.width * frame.height {

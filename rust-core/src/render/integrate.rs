@@ -289,6 +289,16 @@ struct Open {
     seg: u32,
 }
 
+/// The part of a ray inside one patch block: the block, the ray's origin and direction,
+/// its parameter range [t0, t1] there, and the level's step Δ_l.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Segment {
+    pub block: BlockCtx,
+    pub ray: (DVec3, DVec3),
+    pub t: (f64, f64),
+    pub step: f64,
+}
+
 /// The adaptive scheme of 4.3.2 for one ray, reused from ray to ray (scratch only).
 ///
 /// The integration domain Ω is the whole ray, as in 4.3.1, not each block segment: the
@@ -372,18 +382,20 @@ impl<'a> AdaptiveRay<'a> {
     /// shared where the integrand is continuous). Stops once the estimated transparency
     /// reaches `1 − stop_alpha`: nothing behind would be composited (early ray
     /// termination, 3.4.3).
-    #[allow(clippy::too_many_arguments)]
     pub fn push_segment(
         &mut self,
         cls: &'a Classifier,
-        b: BlockCtx,
-        (o, d): (DVec3, DVec3),
-        (t0, t1): (f64, f64),
-        step: f64,
+        segment: Segment,
         p: &AdaptiveParams,
         stop_alpha: f64,
         n_out: &mut Counts,
     ) {
+        let Segment {
+            block: b,
+            ray: (o, d),
+            t: (t0, t1),
+            step,
+        } = segment;
         if 1.0 - self.t_est >= stop_alpha {
             return;
         }

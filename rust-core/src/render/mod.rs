@@ -68,5 +68,7 @@ mod traverse;
 pub use cache::RenderCache;
 pub use camera::{Camera, Projection};
 pub use frame::{render, render_with_progress, render_with_stops};
-pub use params::{Accumulation, AdaptiveParams, Image, Integration, RenderParams, RenderStats};
+pub use params::{
+    Accumulation, AdaptiveParams, Image, Integration, RenderParams, RenderRequest, RenderStats,
+};
 pub use transfer::{Classification, TransferFunction};

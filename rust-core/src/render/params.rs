@@ -1,9 +1,25 @@
-//! The parameters of a frame (integration, level of detail, background, tiles) and its
-//! result (the image and what rendering it took).
+//! The parameters of a frame (integration, level of detail, background, tiles), the request
+//! that names everything one frame renders, and its result (the image and what rendering it
+//! took).
 
 use rayon::prelude::*;
 
-use super::transfer::Classification;
+use super::camera::Camera;
+use super::transfer::{Classification, TransferFunction};
+
+/// One frame to render: the field, the view, the colours and the options, and where opaque
+/// geometry stops the rays. `stops[y · width + x]` (rows top to bottom) is the world point
+/// where an opaque surface hides everything behind it on pixel (x, y)'s ray, or non-finite
+/// where there is none (see [`render_with_stops`](super::render_with_stops)); `None` stops no
+/// ray.
+#[derive(Clone, Copy, Debug)]
+pub struct RenderRequest<'a> {
+    pub field: &'a str,
+    pub camera: &'a Camera,
+    pub tf: &'a TransferFunction,
+    pub params: &'a RenderParams,
+    pub stops: Option<&'a [[f64; 3]]>,
+}
 
 /// How each ray segment is integrated.
 #[derive(Clone, Copy, Debug, PartialEq)]

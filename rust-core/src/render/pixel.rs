@@ -192,16 +192,13 @@ impl Ctx<'_> {
                 !ray.done()
             }
             Integration::Adaptive(ap) => {
-                adaptive.push_segment(
-                    &self.cls,
-                    bc,
-                    (o, d),
-                    (t0, t1),
-                    step.len,
-                    &ap,
-                    p.early_termination,
-                    n,
-                );
+                let segment = integrate::Segment {
+                    block: bc,
+                    ray: (o, d),
+                    t: (t0, t1),
+                    step: step.len,
+                };
+                adaptive.push_segment(&self.cls, segment, &ap, p.early_termination, n);
                 1.0 - adaptive.transparency() < p.early_termination
             }
         }

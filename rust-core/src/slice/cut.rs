@@ -181,9 +181,17 @@ pub(crate) fn slice_block(
     let flip = pl.n[m] < 0.0;
     let wm: Vec<f64> = ws[m].iter().map(|&w| if flip { -w } else { w }).collect();
     let nv = [0, 1, 2].map(|a| nc[a] as u64 + 1);
-    let vid = |c: [usize; 3]| c[0] as u64 + nv[0] * (c[1] as u64 + nv[1] * c[2] as u64);
     let h_phys = [0, 1, 2].map(|a| (xs[a][1] - xs[a][0]).abs());
     let face_scale = h_phys[0] * h_phys[1] + h_phys[1] * h_phys[2] + h_phys[0] * h_phys[2];
+    let cut = BlockCut {
+        kd,
+        pl,
+        xs: &xs,
+        s,
+        nv,
+        max_level,
+        face_scale,
+    };
 
     let mut part = Part::default();
     let mut weld: WeldMap<u64, u32> = WeldMap::default();
@@ -210,9 +218,7 @@ pub(crate) fn slice_block(
                     *dc = (ws[0][v[0]] + ws[1][v[1]]) + ws[2][v[2]];
                 }
                 let cell = [0, 1, 2].map(|a| lo[a] + c[a] as i64);
-                let Some(poly) =
-                    cell_polygon(kd, pl, &xs, &d, c, cell, s, max_level, face_scale, &vid)
-                else {
+                let Some(poly) = cell_polygon(&cut, &d, c, cell) else {
                     continue;
                 };
                 let centre = [0, 1, 2].map(|a| 0.5 * (xs[a][c[a]] + xs[a][c[a] + 1]));
@@ -234,6 +240,29 @@ pub(crate) fn slice_block(
     part
 }
 
+/// What the cells of one block being sliced share: the plane, the block's per-axis vertex
+/// coordinates `xs` (vertex index 0..=cells), its level's scale `s` onto the finest lattice,
+/// its vertex counts per axis `nv`, the kd cut's `max_level`, and the size of its cells'
+/// faces against which slivers are measured.
+struct BlockCut<'a> {
+    kd: &'a KdTree,
+    pl: &'a Plane,
+    xs: &'a [Vec<f64>; 3],
+    s: [i64; 3],
+    nv: [u64; 3],
+    max_level: usize,
+    face_scale: f64,
+}
+
+impl BlockCut<'_> {
+    /// The block-local id of the vertex with index `c` in the block's vertex arrays.
+    #[inline]
+    fn vertex_id(&self, c: [usize; 3]) -> u64 {
+        let nv = self.nv;
+        c[0] as u64 + nv[0] * (c[1] as u64 + nv[1] * c[2] as u64)
+    }
+}
+
 /// `f(p)`, or where `f` is undefined at `p` (a point on the domain's upper faces, which the
 /// half-open point location of 5.2 assigns to no cell), `f` a hair inside the owning cell,
 /// which a C0 interpolant makes the same value up to ~1e-9 of a cell. NaN if still undefined.
@@ -252,19 +281,20 @@ pub(crate) fn sample_near(f: &PointFn, p: [f64; 3], inside: [f64; 3]) -> f64 {
 /// Face ownership makes the cells half-open `[lo, hi)` on every axis: a plane on a face keeps
 /// the polygon of the cell above it only, so the slice has no gap and no double cover. At the
 /// domain's upper boundary there is no cell above, and the cell below keeps the face.
-#[allow(clippy::too_many_arguments)]
-fn cell_polygon(
-    kd: &KdTree,
-    pl: &Plane,
-    xs: &[Vec<f64>; 3],
-    d: &[f64; 8],
-    c: [usize; 3],
-    cell: [i64; 3],
-    s: [i64; 3],
-    max_level: usize,
-    face_scale: f64,
-    vid: &dyn Fn([usize; 3]) -> u64,
-) -> Option<Poly> {
+///
+/// `d` holds the signed distances of the cell's corners, `c` its index in the block's vertex
+/// arrays, `cell` its level index.
+fn cell_polygon(cut: &BlockCut, d: &[f64; 8], c: [usize; 3], cell: [i64; 3]) -> Option<Poly> {
+    let &BlockCut {
+        kd,
+        pl,
+        xs,
+        s,
+        max_level,
+        face_scale,
+        ..
+    } = cut;
+    let vid = |c: [usize; 3]| cut.vertex_id(c);
     let (mut neg, mut pos, mut zero) = (0u8, 0u8, 0u8);
     for (i, &x) in d.iter().enumerate() {
         if x < 0.0 {

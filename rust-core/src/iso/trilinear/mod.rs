@@ -51,6 +51,7 @@
 use super::lattice::{FaceLoop, FacePt, Loc, Positions, Rect};
 use super::mesh::LocalMesh;
 use super::polyhedra::{PolyScratch, Tri, TV};
+use super::Unit;
 use crate::decompose::Block;
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox};
@@ -202,22 +203,24 @@ impl UnitVertices {
 }
 
 impl Trilinear<'_> {
-    /// The tetrahedra of the cells `sub` (⊆ block `b`), contoured. With `self.reduce`, the
-    /// cells go in aligned groups of [`GROUP`]³ (from `sub.lo`, clipped to `sub`), whose
+    /// The tetrahedra of the unit's cells `sub` (⊆ block `b`), contoured. With `self.reduce`,
+    /// the cells go in aligned groups of [`GROUP`]³ (from `sub.lo`, clipped to `sub`), whose
     /// surface is merged hierarchically ([`Trilinear::group`]); otherwise cell by cell. The
-    /// unit's vertices come from `kept` if given; otherwise they are computed, and returned
-    /// if `keep`.
-    #[allow(clippy::too_many_arguments)]
+    /// unit's vertices come from its `kept` if given; otherwise they are computed, and
+    /// returned if it asks to `keep` them.
     pub fn unit(
         &self,
         loc: &mut Loc,
-        b: &Block,
-        sub: &IndexBox,
-        kept: Option<&UnitVertices>,
-        keep: bool,
+        unit: &Unit,
         sc: &mut Scratch,
         out: &mut [LocalMesh],
     ) -> Option<UnitVertices> {
+        let &Unit {
+            block: b,
+            cells: sub,
+            kept,
+            keep,
+        } = unit;
         // The cache lives per thread across units (a vertex's info does not depend on the
         // unit asking); bounded so that it stays in cache.
         if sc.cache.len() > 1 << 15 {
