@@ -2,11 +2,13 @@
 //! point location on it, visibility order, and the vertex classes of Fig. 5.4 derived from it.
 
 mod kdtree;
+mod lattice;
 mod locator;
 mod nodes;
 mod summary;
 
 pub use kdtree::{Block, KdNode, KdTree, NodeKind};
+pub(crate) use lattice::FinestLattice;
 pub use locator::Locator;
 pub use nodes::{classify_vertex, NodeClass, VertexKind};
 pub use summary::{leaf_blocks_per_patch, summary};

@@ -3,9 +3,9 @@
 use rayon::prelude::*;
 
 use super::{CellFn, HeightMesh};
-use crate::decompose::KdTree;
+use crate::decompose::{FinestLattice, KdTree};
 use crate::slice::cut::sample_near;
-use crate::slice::{slice_with, Lattice, PointFn};
+use crate::slice::{slice_with, PointFn};
 use crate::weld::WeldMap;
 use crate::Error;
 
@@ -28,7 +28,7 @@ pub(super) struct SliceCells {
     axis: usize,
     p: usize,
     q: usize,
-    lat: Lattice,
+    lat: FinestLattice,
     cells: Vec<Cell2>,
     /// Per cell: every mesh vertex on its boundary, counter-clockwise from its lower corner:
     /// its corners plus the corners of neighbours lying inside its edges (5.4.2: "the
@@ -152,7 +152,7 @@ pub(super) fn slice_cells(
         axis,
         p,
         q,
-        lat: Lattice::of(kd),
+        lat: FinestLattice::of(kd),
         cells,
         boundary,
     })

@@ -12,9 +12,9 @@
 //! A face whose edges carry corners of finer cells (the coarse side of a T-junction between
 //! surface faces) is triangulated over all of them ([`triangulate`]), so no T-vertex remains.
 
-use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Positions, Rect};
+use super::lattice::{triangulate, FaceLoop, FacePt, Key, Loc, Rect};
 use super::mesh::{LatticeWeld, LocalMesh};
-use crate::decompose::{Block, KdNode, KdTree};
+use crate::decompose::{Block, FinestLattice, KdNode, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox, Samples};
 
@@ -62,7 +62,7 @@ pub(super) struct Faces<'a> {
     pub h: &'a Hierarchy,
     pub field: &'a Field,
     pub isos: &'a [f64],
-    pub pos: Positions,
+    pub pos: FinestLattice,
     pub kd: &'a KdTree,
     pub max_level: usize,
 }
@@ -392,7 +392,8 @@ impl Faces<'_> {
             let mut ids = [0u32; 4];
             for j in order {
                 let slot = w.slot(corners[j]);
-                ids[j] = mesh.lattice_point(w, slot, Key::point(keys[j]), self.pos.at(keys[j]));
+                ids[j] =
+                    mesh.lattice_point(w, slot, Key::point(keys[j]), self.pos.at_doubled(keys[j]));
             }
             for t in tris {
                 mesh.triangle_of(t.map(|j| ids[j]), n, level);
@@ -448,15 +449,15 @@ impl Faces<'_> {
                         let k = x.map(|c| 2 * c);
                         let w = &mut sc.weld[ii];
                         let slot = w.slot([0, 1, 2].map(|d| x[d] / s[d]));
-                        out.lattice_point(w, slot, Key::point(k), self.pos.at(k))
+                        out.lattice_point(w, slot, Key::point(k), self.pos.at_doubled(k))
                     }
                     FacePt::Lattice(x) => {
                         let k = x.map(|c| 2 * c);
-                        out.point(Key::point(k), self.pos.at(k))
+                        out.point(Key::point(k), self.pos.at_doubled(k))
                     }
                     FacePt::Centre => {
                         let k = [0, 1, 2].map(|d| c00[d] + c11[d]);
-                        out.point(Key::point(k), self.pos.at(k))
+                        out.point(Key::point(k), self.pos.at_doubled(k))
                     }
                 };
                 sc.ids.push((p, id));

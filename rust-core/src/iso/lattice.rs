@@ -71,29 +71,6 @@ impl Key {
     }
 }
 
-/// Physical positions of doubled finest-lattice keys: `origin + k · h_finest / 2`, the one
-/// formula every cell uses, so that welded points are bit-identical.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Positions {
-    pub origin: [f64; 3],
-    pub half_h: [f64; 3],
-}
-
-impl Positions {
-    pub fn new(kd: &KdTree) -> Positions {
-        let h = kd.hierarchy();
-        let hf = h.level(h.finest_level()).spacing;
-        Positions {
-            origin: h.origin(),
-            half_h: hf.map(|x| 0.5 * x),
-        }
-    }
-    #[inline]
-    pub fn at(&self, k: [i64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|a| self.origin[a] + k[a] as f64 * self.half_h[a])
-    }
-}
-
 /// Point location with a block cache (the queries of one cell's faces and edges fall into a
 /// few neighbouring blocks).
 pub(super) use crate::decompose::Locator as Loc;

@@ -71,12 +71,12 @@ mod trilinear;
 
 use rayon::prelude::*;
 
-use crate::decompose::{Block, KdTree};
+use crate::decompose::{Block, FinestLattice, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::interp::cell_to_vertex;
 use crate::model::{Centering, Hierarchy, IndexBox, Samples};
 use crate::Error;
-use lattice::{neighbourhood_ranges, Leaves, Loc, Positions};
+use lattice::{neighbourhood_ranges, Leaves, Loc};
 use mesh::{GlobalMesh, LocalMesh};
 use std::collections::HashMap;
 use std::sync::{Arc, Weak};
@@ -246,7 +246,7 @@ impl ContourCache {
                     h,
                     field: f,
                     isos: isovalues,
-                    pos: Positions::new(kd),
+                    pos: FinestLattice::of(kd),
                     kd,
                     max_level,
                 };
@@ -338,7 +338,7 @@ fn vertex_path(
         h,
         field: f,
         isos: isovalues,
-        pos: Positions::new(kd),
+        pos: FinestLattice::of(kd),
         reduce,
         max_level,
     };

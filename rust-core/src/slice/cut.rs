@@ -1,6 +1,6 @@
 //! Plane ∩ cell polygons of one kd block, with the points shared between the block's cells.
 
-use crate::decompose::{Block, KdTree};
+use crate::decompose::{Block, FinestLattice, KdTree};
 use crate::weld::WeldMap;
 use crate::Error;
 
@@ -73,40 +73,16 @@ impl Plane {
     }
 }
 
-/// Physical positions of finest-lattice vertices. Every level's vertices are placed through
-/// the finest lattice (`origin + (i · scale_l) · h_finest`), so one physical vertex has one
-/// floating-point position whichever level's cell asks — the slice is watertight across level
-/// boundaries, and consistent with [`KdTree::locate`], which uses the same lattice.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Lattice {
-    pub origin: [f64; 3],
-    pub hf: [f64; 3],
-}
-
-impl Lattice {
-    pub fn of(kd: &KdTree) -> Lattice {
-        let h = kd.hierarchy();
-        Lattice {
-            origin: h.origin(),
-            hf: h.level(h.finest_level()).spacing,
-        }
-    }
-    #[inline]
-    pub fn coord(&self, a: usize, i: i64) -> f64 {
-        self.origin[a] + i as f64 * self.hf[a]
-    }
-}
-
 /// Signed-distance terms `n_a · (x_a − p0_a)` of one axis. The distance of a vertex is always
 /// summed as `(w0 + w1) + w2`, so a vertex shared by several cells (of any level) gets the same
 /// bits and the same side of the plane in all of them: no cracks, no double cover.
 #[inline]
-fn term(pl: &Plane, lat: &Lattice, a: usize, i: i64) -> f64 {
+fn term(pl: &Plane, lat: &FinestLattice, a: usize, i: i64) -> f64 {
     pl.n[a] * (lat.coord(a, i) - pl.p0[a])
 }
 
 /// Whether the plane meets the closed box of finest-lattice vertices `lo..=hi`.
-pub(crate) fn plane_meets_box(pl: &Plane, lat: &Lattice, lo: [i64; 3], hi: [i64; 3]) -> bool {
+pub(crate) fn plane_meets_box(pl: &Plane, lat: &FinestLattice, lo: [i64; 3], hi: [i64; 3]) -> bool {
     let (mut mn, mut mx) = (f64::INFINITY, f64::NEG_INFINITY);
     for c in 0..8 {
         let i = [0, 1, 2].map(|a| if (c >> a) & 1 == 0 { lo[a] } else { hi[a] });
@@ -150,7 +126,7 @@ impl Poly {
 pub(crate) fn slice_block(
     kd: &KdTree,
     pl: &Plane,
-    lat: &Lattice,
+    lat: &FinestLattice,
     block: &Block,
     max_level: usize,
     values: Option<&PointFn>,

@@ -18,10 +18,10 @@ pub(crate) mod cut;
 
 use rayon::prelude::*;
 
+pub(crate) use cut::Plane;
 pub use cut::PointFn;
-pub(crate) use cut::{Lattice, Plane};
 
-use crate::decompose::{Block, KdTree, NodeKind};
+use crate::decompose::{Block, FinestLattice, KdTree, NodeKind};
 use crate::interp::Sampler;
 use crate::model::Centering;
 use crate::Error;
@@ -130,7 +130,7 @@ pub fn slice_with(
     let pl = Plane::new(origin, normal)?;
     let h = kd.hierarchy();
     let max_level = max_level.min(h.finest_level());
-    let lat = Lattice::of(kd);
+    let lat = FinestLattice::of(kd);
     // Only blocks whose box the plane meets are visited (the "Γ ∩ S ≠ ∅" of the pseudocode).
     let blocks: Vec<Block> = kd
         .blocks(max_level)

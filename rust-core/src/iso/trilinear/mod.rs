@@ -48,11 +48,11 @@
 //! opposite orientation (the sign-inversion invariance of 3.3.2), up to the side on which the
 //! surface passes samples equal to the isovalue.
 
-use super::lattice::{FaceLoop, FacePt, Loc, Positions, Rect};
+use super::lattice::{FaceLoop, FacePt, Loc, Rect};
 use super::mesh::LocalMesh;
 use super::polyhedra::{PolyScratch, Tri, TV};
 use super::Unit;
-use crate::decompose::Block;
+use crate::decompose::{Block, FinestLattice};
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox};
 use crate::weld::WeldMap;
@@ -128,7 +128,7 @@ pub(super) struct Trilinear<'a> {
     pub h: &'a Hierarchy,
     pub field: &'a Field,
     pub isos: &'a [f64],
-    pub pos: Positions,
+    pub pos: FinestLattice,
     /// Re-triangulate split cells without their interior points.
     pub reduce: bool,
     pub max_level: usize,

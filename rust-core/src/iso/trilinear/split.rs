@@ -65,7 +65,7 @@ impl Trilinear<'_> {
             let key = [0, 1, 2].map(|a| 2 * (ci[a] + ((k >> a) & 1) as i64) * s[a]);
             TV {
                 key,
-                pos: self.pos.at(key),
+                pos: self.pos.at_doubled(key),
                 val: vals[k],
             }
         });
@@ -85,7 +85,7 @@ impl Trilinear<'_> {
         let apex_key = [0, 1, 2].map(|a| (2 * ci[a] + 1) * s[a]);
         let apex = TV {
             key: apex_key,
-            pos: self.pos.at(apex_key),
+            pos: self.pos.at_doubled(apex_key),
             val: corners.iter().map(|c| c.val).sum::<f64>() / 8.0,
         };
         // Every value the split cell uses is one of its corners' values, a sample of a
@@ -192,7 +192,7 @@ impl Trilinear<'_> {
                         sc.piece_pts.push(*q);
                         sc.piece_tvs.push(TV {
                             key,
-                            pos: self.pos.at(key),
+                            pos: self.pos.at_doubled(key),
                             val,
                         });
                     }
@@ -245,7 +245,7 @@ impl Trilinear<'_> {
             // of the face.
             let centre = TV {
                 key: centre_key,
-                pos: self.pos.at(centre_key),
+                pos: self.pos.at_doubled(centre_key),
                 val: corners_at.iter().map(|&k| tvs[k].val).sum::<f64>() / 4.0,
             };
             for t in 0..sc.tris.len() {
