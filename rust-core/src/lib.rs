@@ -6,7 +6,8 @@
 //! [`heightfield`] (bars and transition-fan surfaces over axis slices, 5.4.2), [`iso`]
 //! (crack-free isosurfaces of cell and vertex data, 5.4.3) and [`render`] (front-to-back
 //! raycasting of the kd blocks with opacity correction, adaptive integration and level of
-//! detail, 5.5); [`temporal`] (hierarchies between key frames, 5.6) feeds any of them.
+//! detail, 5.5); [`temporal`] (hierarchies between key frames, 5.6) and [`sparse`] (sparse
+//! uniform volumes turned into hierarchies, 4.4) feed any of them.
 //!
 //! Beside the data flow: [`regrid`] (Berger–Rigoutsos clustering of tagged cells into
 //! refinement boxes, 2.2.3; [`temporal`] merges key frames' grids with it) and [`synthetic`]
@@ -21,6 +22,7 @@ pub mod model;
 pub mod regrid;
 pub mod render;
 pub mod slice;
+pub mod sparse;
 pub mod synthetic;
 pub mod temporal;
 

@@ -351,3 +351,57 @@ pub fn deep_zoom_builder(levels: usize, cells: i64) -> Result<HierarchyBuilder, 
     }
     with_analytic_fields(&lv)
 }
+
+/// A branching tube tree in a cube of `n`³ voxel samples, the sparse volume of thesis 4.4
+/// (vessel and neuron trees): `segments` straight tubes, each starting on a random point of
+/// an earlier one (the first at the centre of the bottom face) and heading on with a random
+/// bend, radius shrinking from `n`/40 at the root. A voxel holds 1 − (d/r)² within distance
+/// r of a tube axis (the largest over tubes), 0 elsewhere; x fastest. Less than 2 % of the
+/// voxels are non-zero for 200 segments at n ≥ 128.
+pub fn vessel_tree(n: usize, segments: usize, seed: u64) -> Vec<f32> {
+    let mut rng = Rng::new(seed);
+    let mut v = vec![0f32; n * n * n];
+    let nf = n as f64;
+    // (start, end, radius) in voxel units.
+    let mut tubes: Vec<([f64; 3], [f64; 3], f64)> = Vec::with_capacity(segments);
+    for k in 0..segments {
+        let (start, dir0, r0) = match tubes.len() {
+            0 => ([nf / 2.0, nf / 2.0, 0.0], [0.0, 0.0, 1.0], nf / 40.0),
+            m => {
+                let (a, b, r) = tubes[rng.below(m as u64) as usize];
+                let t = rng.unit();
+                let p = [0, 1, 2].map(|i| a[i] + t * (b[i] - a[i]));
+                let d = [0, 1, 2].map(|i| b[i] - a[i]);
+                (p, d, (r * 0.8).max(1.2))
+            }
+        };
+        let len0 = (dir0[0] * dir0[0] + dir0[1] * dir0[1] + dir0[2] * dir0[2]).sqrt();
+        let mut dir = [0, 1, 2].map(|i| dir0[i] / len0 + (rng.unit() - 0.5) * 1.6);
+        let len = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
+        let seg = nf * (0.12 + 0.18 * rng.unit()) * if k == 0 { 2.0 } else { 1.0 };
+        dir = dir.map(|x| x / len * seg);
+        let end = [0, 1, 2].map(|i| (start[i] + dir[i]).clamp(1.0, nf - 2.0));
+        tubes.push((start, end, r0));
+        // Rasterise the tube over its bounding box.
+        let lo = [0, 1, 2].map(|i| ((start[i].min(end[i]) - r0).floor().max(0.0)) as usize);
+        let hi = [0, 1, 2].map(|i| ((start[i].max(end[i]) + r0).ceil() as usize).min(n - 1));
+        let ab = [0, 1, 2].map(|i| end[i] - start[i]);
+        let ab2 = (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]).max(1e-12);
+        for z in lo[2]..=hi[2] {
+            for y in lo[1]..=hi[1] {
+                for x in lo[0]..=hi[0] {
+                    let p = [x as f64, y as f64, z as f64];
+                    let ap = [0, 1, 2].map(|i| p[i] - start[i]);
+                    let t = ((ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / ab2).clamp(0.0, 1.0);
+                    let d2: f64 = (0..3).map(|i| (ap[i] - t * ab[i]).powi(2)).sum();
+                    let f = 1.0 - d2 / (r0 * r0);
+                    let slot = &mut v[(z * n + y) * n + x];
+                    if f > *slot as f64 {
+                        *slot = f as f32;
+                    }
+                }
+            }
+        }
+    }
+    v
+}
