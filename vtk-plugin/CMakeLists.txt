@@ -6,6 +6,7 @@ set(classes
   vtkSAMRHeightField
   vtkSAMRSeriesReader
   vtkSAMRSlice
+  vtkSAMRSparseVolume
   vtkSAMRTemporalInterpolator
   vtkSAMRVolumeMapper)
 

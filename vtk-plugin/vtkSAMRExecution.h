@@ -2,8 +2,8 @@
  * @class   vtkSAMRExecution
  * @brief   the RequestData skeleton every samrvis filter shares (not wrapped, not installed)
  *
- * RequestData() fetches the vtkOverlappingAMR input and the typed output, reports progress
- * 0 and 1 around `body`, and turns what `body` throws into an empty output, a
+ * RequestData() fetches the input (a vtkOverlappingAMR unless named) and the typed
+ * output, reports progress 0 and 1 around `body`, and turns what `body` throws into an empty output, a
  * vtkErrorMacro-style error of the algorithm and a return value of 0. When the algorithm
  * was asked to stop (GetAbortExecute) the output stays empty and no error is reported.
  *
@@ -29,6 +29,7 @@
 #include "vtkInformationVector.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkSetGet.h"
+#include "vtkSmartPointer.h"
 
 #include <exception>
 #include <utility>
@@ -36,15 +37,16 @@
 class vtkSAMRExecution
 {
 public:
-  template <class Output, class Body>
+  template <class Output, class Input = vtkOverlappingAMR, class Body>
   static int RequestData(vtkAlgorithm* self, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector, Body&& body)
   {
-    vtkOverlappingAMR* input = vtkOverlappingAMR::GetData(inputVector[0], 0);
+    Input* input = Input::GetData(inputVector[0], 0);
     Output* output = Output::GetData(outputVector, 0);
     if (!input || !output)
     {
-      vtkErrorWithObjectMacro(self, << "expected a vtkOverlappingAMR input and a "
+      vtkErrorWithObjectMacro(self, << "expected a " << vtkSmartPointer<Input>::New()->GetClassName()
+                                    << " input and a "
                                     << (output ? output->GetClassName() : "matching")
                                     << " output");
       return 0;

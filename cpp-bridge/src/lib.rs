@@ -282,6 +282,79 @@ mod ffi {
         /// largest key frame's cells, merged patches, the most patches of a key frame.
         fn merge_counts(self: &SamrKeyFrames) -> Vec<u64>;
     }
+
+    /// A uniform volume to turn into a hierarchy (thesis 4.4).
+    struct SparseVolumeDesc {
+        name: String,
+        origin: [f64; 3],
+        spacing: [f64; 3],
+        /// Cells per axis (points − 1 for a vtkImageData).
+        cells: [i64; 3],
+        /// Point data (one sample per vertex) rather than cell data.
+        vertex_centred: bool,
+        /// Pyramid subsampling factor per axis, and levels (≤ 0: automatic).
+        factor: [i64; 3],
+        levels: i32,
+    }
+
+    /// The relevance criterion and the cover to build.
+    struct SparseOptions {
+        /// Non-empty: a cell is relevant when it reads one of these labels; the transfer
+        /// function below is then unused.
+        labels: Vec<f64>,
+        /// Opacity transfer function as for RenderRequest (N RGBA entries over [vmin, vmax],
+        /// alpha per `unit_distance`), and α_thres.
+        vmin: f64,
+        vmax: f64,
+        table: Vec<f64>,
+        unit_distance: f64,
+        threshold: f64,
+        /// The octree of 4.4.4 (leaf edge, fill ratio) instead of the AMR cover.
+        octree: bool,
+        octree_leaf: i64,
+        octree_fill: f64,
+        /// Berger–Rigoutsos efficiency and minimal extent.
+        efficiency: f64,
+        min_extent: i64,
+    }
+
+    /// What a cover holds (samr::sparse::Cover).
+    struct SparseCover {
+        bricks: usize,
+        levels: usize,
+        patches: usize,
+        volume_cells: u64,
+        covered_cells: u64,
+        relevant_cells: u64,
+        enclosed_relevant: u64,
+        hierarchy_bytes: usize,
+        volume_bytes: usize,
+        pyramid_bytes: usize,
+    }
+
+    extern "Rust" {
+        type SamrSparseVolume;
+        type SamrSparseResult;
+
+        /// Checks the volume (copies the samples once) and lays out its pyramid.
+        fn new_sparse_volume_f32(
+            desc: &SparseVolumeDesc,
+            samples: &[f32],
+        ) -> Result<Box<SamrSparseVolume>>;
+        fn new_sparse_volume_f64(
+            desc: &SparseVolumeDesc,
+            samples: &[f64],
+        ) -> Result<Box<SamrSparseVolume>>;
+        /// The cover for `options`; the value pyramid is built once and kept for later calls.
+        fn cover(
+            self: &SamrSparseVolume,
+            options: &SparseOptions,
+            progress: Pin<&mut ProgressHandle>,
+        ) -> Result<Box<SamrSparseResult>>;
+        fn counts(self: &SamrSparseResult) -> SparseCover;
+        /// The cover's hierarchy (once; afterwards an error).
+        fn take_hierarchy(self: &mut SamrSparseResult) -> Result<Box<SamrHierarchy>>;
+    }
 }
 
 pub struct Builder(Option<HierarchyBuilder>);
@@ -862,5 +935,139 @@ impl SamrKeyFrames {
                 ]
             })
             .collect()
+    }
+}
+
+/// A transfer function from the bridge's flat form: `table` holds N RGBA entries.
+fn transfer_function(
+    vmin: f64,
+    vmax: f64,
+    table: &[f64],
+    unit_distance: f64,
+) -> Result<samr::render::TransferFunction, String> {
+    if !table.len().is_multiple_of(4) {
+        return Err(format!(
+            "transfer table length {} is not a multiple of 4",
+            table.len()
+        ));
+    }
+    let entries = table.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    samr::render::TransferFunction::new(vmin, vmax, entries)
+        .and_then(|t| t.with_unit_distance(unit_distance))
+        .map_err(|e| e.to_string())
+}
+
+pub struct SamrSparseVolume(samr::sparse::SparseVolume);
+
+pub struct SamrSparseResult {
+    hierarchy: Option<Arc<Hierarchy>>,
+    cover: samr::sparse::Cover,
+}
+
+fn new_sparse_volume(
+    d: &ffi::SparseVolumeDesc,
+    samples: Samples,
+) -> Result<Box<SamrSparseVolume>, String> {
+    use samr::sparse::{PyramidParams, SparseVolume, UniformVolume};
+    let centering = if d.vertex_centred {
+        Centering::Vertex
+    } else {
+        Centering::Cell
+    };
+    let err = |e: samr::Error| e.to_string();
+    let vol = UniformVolume::new(&d.name, d.origin, d.spacing, d.cells, centering, samples)
+        .map_err(err)?;
+    let pyramid = PyramidParams {
+        factor: d.factor,
+        levels: usize::try_from(d.levels).ok().filter(|n| *n > 0),
+    };
+    SparseVolume::new(vol, &pyramid)
+        .map(|v| Box::new(SamrSparseVolume(v)))
+        .map_err(err)
+}
+
+fn new_sparse_volume_f32(
+    d: &ffi::SparseVolumeDesc,
+    samples: &[f32],
+) -> Result<Box<SamrSparseVolume>, String> {
+    guarded("new_sparse_volume", || {
+        new_sparse_volume(d, Samples::F32(samples.to_vec()))
+    })
+}
+
+fn new_sparse_volume_f64(
+    d: &ffi::SparseVolumeDesc,
+    samples: &[f64],
+) -> Result<Box<SamrSparseVolume>, String> {
+    guarded("new_sparse_volume", || {
+        new_sparse_volume(d, Samples::F64(samples.to_vec()))
+    })
+}
+
+impl SamrSparseVolume {
+    fn cover(
+        &self,
+        o: &ffi::SparseOptions,
+        mut progress: Pin<&mut ffi::ProgressHandle>,
+    ) -> Result<Box<SamrSparseResult>, String> {
+        use samr::sparse::{Method, OctreeParams, Relevance};
+        guarded("sparse cover", || {
+            let relevance = if o.labels.is_empty() {
+                Relevance::Opacity {
+                    tf: transfer_function(o.vmin, o.vmax, &o.table, o.unit_distance)?,
+                    threshold: o.threshold,
+                }
+            } else {
+                Relevance::Labels(o.labels.clone())
+            };
+            let method = if o.octree {
+                Method::Octree(OctreeParams {
+                    leaf: o.octree_leaf,
+                    fill: o.octree_fill,
+                })
+            } else {
+                Method::Amr(samr::regrid::ClusterParams {
+                    efficiency: o.efficiency,
+                    min_extent: o.min_extent,
+                })
+            };
+            let s = self
+                .0
+                .hierarchy(&relevance, &method, &mut |f| progress.as_mut().report(f))
+                .map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrSparseResult {
+                hierarchy: Some(s.hierarchy),
+                cover: s.cover,
+            }))
+        })
+    }
+}
+
+impl SamrSparseResult {
+    fn counts(&self) -> ffi::SparseCover {
+        let c = &self.cover;
+        ffi::SparseCover {
+            bricks: c.bricks,
+            levels: c.levels,
+            patches: c.patches,
+            volume_cells: c.volume_cells,
+            covered_cells: c.covered_cells,
+            relevant_cells: c.relevant_cells,
+            enclosed_relevant: c.enclosed_relevant,
+            hierarchy_bytes: c.hierarchy_bytes,
+            volume_bytes: c.volume_bytes,
+            pyramid_bytes: c.pyramid_bytes,
+        }
+    }
+
+    fn take_hierarchy(&mut self) -> Result<Box<SamrHierarchy>, String> {
+        guarded("take_hierarchy", || {
+            let h = self
+                .hierarchy
+                .take()
+                .ok_or_else(|| "the sparse hierarchy was already taken".to_string())?;
+            let kd = KdTree::build(&h).map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrHierarchy::new(h, kd)))
+        })
     }
 }

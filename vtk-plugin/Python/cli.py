@@ -468,9 +468,174 @@ def parse_tf(spec, lo, hi):
 
 
 def cmd_render(args):
+    if is_volume_file(args.file):
+        return render_volume_file(args)
     reader = open_reader(args.file)
     where = render_picture(reader, args, args.output, progress=not args.quiet)
     print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {where}")
+    return 0
+
+
+# Uniform volumes (thesis 4.4): read as vtkImageData, covered by a sparse AMR hierarchy.
+VOLUME_READERS = {
+    ".vti": "vtkXMLImageDataReader",
+    ".mha": "vtkMetaImageReader",
+    ".mhd": "vtkMetaImageReader",
+    ".vtk": "vtkStructuredPointsReader",
+    ".nrrd": "vtkNrrdReader",
+    ".nhdr": "vtkNrrdReader",
+}
+
+
+def is_volume_file(path):
+    return os.path.splitext(path)[1].lower() in VOLUME_READERS
+
+
+def open_volume(path):
+    """A reader of the uniform volume `path` (.vti, .mha/.mhd, legacy .vtk, .nrrd), updated;
+    its output is a vtkImageData with at least one array."""
+    vtk = _vtk()
+    if not os.path.isfile(path):
+        raise CliError(f"{path}: no such file")
+    if os.path.getsize(path) == 0:
+        raise CliError(f"{path}: the file is empty")
+    reader = getattr(vtk, VOLUME_READERS[os.path.splitext(path)[1].lower()])()
+    reader.SetFileName(path)
+    errors = ErrorCatcher().watch(reader)
+    with guard.phase("read", path):
+        reader.Update()
+    image = reader.GetOutputDataObject(0)
+    if errors.messages or image is None or not image.IsA("vtkImageData"):
+        raise CliError(f"{path}: the VTK reader could not read a uniform volume from it")
+    if image.GetPointData().GetNumberOfArrays() + image.GetCellData().GetNumberOfArrays() == 0:
+        raise CliError(f"{path}: the volume holds no arrays")
+    return reader
+
+
+def _volume_array(image, name):
+    """(association, array) of `name` in `image` (point data first), or of its active
+    scalars (point, then cell) when `name` is None."""
+    vtk = _vtk()
+    pd, cd = image.GetPointData(), image.GetCellData()
+    if name is None:
+        for assoc, data in ((vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, pd),
+                            (vtk.vtkDataObject.FIELD_ASSOCIATION_CELLS, cd)):
+            a = data.GetScalars() or (data.GetArray(0) if data.GetNumberOfArrays() else None)
+            if a is not None:
+                return assoc, a
+    for assoc, data in ((vtk.vtkDataObject.FIELD_ASSOCIATION_POINTS, pd),
+                        (vtk.vtkDataObject.FIELD_ASSOCIATION_CELLS, cd)):
+        if data.GetArray(name) is not None:
+            return assoc, data.GetArray(name)
+    names = [data.GetArrayName(i) for data in (pd, cd) for i in range(data.GetNumberOfArrays())]
+    raise CliError(f"unknown array '{name}' (available: {', '.join(names) or 'none'})")
+
+
+def sparse_of(reader, args, opacity=None, unit_distance=1.0, levels=0):
+    """A vtkSAMRSparseVolume over `reader`'s volume for the array of `args`, with the
+    relevance of `args` (labels, or `opacity` per `unit_distance` with --threshold)."""
+    import samrvis
+
+    image = reader.GetOutputDataObject(0)
+    assoc, array = _volume_array(image, args.array)
+    if array.GetNumberOfComponents() != 1:
+        raise CliError(f"array '{array.GetName()}' has {array.GetNumberOfComponents()} components; "
+                       "a sparse volume needs a scalar array")
+    sparse = samrvis.vtkSAMRSparseVolume()
+    sparse.SetInputConnection(reader.GetOutputPort())
+    sparse.SetInputArrayToProcess(0, 0, 0, assoc, array.GetName())
+    if getattr(args, "labels", None):
+        for label in args.labels:
+            sparse.AddLabel(label)
+    else:
+        sparse.SetScalarOpacity(opacity)
+        sparse.SetScalarOpacityUnitDistance(unit_distance)
+    sparse.SetOpacityThreshold(args.threshold)
+    if getattr(args, "octree", False):
+        sparse.SetMethodToOctree()
+        sparse.SetOctreeLeafSize(args.leaf)
+        sparse.SetOctreeFillRatio(args.fill)
+    if getattr(args, "factor", None):
+        sparse.SetSubsamplingFactor(*args.factor)
+    sparse.SetNumberOfLevels(levels or getattr(args, "levels", 0))
+    sparse.SetEfficiency(getattr(args, "efficiency", 0.85))
+    sparse.SetMinimumExtent(getattr(args, "min_extent", 8))
+    return sparse
+
+
+def _volume_tf(image, array, args):
+    """The opacity function and unit distance of the render options in `args` over the
+    range of `array` (as render_picture builds them), and that range."""
+    vtk = _vtk()
+    lo, hi = args.range or array.GetRange(0)
+    if not hi > lo:
+        hi = lo + 1.0
+    opacity = vtk.vtkPiecewiseFunction()
+    for v, (_r, _g, _b, a) in parse_tf(getattr(args, "tf", None), lo, hi):
+        opacity.AddPoint(v, a)
+    bounds = image.GetBounds()
+    diag = sum((bounds[2 * a + 1] - bounds[2 * a]) ** 2 for a in range(3)) ** 0.5
+    return opacity, (getattr(args, "unit_distance", 0.0) or diag / 20.0), (lo, hi)
+
+
+def _update_sparse(sparse, quiet):
+    errors = ErrorCatcher().watch(sparse)
+    ProgressBar("sparse", not quiet).watch(sparse)
+    sparse.Update()
+    if errors.messages:
+        raise CliError(errors.messages[-1].splitlines()[-1])
+
+
+def cover_summary(sparse):
+    """One line on what the cover of an updated vtkSAMRSparseVolume holds."""
+    amr = sparse.GetOutputDataObject(0)
+    cells, covered = sparse.GetVolumeCells(), sparse.GetCoveredCells()
+    relevant, enclosed = sparse.GetRelevantCells(), sparse.GetEnclosedRelevantCells()
+    patches = sum(amr.GetNumberOfDataSets(l) for l in range(amr.GetNumberOfLevels()))
+    return (f"{sparse.GetNumberOfBricks()} bricks covering {100.0 * covered / max(cells, 1):.2f} % of "
+            f"the volume, {enclosed} of {relevant} relevant cells enclosed; {amr.GetNumberOfLevels()} "
+            f"levels, {patches} patches, {sparse.GetHierarchyBytes() / 2**20:.1f} MiB of samples "
+            f"(volume {sparse.GetVolumeBytes() / 2**20:.1f} MiB)")
+
+
+def render_volume_file(args):
+    """samrvis render on a uniform volume: through its sparse hierarchy (--no-sparse: the
+    full grid as one block)."""
+    if args.log:
+        raise CliError("--log is not available for uniform volumes (their values are rendered "
+                       "linearly)")
+    args.linear = True
+    reader = open_volume(args.file)
+    image = reader.GetOutputDataObject(0)
+    _assoc, array = _volume_array(image, args.array)
+    opacity, unit, value_range = _volume_tf(image, array, args)
+    args.unit_distance = unit
+    args.array = array.GetName()
+    sparse = sparse_of(reader, args, opacity, unit, levels=1 if args.no_sparse else 0)
+    _update_sparse(sparse, args.quiet)
+    where = render_picture(sparse, args, args.output, value_range=value_range,
+                           progress=not args.quiet)
+    what = "full grid" if args.no_sparse else cover_summary(sparse)
+    print(f"wrote {args.output}: {args.size[0]}x{args.size[1]}, {where}; {what}")
+    return 0
+
+
+def cmd_sparse(args):
+    vtk = _vtk()
+    reader = open_volume(args.file)
+    image = reader.GetOutputDataObject(0)
+    _assoc, array = _volume_array(image, args.array)
+    opacity, unit, _range = _volume_tf(image, array, args)
+    sparse = sparse_of(reader, args, opacity, unit)
+    _update_sparse(sparse, args.quiet)
+    amr = sparse.GetOutputDataObject(0)
+    writer = vtk.vtkXMLUniformGridAMRWriter()
+    writer.SetFileName(args.output)
+    writer.SetInputData(amr)
+    if not writer.Write() or writer.GetErrorCode() != 0 or not os.path.isfile(args.output):
+        raise CliError(f"{args.output}: could not write the hierarchy")
+    method = "octree" if args.octree else "AMR"
+    print(f"wrote {args.output} ({method}): {cover_summary(sparse)}")
     return 0
 
 
@@ -972,11 +1137,41 @@ def main(argv=None):
     add_picture_options(p, log=False)
     p.set_defaults(run=cmd_contour)
 
-    p = sub.add_parser("render", help="volume-render the hierarchy to a .png (no window needed)")
+    p = sub.add_parser("render", help="volume-render the hierarchy, or a uniform volume through its "
+                       "sparse hierarchy, to a .png (no window needed)")
     p.add_argument("file")
+    p.add_argument("--no-sparse", action="store_true",
+                   help="uniform volumes: render the full grid, not the sparse hierarchy")
+    add_sparse_options(p)
     p.add_argument("-o", "--output", required=True, help="output .png file")
     add_render_options(p)
     p.set_defaults(run=cmd_render)
+
+    p = sub.add_parser("sparse", help="turn a sparse uniform volume (.vti, .mha, .vtk, .nrrd) into an "
+                       "AMR hierarchy (.vthb) whose finest blocks enclose the relevant voxels")
+    p.add_argument("file")
+    p.add_argument("-o", "--output", required=True, help="output .vthb file")
+    p.add_argument("--array", help="array to cover (default: the active point scalars, else cell scalars)")
+    p.add_argument("--tf", nargs="+", metavar="V:R,G,B,A",
+                   help="transfer function points whose opacity decides relevance (default: the "
+                        "render ramp over the range)")
+    p.add_argument("--range", type=float, nargs=2, metavar=("LO", "HI"),
+                   help="value range of the default transfer function (default: the array range)")
+    p.add_argument("--unit-distance", type=float, default=0.0,
+                   help="length the opacities refer to (default: 1/20 of the volume diagonal)")
+    add_sparse_options(p)
+    p.add_argument("--labels", type=float, nargs="+", metavar="L",
+                   help="relevant label values (segmented images) instead of the opacity")
+    p.add_argument("--octree", action="store_true", help="the octree of thesis 4.4.4 instead of AMR")
+    p.add_argument("--leaf", type=int, default=16, help="octree brick edge in voxels (default: 16)")
+    p.add_argument("--fill", type=float, default=1.0,
+                   help="octree: merge a node whose bricks cover this fraction of it (default: 1)")
+    p.add_argument("--factor", type=int, nargs=3, metavar=("FX", "FY", "FZ"),
+                   help="pyramid subsampling factors (default: 2 2 2)")
+    p.add_argument("--levels", type=int, default=0, help="pyramid levels (default: automatic)")
+    p.add_argument("--efficiency", type=float, default=0.85, help="Berger-Rigoutsos efficiency")
+    p.add_argument("--min-extent", type=int, default=8, help="Berger-Rigoutsos minimal extent")
+    p.set_defaults(run=cmd_sparse)
 
     p = sub.add_parser("animate",
                        help="volume-render key frames and the times between them, one .png per frame")
@@ -1025,6 +1220,12 @@ def add_temporal_options(p):
     p.add_argument("--velocity", nargs=3, metavar=("VX", "VY", "VZ"), help="velocity cell arrays (flux)")
     p.add_argument("--times", type=float, nargs="+", metavar="T",
                    help="key frame times (default: from the files)")
+
+
+def add_sparse_options(p):
+    p.add_argument("--threshold", type=float, default=0.03,
+                   help="uniform volumes: the opacity a cell must be able to reach to be relevant "
+                        "(default: 0.03)")
 
 
 def add_render_options(p):
