@@ -9,6 +9,7 @@ set(samrvis_python_tests
   slice
   cell_to_point
   height_field
+  sparse
   volume_mapper)
 
 foreach (name IN LISTS samrvis_python_tests)

@@ -417,3 +417,84 @@ def test_animate_errors(tmp_path):
     for extra, out, message in cases:
         r = run("animate", *extra, "--size", "16", "16", "-o", out)
         assert r.returncode != 0 and message in r.stderr, (extra, r.stderr)
+
+
+def write_volume(path, n=49, components=1, dims_z=None, kind="blob"):
+    """A .vti of n³ point samples over the unit cube: two Gaussian blobs (sparse under the
+    default transfer function) with `components` components; `dims_z` = 1 makes it 2-D."""
+    import numpy as np
+    from vtkmodules.util import numpy_support as ns
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    nz = dims_z or n
+    z, y, x = np.meshgrid(np.linspace(0, 1, nz), np.linspace(0, 1, n), np.linspace(0, 1, n), indexing="ij")
+    f = np.exp(-((x - 0.3) ** 2 + (y - 0.6) ** 2 + (z - 0.5) ** 2) / 0.004)
+    f += 0.8 * np.exp(-((x - 0.7) ** 2 + (y - 0.3) ** 2 + (z - 0.6) ** 2) / 0.002)
+    values = np.repeat(f.astype(np.float32).ravel()[:, None], components, axis=1)
+    img = vtkImageData()
+    img.SetDimensions(n, n, nz)
+    img.SetSpacing(1 / (n - 1), 1 / (n - 1), 1 / max(nz - 1, 1))
+    a = ns.numpy_to_vtk(values if components > 1 else values[:, 0], deep=1)
+    a.SetName("density")
+    img.GetPointData().SetScalars(a)
+    w = vtkXMLImageDataWriter()
+    w.SetFileName(str(path))
+    w.SetInputData(img)
+    assert w.Write()
+    return path
+
+
+def test_sparse_writes_the_hierarchy_and_reports_the_cover(tmp_path):
+    vol = write_volume(tmp_path / "v.vti")
+    for extra, method in (([], "AMR"), (["--octree", "--leaf", "8"], "octree")):
+        out = tmp_path / f"{method}.vthb"
+        r = run("sparse", str(vol), "-o", str(out), *extra)
+        assert r.returncode == 0, r.stderr
+        assert f"({method})" in r.stdout and "bricks covering" in r.stdout
+        relevant = r.stdout.split(" relevant cells enclosed")[0].split()
+        assert relevant[-3] == relevant[-1] and int(relevant[-1]) > 0, r.stdout  # "E of R"
+        info = run("info", str(out))
+        assert info.returncode == 0, info.stderr
+        assert "density" in info.stdout
+    r = run("sparse", str(vol), "-o", str(tmp_path / "l.vthb"), "--labels", "7")
+    assert r.returncode == 0 and "0 bricks" in r.stdout, r.stdout + r.stderr
+
+
+def test_render_of_a_uniform_volume_goes_through_the_sparse_hierarchy(tmp_path):
+    import numpy as np
+
+    vol = write_volume(tmp_path / "v.vti")
+    pictures = []
+    for extra in ([], ["--no-sparse"]):
+        png = tmp_path / f"r{len(pictures)}.png"
+        r = run("render", str(vol), "--size", "64", "64", "--no-scalar-bar", *extra, "-o", str(png))
+        assert r.returncode == 0, r.stderr
+        assert ("full grid" in r.stdout) == bool(extra), r.stdout
+        w, h, pixel = png_pixels(png)
+        pictures.append(np.array([pixel(x, y) for y in range(h) for x in range(w)], float))
+    assert np.abs(pictures[0] - 255).max() > 50, "the blobs must show"
+    mse = ((pictures[0] - pictures[1]) ** 2).mean()
+    assert mse == 0 or 10 * np.log10(255 ** 2 / mse) >= 40
+
+
+def test_sparse_errors(tmp_path):
+    out = str(tmp_path / "o.vthb")
+    flat = write_volume(tmp_path / "flat.vti", dims_z=1)
+    r = run("sparse", str(flat), "-o", out)
+    assert r.returncode == 2 and "3-D volume" in r.stderr, r.stderr
+    vec = write_volume(tmp_path / "vec.vti", components=3)
+    r = run("sparse", str(vec), "-o", out)
+    assert r.returncode == 2 and "3 components" in r.stderr, r.stderr
+    empty = tmp_path / "e.vti"
+    empty.write_bytes(b"")
+    r = run("sparse", str(empty), "-o", out)
+    assert r.returncode == 2 and "empty" in r.stderr
+    ok = write_volume(tmp_path / "v.vti", n=17)
+    r = run("sparse", str(ok), "-o", out, "--array", "nope")
+    assert r.returncode == 2 and "unknown array 'nope'" in r.stderr
+    r = run("sparse", str(ok), "-o", out, "--threshold", "2")
+    assert r.returncode == 2 and "threshold" in r.stderr
+    r = run("render", str(ok), "-o", str(tmp_path / "x.png"), "--log")
+    assert r.returncode == 2 and "--log" in r.stderr
+    assert "Traceback" not in r.stderr
