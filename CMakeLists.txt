@@ -173,8 +173,9 @@ if (SAMRVIS_WRAP_PYTHON)
   # The `samrvis` command: samrvis/cli.py in the package, and a launcher in bin/ that
   # points Debian's /usr/bin/python3 at the package.
   # cli.py and its helpers: precheck.py (checks of the files VTK's readers get and of the
-  # command's sizes) and guard.py (the supervised child: Ctrl-C, crashes, no tracebacks).
-  foreach (module IN ITEMS cli precheck guard)
+  # command's sizes), guard.py (the supervised child: Ctrl-C, crashes, no tracebacks) and
+  # volumes.py (generated uniform volumes for the sparse path's tests, benchmarks and demo).
+  foreach (module IN ITEMS cli precheck guard volumes)
     configure_file(
       "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/Python/${module}.py"
       "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/${module}.py"
@@ -193,6 +194,7 @@ if (SAMRVIS_WRAP_PYTHON)
     FILES       "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/cli.py"
                 "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/precheck.py"
                 "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/guard.py"
+                "${SAMRVIS_PYTHON_SITE_DIR}/samrvis/volumes.py"
     DESTINATION "${SAMRVIS_PYTHON_DESTINATION}/samrvis"
     COMPONENT   python)
   install(

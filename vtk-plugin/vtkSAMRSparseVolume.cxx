@@ -37,7 +37,7 @@ struct vtkSAMRSparseVolume::Internals
   vtkDataArray* Array = nullptr;
   vtkMTimeType ArrayTime = 0;
   vtkMTimeType ImageTime = 0;
-  int Factor[3] = { 0, 0, 0 };
+  int Factor = 0;
   int Levels = -1;
 };
 
@@ -153,8 +153,8 @@ int vtkSAMRSparseVolume::RequestData(vtkInformation* vtkNotUsed(request),
 
       Internals& in = *this->Internal;
       const bool same = in.Volume && in.Array == array && in.ArrayTime == array->GetMTime() &&
-        in.ImageTime == image->GetMTime() && std::equal(in.Factor, in.Factor + 3,
-        this->SubsamplingFactor) && in.Levels == this->NumberOfLevels;
+        in.ImageTime == image->GetMTime() && in.Factor == this->SubsamplingFactor &&
+        in.Levels == this->NumberOfLevels;
       if (!same)
       {
         in.Volume.reset();
@@ -170,8 +170,8 @@ int vtkSAMRSparseVolume::RequestData(vtkInformation* vtkNotUsed(request),
           d.origin[a] = origin[a] + extent[2 * a] * spacing[a];
           d.spacing[a] = spacing[a];
           d.cells[a] = extent[2 * a + 1] - extent[2 * a];
-          d.factor[a] = this->SubsamplingFactor[a];
         }
+        d.factor = this->SubsamplingFactor;
         d.vertex_centred = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
         d.levels = this->NumberOfLevels;
         const std::size_t n = static_cast<std::size_t>(array->GetNumberOfTuples());
@@ -196,7 +196,7 @@ int vtkSAMRSparseVolume::RequestData(vtkInformation* vtkNotUsed(request),
         in.Array = array;
         in.ArrayTime = array->GetMTime();
         in.ImageTime = image->GetMTime();
-        std::copy(this->SubsamplingFactor, this->SubsamplingFactor + 3, in.Factor);
+        in.Factor = this->SubsamplingFactor;
         in.Levels = this->NumberOfLevels;
       }
       if (this->GetAbortExecute())
@@ -274,8 +274,7 @@ void vtkSAMRSparseVolume::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ScalarOpacityUnitDistance: " << this->ScalarOpacityUnitDistance << "\n";
   os << indent << "OpacityThreshold: " << this->OpacityThreshold << "\n";
   os << indent << "NumberOfLabels: " << this->Labels.size() << "\n";
-  os << indent << "SubsamplingFactor: " << this->SubsamplingFactor[0] << " "
-     << this->SubsamplingFactor[1] << " " << this->SubsamplingFactor[2] << "\n";
+  os << indent << "SubsamplingFactor: " << this->SubsamplingFactor << "\n";
   os << indent << "NumberOfLevels: " << this->NumberOfLevels << "\n";
   os << indent << "Efficiency: " << this->Efficiency << "\n";
   os << indent << "MinimumExtent: " << this->MinimumExtent << "\n";

@@ -23,7 +23,8 @@
  * cell-centred; without a choice, the active point scalars, else the active cell scalars.
  * Any numeric type is accepted (converted to float unless it is float or double); the array
  * must have one component. Axes whose cell count is not a multiple of the pyramid's factors
- * are padded at the high end to whole root cells by repeating the border voxels.
+ * (thin ones included, since every level has one ratio) are padded at the high end to whole
+ * root cells by repeating the border voxels.
  *
  * After an update, GetNumberOfBricks() (blocks at the original resolution), GetCoveredCells(),
  * GetRelevantCells(), GetEnclosedRelevantCells() and GetHierarchyBytes() describe the cover
@@ -103,11 +104,12 @@ public:
 
   ///@{
   /**
-   * Pyramid subsampling factor per axis (default 2, 2, 2) and number of levels including the
-   * original resolution (0, the default: subsample every axis while it has more than 32 cells).
+   * Pyramid subsampling factor, the refinement ratio of every level (default 2; one for all
+   * axes, as vtkOverlappingAMR stores one ratio per level), and number of levels including the
+   * original resolution (0, the default: subsample while an axis has more than 32 cells).
    */
-  vtkSetVector3Macro(SubsamplingFactor, int);
-  vtkGetVector3Macro(SubsamplingFactor, int);
+  vtkSetClampMacro(SubsamplingFactor, int, 2, 64);
+  vtkGetMacro(SubsamplingFactor, int);
   vtkSetMacro(NumberOfLevels, int);
   vtkGetMacro(NumberOfLevels, int);
   ///@}
@@ -162,7 +164,7 @@ protected:
   int Method = AMR;
   double ScalarOpacityUnitDistance = 1.0;
   double OpacityThreshold = 0.03;
-  int SubsamplingFactor[3] = { 2, 2, 2 };
+  int SubsamplingFactor = 2;
   int NumberOfLevels = 0;
   double Efficiency = 0.85;
   int MinimumExtent = 8;

@@ -292,8 +292,8 @@ mod ffi {
         cells: [i64; 3],
         /// Point data (one sample per vertex) rather than cell data.
         vertex_centred: bool,
-        /// Pyramid subsampling factor per axis, and levels (≤ 0: automatic).
-        factor: [i64; 3],
+        /// Pyramid subsampling factor (every axis), and levels (≤ 0: automatic).
+        factor: i64,
         levels: i32,
     }
 
@@ -951,7 +951,10 @@ fn transfer_function(
             table.len()
         ));
     }
-    let entries = table.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    let entries = table
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]])
+        .collect();
     samr::render::TransferFunction::new(vmin, vmax, entries)
         .and_then(|t| t.with_unit_distance(unit_distance))
         .map_err(|e| e.to_string())
@@ -977,9 +980,11 @@ fn new_sparse_volume(
     let err = |e: samr::Error| e.to_string();
     let vol = UniformVolume::new(&d.name, d.origin, d.spacing, d.cells, centering, samples)
         .map_err(err)?;
+    // One ratio per level: vtkOverlappingAMR stores no per-axis ratios.
     let pyramid = PyramidParams {
-        factor: d.factor,
+        factor: [d.factor; 3],
         levels: usize::try_from(d.levels).ok().filter(|n| *n > 0),
+        per_axis: false,
     };
     SparseVolume::new(vol, &pyramid)
         .map(|v| Box::new(SamrSparseVolume(v)))

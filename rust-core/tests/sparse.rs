@@ -224,20 +224,34 @@ fn cell_data_with_padding_and_factors_4_and_mixed() {
     .unwrap();
     let full = full_grid(vol());
     let reference = image(&full, "blob", &tf);
-    for factor in [[4; 3], [2, 3, 2]] {
+    // Ratio 4, mixed factors per axis, and per-axis depth (ratios (2, 2, 2) then (2, 1, 1)).
+    for (factor, levels, per_axis) in [
+        ([4; 3], Some(3), false),
+        ([2, 3, 2], Some(3), false),
+        ([2; 3], None, true),
+    ] {
         let p = PyramidParams {
             factor,
-            levels: Some(3),
+            levels,
+            per_axis,
         };
         let s = sparse(vol(), &p, &opacity(tf.clone()), &Method::default());
         check_complete(&s, &format!("factor {factor:?}"));
         let h = &s.hierarchy;
-        assert_eq!(h.level(1).ratio, factor);
+        if per_axis {
+            assert_eq!(h.level(1).ratio, [2, 1, 1]);
+            assert_eq!(h.level(2).ratio, [2; 3]);
+        } else {
+            assert_eq!(h.level(1).ratio, factor);
+        }
+        let factor = h.levels()[1..]
+            .iter()
+            .fold([1; 3], |s, l| [0, 1, 2].map(|a| s[a] * l.ratio[a]));
         // Coarse values are means of the voxels below: the root's sum times the voxels per
         // root cell is the volume's sum (the padding repeats the border, where the blob is 0).
         let f = h.field("blob").unwrap();
         let total: f64 = values.iter().sum();
-        let per_root: f64 = (0..3).map(|a| (factor[a] * factor[a]) as f64).product();
+        let per_root: f64 = (0..3).map(|a| factor[a] as f64).product();
         let root: f64 = h
             .level(0)
             .patches
@@ -446,7 +460,7 @@ fn bad_input_is_a_named_error() {
         ok(),
         &PyramidParams {
             factor: [2, 0, 2],
-            levels: None
+            ..Default::default()
         }
     )
     .is_err());

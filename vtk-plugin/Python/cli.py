@@ -555,8 +555,7 @@ def sparse_of(reader, args, opacity=None, unit_distance=1.0, levels=0):
         sparse.SetMethodToOctree()
         sparse.SetOctreeLeafSize(args.leaf)
         sparse.SetOctreeFillRatio(args.fill)
-    if getattr(args, "factor", None):
-        sparse.SetSubsamplingFactor(*args.factor)
+    sparse.SetSubsamplingFactor(getattr(args, "factor", 2))
     sparse.SetNumberOfLevels(levels or getattr(args, "levels", 0))
     sparse.SetEfficiency(getattr(args, "efficiency", 0.85))
     sparse.SetMinimumExtent(getattr(args, "min_extent", 8))
@@ -1166,8 +1165,8 @@ def main(argv=None):
     p.add_argument("--leaf", type=int, default=16, help="octree brick edge in voxels (default: 16)")
     p.add_argument("--fill", type=float, default=1.0,
                    help="octree: merge a node whose bricks cover this fraction of it (default: 1)")
-    p.add_argument("--factor", type=int, nargs=3, metavar=("FX", "FY", "FZ"),
-                   help="pyramid subsampling factors (default: 2 2 2)")
+    p.add_argument("--factor", type=int, default=2, help="pyramid subsampling factor, the ratio of "
+                   "every level (default: 2)")
     p.add_argument("--levels", type=int, default=0, help="pyramid levels (default: automatic)")
     p.add_argument("--efficiency", type=float, default=0.85, help="Berger-Rigoutsos efficiency")
     p.add_argument("--min-extent", type=int, default=8, help="Berger-Rigoutsos minimal extent")

@@ -41,7 +41,7 @@ pub(crate) fn cluster_levels(
                     .cells()
                     .map(|c| {
                         let [a, b] = ranges[((c[2] * ext[1] + c[1]) * ext[0] + c[0]) as usize];
-                        criterion.relevant(l, [a as f64, b as f64])
+                        criterion.relevant([a as f64, b as f64])
                     })
                     .collect();
                 if !tags.iter().any(|t| *t) {

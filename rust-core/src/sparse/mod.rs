@@ -13,18 +13,18 @@
 //!   kd-tree, free of visibility cycles (4.4.3).
 //! * **Ranges, not tags** (4.4.6): the pyramid stores each coarse cell's `[min, max]`, so a
 //!   new transfer function re-runs only the clustering ([`SparseVolume::hierarchy`] reuses the
-//!   pyramid). Relevance is tested per level with the diagonal correction of 4.4.6: a coarse
-//!   cell is relevant when any voxel it covers could be, so every relevant voxel ends in a
-//!   block of the original resolution.
+//!   pyramid). Relevance is a property of the voxels, with the diagonal correction of 4.4.6
+//!   for a voxel's diagonal; a coarse cell is tagged when its range says a voxel below it may
+//!   be relevant, so every relevant voxel ends in a block of the original resolution.
 //! * **The hierarchy is an ordinary [`Hierarchy`]**: vertex data keeps its samples (coarse
 //!   vertices are the voxels they sit on, so the levels share one row of samples at common
 //!   faces as 4.4.4 asks), cell data takes the mean of the voxels a coarse cell covers. Every
 //!   consumer of the crate takes it unchanged.
 //! * **Padding**: SAMR levels are made of whole coarse cells (eq. 2.4), so an axis whose cells
 //!   are not a multiple of the factors is rounded up to whole root cells; the padding repeats
-//!   the volume's border samples (clamp to edge, as texture hardware does). An axis is only
-//!   subsampled while it has more than 32 cells, so thin axes stay unpadded and the padding is
-//!   below one root cell at the high end.
+//!   the volume's border samples (clamp to edge, as texture hardware does), less than one
+//!   root cell at the high end. Subsampling stops once no axis has more than 32 cells
+//!   ([`PyramidParams::per_axis`] spares thin axes, with per-axis ratios).
 //! * **The octree** of 4.4.4 ([`Method::Octree`]) is built for comparison: same relevance,
 //!   power-of-two leaves at the original resolution over one coarse root level.
 
@@ -55,9 +55,13 @@ pub struct PyramidParams {
     /// Integer subsampling factor per axis (≥ 1; the thesis uses 2, larger factors save the
     /// pyramid's memory).
     pub factor: [i64; 3],
-    /// Number of levels including the original resolution; `None` subsamples every axis
-    /// while it has more than 32 cells.
+    /// Number of levels including the original resolution; `None` subsamples while an axis
+    /// has more than 32 cells.
     pub levels: Option<usize>,
+    /// Subsample each axis only while it is long enough, so that thin axes are not padded:
+    /// the ratio of a level may then differ per axis, which vtkOverlappingAMR cannot store
+    /// (off by default).
+    pub per_axis: bool,
 }
 
 impl Default for PyramidParams {
@@ -65,6 +69,7 @@ impl Default for PyramidParams {
         PyramidParams {
             factor: [2; 3],
             levels: None,
+            per_axis: false,
         }
     }
 }
@@ -141,7 +146,12 @@ impl SparseVolume {
     /// Lays out the pyramid of `volume` (its ranges are computed on the first
     /// [`SparseVolume::hierarchy`] that needs them).
     pub fn new(volume: UniformVolume, pyramid: &PyramidParams) -> Result<SparseVolume, Error> {
-        let shape = Shape::new(volume.cells(), pyramid.factor, pyramid.levels)?;
+        let shape = Shape::new(
+            volume.cells(),
+            pyramid.factor,
+            pyramid.levels,
+            pyramid.per_axis,
+        )?;
         Ok(SparseVolume {
             volume,
             shape,
@@ -158,17 +168,6 @@ impl SparseVolume {
         self.shape.num_levels()
     }
 
-    /// Cell size of each pyramid level, coarsest first.
-    fn spacings(&self) -> Vec<[f64; 3]> {
-        let h = self.volume.spacing();
-        (0..self.shape.num_levels())
-            .map(|l| {
-                let s = self.shape.scale(l);
-                [0, 1, 2].map(|a| h[a] * s[a] as f64)
-            })
-            .collect()
-    }
-
     /// The hierarchy covering the cells relevant under `relevance` with `method`, with its
     /// [`Cover`]. `progress` gets the finished fraction on the calling thread and may abort.
     /// A volume without relevant cells gives the root level alone (renders blank).
@@ -178,9 +177,7 @@ impl SparseVolume {
         method: &Method,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<SparseHierarchy, Error> {
-        let spacings = self.spacings();
-        let criterion = Criterion::new(relevance, &spacings)?;
-        let finest = self.shape.num_levels() - 1;
+        let criterion = Criterion::new(relevance, self.volume.spacing())?;
         let (levels, scales, pyramid_bytes) = match method {
             Method::Amr(cluster) => {
                 cluster.validate()?;
@@ -203,7 +200,7 @@ impl SparseVolume {
                 (boxes, scales, kept)
             }
             Method::Octree(p) => {
-                let leaves = octree::octree_leaves(&self.volume, &criterion, finest, p)?;
+                let leaves = octree::octree_leaves(&self.volume, &criterion, p)?;
                 let g = self.volume.cells().map(|n| (n + p.leaf - 1) / p.leaf);
                 let root = vec![IndexBox::new([0; 3], g.map(|x| x - 1))];
                 let levels = if leaves.is_empty() {
@@ -223,7 +220,7 @@ impl SparseVolume {
             Some(b) if scales.last() == Some(&[1; 3]) => b,
             _ => &[],
         };
-        let cover = self.cover(&hierarchy, bricks, &criterion, finest, pyramid_bytes);
+        let cover = self.cover(&hierarchy, bricks, &criterion, pyramid_bytes);
         if !progress(1.0) {
             return Err(Error::Aborted);
         }
@@ -295,7 +292,6 @@ impl SparseVolume {
         h: &Hierarchy,
         bricks: &[IndexBox],
         criterion: &Criterion,
-        finest: usize,
         pyramid_bytes: usize,
     ) -> Cover {
         let vol = &self.volume;
@@ -306,7 +302,7 @@ impl SparseVolume {
                 return 0;
             };
             b.cells()
-                .filter(|&c| criterion.relevant(finest, vol.range_over(c, c, &map)))
+                .filter(|&c| criterion.relevant(vol.range_over(c, c, &map)))
                 .count() as u64
         };
         let slab = |z: i64| IndexBox::new([0, 0, z], [n[0] - 1, n[1] - 1, z]);

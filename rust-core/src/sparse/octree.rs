@@ -50,11 +50,9 @@ impl OctreeParams {
 
 /// The octree's leaves as boxes of finest cells, in depth-first order (aligned to
 /// `params.leaf`; the last ones along an axis may reach past the volume into its padding).
-/// `finest` is the level index of the original resolution for the criterion.
 pub(crate) fn octree_leaves(
     vol: &UniformVolume,
     criterion: &Criterion,
-    finest: usize,
     params: &OctreeParams,
 ) -> Result<Vec<IndexBox>, Error> {
     params.validate()?;
@@ -69,7 +67,7 @@ pub(crate) fn octree_leaves(
             let lo = b.map(|x| x * s);
             IndexBox::new(lo, [0, 1, 2].map(|a| (lo[a] + s).min(n[a]) - 1))
                 .cells()
-                .any(|c| criterion.relevant(finest, vol.range_over(c, c, &map)))
+                .any(|c| criterion.relevant(vol.range_over(c, c, &map)))
         })
         .collect();
     let size = g.iter().copied().max().unwrap_or(1).max(1) as u64;

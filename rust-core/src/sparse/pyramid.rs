@@ -27,10 +27,16 @@ pub(crate) struct Shape {
 
 impl Shape {
     /// Subsamples `cells` by `factor` (≥ 1 per axis): `levels` levels if given, else until
-    /// no axis has more than [`ROOT_EXTENT`] cells. An axis is subsampled only while it has
-    /// more than one cell left (automatic: more than `ROOT_EXTENT`), so thin axes are not
-    /// padded to the other axes' factors.
-    pub fn new(cells: [i64; 3], factor: [i64; 3], levels: Option<usize>) -> Result<Shape, Error> {
+    /// no axis has more than [`ROOT_EXTENT`] cells. With `per_axis`, an axis is subsampled
+    /// only while it has more than one cell left (automatic: more than `ROOT_EXTENT`), so thin
+    /// axes are not padded to the others' depth; without, every step subsamples every axis,
+    /// so each level has one ratio (what vtkOverlappingAMR can store).
+    pub fn new(
+        cells: [i64; 3],
+        factor: [i64; 3],
+        levels: Option<usize>,
+        per_axis: bool,
+    ) -> Result<Shape, Error> {
         if factor.iter().any(|&f| f < 1) {
             return Err(Error::InvalidArgument(format!(
                 "pyramid factor {factor:?} must be ≥ 1 on every axis"
@@ -50,7 +56,13 @@ impl Shape {
         let mut cur = cells;
         let mut steps = Vec::new();
         while steps.len() + 1 < levels.unwrap_or(MAX_LEVELS) {
-            let r = [0, 1, 2].map(|a| if keep(cur[a]) { factor[a] } else { 1 });
+            let r = if per_axis {
+                [0, 1, 2].map(|a| if keep(cur[a]) { factor[a] } else { 1 })
+            } else if cur.iter().any(|&n| keep(n)) {
+                factor
+            } else {
+                [1; 3]
+            };
             if r == [1; 3] {
                 break;
             }
@@ -169,22 +181,27 @@ mod tests {
 
     #[test]
     fn automatic_levels_stop_at_the_root_extent_and_spare_thin_axes() {
-        let s = Shape::new([511, 384, 20], [2; 3], None).unwrap();
+        let s = Shape::new([511, 384, 20], [2; 3], None, true).unwrap();
         assert_eq!(s.extents[0], [32, 24, 20]);
         assert_eq!(s.extents.last(), Some(&[512, 384, 20]));
         assert_eq!(s.ratios[1], [2, 2, 1]);
         assert_eq!(s.scale(0), [16, 16, 1]);
-        let one = Shape::new([8, 8, 8], [2; 3], None).unwrap();
+        // One ratio per level: the thin axis is subsampled (and padded) too.
+        let s = Shape::new([511, 384, 20], [2; 3], None, false).unwrap();
+        assert_eq!(s.extents[0], [32, 24, 2]);
+        assert_eq!(s.extents.last(), Some(&[512, 384, 32]));
+        assert!(s.ratios[1..].iter().all(|r| *r == [2; 3]));
+        let one = Shape::new([8, 8, 8], [2; 3], None, false).unwrap();
         assert_eq!(one.num_levels(), 1);
         assert_eq!(one.extents, vec![[8, 8, 8]]);
     }
 
     #[test]
     fn explicit_levels_and_factors() {
-        let s = Shape::new([100, 90, 81], [2, 3, 3], Some(3)).unwrap();
+        let s = Shape::new([100, 90, 81], [2, 3, 3], Some(3), false).unwrap();
         assert_eq!(s.extents, vec![[25, 10, 9], [50, 30, 27], [100, 90, 81]]);
-        assert!(Shape::new([8; 3], [0, 2, 2], None).is_err());
-        assert!(Shape::new([8; 3], [2; 3], Some(0)).is_err());
+        assert!(Shape::new([8; 3], [0, 2, 2], None, false).is_err());
+        assert!(Shape::new([8; 3], [2; 3], Some(0), false).is_err());
     }
 
     #[test]

@@ -26,19 +26,22 @@ pub const DEFAULT_OPACITY_THRESHOLD: f64 = 0.03;
 /// [`Relevance`] ready to test cell ranges: the map applied to the samples before the range
 /// pyramid is taken, and the test of a mapped range per level.
 pub(crate) enum Criterion {
-    /// Ranges of the values; relevant where the bound on the opacity exceeds the level's
-    /// threshold on Ã (the diagonal correction solved for Ã once per level).
-    Opacity {
-        bound: OpacityBound,
-        alpha_min: Vec<f64>,
-    },
+    /// Ranges of the values; relevant where the bound on the opacity exceeds the threshold
+    /// on Ã of a voxel's diagonal (the diagonal correction solved for Ã once).
+    Opacity { bound: OpacityBound, alpha_min: f64 },
     /// Ranges of the label indicator (1 for a label, else 0); relevant where the max is 1.
     Labels(Vec<f64>),
 }
 
 impl Criterion {
-    /// Checks `rel` and solves its threshold for the cells of each level with `spacings`.
-    pub fn new(rel: &Relevance, spacings: &[[f64; 3]]) -> Result<Criterion, Error> {
+    /// Checks `rel` and solves its threshold for cells of size `h`, the voxels'.
+    ///
+    /// Coarse cells are tested against the voxels' threshold too: a coarse cell must be
+    /// refined when a voxel below it may be relevant, and its value range contains theirs, so
+    /// this tags every ancestor of a relevant voxel and few others (a superset of eq. 4.15's
+    /// OR without a pass over the voxels). 4.4.6's threshold for the coarse cell's own,
+    /// longer diagonal would tag more: a long diagonal reaches α_thres with less opacity.
+    pub fn new(rel: &Relevance, h: [f64; 3]) -> Result<Criterion, Error> {
         match rel {
             Relevance::Opacity { tf, threshold } => {
                 if !(*threshold > 0.0 && *threshold < 1.0) {
@@ -48,13 +51,8 @@ impl Criterion {
                 }
                 let u = tf.unit_distance();
                 // 1 − (1 − Ã)^{d/u} > α_t  ⇔  Ã > 1 − (1 − α_t)^{u/d}.
-                let alpha_min = spacings
-                    .iter()
-                    .map(|h| {
-                        let d = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
-                        1.0 - (1.0 - threshold).powf(u / d)
-                    })
-                    .collect();
+                let d = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+                let alpha_min = 1.0 - (1.0 - threshold).powf(u / d);
                 Ok(Criterion::Opacity {
                     bound: OpacityBound::new(tf),
                     alpha_min,
@@ -92,11 +90,11 @@ impl Criterion {
         }
     }
 
-    /// Whether a level-`level` cell whose mapped samples span `[lo, hi]` is relevant.
+    /// Whether a cell whose mapped samples span `[lo, hi]` may hold a relevant voxel.
     #[inline]
-    pub fn relevant(&self, level: usize, [lo, hi]: [f64; 2]) -> bool {
+    pub fn relevant(&self, [lo, hi]: [f64; 2]) -> bool {
         match self {
-            Criterion::Opacity { bound, alpha_min } => bound.max(lo, hi) > alpha_min[level],
+            Criterion::Opacity { bound, alpha_min } => bound.max(lo, hi) > *alpha_min,
             Criterion::Labels(_) => hi >= 0.5,
         }
     }
@@ -197,30 +195,30 @@ mod tests {
     }
 
     #[test]
-    fn thresholds_grow_with_the_diagonal_and_bad_criteria_fail() {
+    fn the_threshold_is_the_voxel_diagonal_s_and_bad_criteria_fail() {
         let tf = TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, 0.5]).unwrap();
         let rel = Relevance::Opacity {
             tf,
             threshold: 0.03,
         };
-        let c = Criterion::new(&rel, &[[4.0; 3], [1.0; 3]]).unwrap();
+        let c = Criterion::new(&rel, [1.0; 3]).unwrap();
         let Criterion::Opacity { alpha_min, .. } = &c else {
             panic!("opacity criterion expected")
         };
-        assert!(alpha_min[0] < alpha_min[1]);
-        // Over the finest diagonal √3, Ã = 1 − 0.97^{1/√3}.
-        assert!((alpha_min[1] - (1.0 - 0.97f64.powf(1.0 / 3f64.sqrt()))).abs() < 1e-15);
+        // Over the voxel diagonal √3, Ã = 1 − 0.97^{1/√3}.
+        assert!((alpha_min - (1.0 - 0.97f64.powf(1.0 / 3f64.sqrt()))).abs() < 1e-15);
+        assert!(c.relevant([0.0, 0.5]));
         for t in [0.0, 1.0, f64::NAN] {
             let rel = Relevance::Opacity {
                 tf: TransferFunction::constant(0.0, 1.0, [1.0; 4]).unwrap(),
                 threshold: t,
             };
-            assert!(Criterion::new(&rel, &[[1.0; 3]]).is_err());
+            assert!(Criterion::new(&rel, [1.0; 3]).is_err());
         }
-        assert!(Criterion::new(&Relevance::Labels(vec![]), &[[1.0; 3]]).is_err());
-        let labels = Criterion::new(&Relevance::Labels(vec![3.0]), &[[1.0; 3]]).unwrap();
+        assert!(Criterion::new(&Relevance::Labels(vec![]), [1.0; 3]).is_err());
+        let labels = Criterion::new(&Relevance::Labels(vec![3.0]), [1.0; 3]).unwrap();
         assert_eq!(labels.map(3.0), 1.0);
         assert_eq!(labels.map(2.0), 0.0);
-        assert!(labels.relevant(0, [0.0, 1.0]) && !labels.relevant(0, [0.0, 0.0]));
+        assert!(labels.relevant([0.0, 1.0]) && !labels.relevant([0.0, 0.0]));
     }
 }
