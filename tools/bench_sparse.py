@@ -113,18 +113,27 @@ def part_covers(n):
         print("| cover | bricks | volume covered | non-relevant covered | samples / volume | time |")
         print("|---|---|---|---|---|---|")
         print(row("AMR", amr, t))
-        best = None
+        octrees = []
         for leaf in (8, 16, 32):
             for fill in (1.0, 0.75, 0.5):
                 o, t = cover(img, opacity, unit, (leaf, fill))
                 assert o.GetEnclosedRelevantCells() == o.GetRelevantCells()
                 print(row(f"octree leaf {leaf}, fill {fill}", o, t))
-                if best is None or o.GetNumberOfBricks() < best[1]:
-                    best = (f"leaf {leaf} fill {fill}", o.GetNumberOfBricks(),
-                            o.GetCoveredCells() - o.GetEnclosedRelevantCells())
-        irr = amr.GetCoveredCells() - amr.GetEnclosedRelevantCells()
-        print(f"\nfewest-brick octree ({best[0]}): {best[1] / max(amr.GetNumberOfBricks(), 1):.1f}× the AMR "
-              f"bricks, {best[2] / max(irr, 1):.1f}× its non-relevant cells")
+                octrees.append((f"leaf {leaf}, fill {fill}", o.GetNumberOfBricks(),
+                                o.GetCoveredCells() - o.GetEnclosedRelevantCells()))
+        bricks, irr = amr.GetNumberOfBricks(), amr.GetCoveredCells() - amr.GetEnclosedRelevantCells()
+        # The octrees beside the AMR cover in both directions (the thesis' two criteria).
+        tight = [o for o in octrees if o[2] <= irr]
+        few = [o for o in octrees if o[1] <= bricks]
+        print()
+        if tight:
+            o = min(tight, key=lambda o: o[1])
+            print(f"octrees covering at most AMR's non-relevant cells: fewest bricks {o[1]} ({o[0]}), "
+                  f"{o[1] / max(bricks, 1):.1f}× AMR's {bricks}")
+        if few:
+            o = min(few, key=lambda o: o[2])
+            print(f"octrees with at most AMR's {bricks} bricks: fewest non-relevant cells {o[2]} ({o[0]}), "
+                  f"{o[2] / max(irr, 1):.1f}× AMR's {irr}")
 
 
 def frame_window(mapper_volume, size):

@@ -297,13 +297,20 @@ impl SparseVolume {
         let vol = &self.volume;
         let n = vol.cells();
         let map = |v: f64| criterion.map(v);
+        // Relevant cells of a box (clipped to the volume), a row at a time.
         let relevant_in = |b: &IndexBox| -> u64 {
             let Some(b) = b.intersect(&IndexBox::new([0; 3], n.map(|x| x - 1))) else {
                 return 0;
             };
-            b.cells()
-                .filter(|&c| criterion.relevant(vol.range_over(c, c, &map)))
-                .count() as u64
+            let mut row = Vec::new();
+            let mut count = 0;
+            for z in b.lo[2]..=b.hi[2] {
+                for y in b.lo[1]..=b.hi[1] {
+                    vol.row_ranges([b.lo[0], b.hi[0]], y, z, &map, &mut row);
+                    count += row.iter().filter(|r| criterion.relevant(**r)).count() as u64;
+                }
+            }
+            count
         };
         let slab = |z: i64| IndexBox::new([0, 0, z], [n[0] - 1, n[1] - 1, z]);
         let relevant_cells = (0..n[2])

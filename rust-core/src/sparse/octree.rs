@@ -59,15 +59,25 @@ pub(crate) fn octree_leaves(
     let (n, s) = (vol.cells(), params.leaf);
     let g = n.map(|c| (c + s - 1) / s);
     let map = |v: f64| criterion.map(v);
-    // Which leaf blocks hold a relevant cell of the volume (parallel over z rows of blocks).
+    // Which leaf blocks hold a relevant cell of the volume: per slab of blocks along z, the
+    // relevance of each cell row marks the blocks it passes through.
     let occupied: Vec<bool> = (0..g[2])
         .into_par_iter()
-        .flat_map_iter(|bz| (0..g[1]).flat_map(move |by| (0..g[0]).map(move |bx| [bx, by, bz])))
-        .map(|b| {
-            let lo = b.map(|x| x * s);
-            IndexBox::new(lo, [0, 1, 2].map(|a| (lo[a] + s).min(n[a]) - 1))
-                .cells()
-                .any(|c| criterion.relevant(vol.range_over(c, c, &map)))
+        .flat_map_iter(|bz| {
+            let mut marks = vec![false; (g[0] * g[1]) as usize];
+            let mut row = Vec::new();
+            for z in bz * s..((bz + 1) * s).min(n[2]) {
+                for y in 0..n[1] {
+                    vol.row_ranges([0, n[0] - 1], y, z, &map, &mut row);
+                    let by = (y / s) * g[0];
+                    for (x, r) in row.iter().enumerate() {
+                        if criterion.relevant(*r) {
+                            marks[(by + x as i64 / s) as usize] = true;
+                        }
+                    }
+                }
+            }
+            marks
         })
         .collect();
     let size = g.iter().copied().max().unwrap_or(1).max(1) as u64;

@@ -106,12 +106,28 @@ impl RangePyramid {
         let mut ranges: Vec<Vec<[f32; 2]>> = Vec::with_capacity(n.saturating_sub(1));
         if n >= 2 {
             let (e, s) = (shape.extents[n - 2], shape.scale(n - 2));
-            ranges.push(per_cell(e, |c| {
-                let lo = [0, 1, 2].map(|a| c[a] * s[a]);
-                let hi = [0, 1, 2].map(|a| lo[a] + s[a] - 1);
-                let [a, b] = vol.range_over(lo, hi, map);
-                [round_down(a), round_up(b)]
-            }));
+            // One coarse row (Y, Z) at a time: the ranges of its finest cell rows, folded into
+            // the coarse cells by runs of s_x.
+            let level: Vec<[f32; 2]> = (0..e[2] * e[1])
+                .into_par_iter()
+                .flat_map_iter(|yz| {
+                    let (cy, cz) = (yz % e[1], yz / e[1]);
+                    let mut acc = vec![[f64::INFINITY, f64::NEG_INFINITY]; e[0] as usize];
+                    let mut fine = Vec::new();
+                    for z in cz * s[2]..(cz + 1) * s[2] {
+                        for y in cy * s[1]..(cy + 1) * s[1] {
+                            vol.row_ranges([0, e[0] * s[0] - 1], y, z, map, &mut fine);
+                            for (a, run) in acc.iter_mut().zip(fine.chunks(s[0] as usize)) {
+                                for r in run {
+                                    *a = [a[0].min(r[0]), a[1].max(r[1])];
+                                }
+                            }
+                        }
+                    }
+                    acc.into_iter().map(|[a, b]| [round_down(a), round_up(b)])
+                })
+                .collect();
+            ranges.push(level);
             for l in (0..n - 2).rev() {
                 let fine = &ranges[ranges.len() - 1];
                 let (e, ef, r) = (shape.extents[l], shape.extents[l + 1], shape.ratios[l + 1]);

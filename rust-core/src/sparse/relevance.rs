@@ -26,9 +26,9 @@ pub const DEFAULT_OPACITY_THRESHOLD: f64 = 0.03;
 /// [`Relevance`] ready to test cell ranges: the map applied to the samples before the range
 /// pyramid is taken, and the test of a mapped range per level.
 pub(crate) enum Criterion {
-    /// Ranges of the values; relevant where the bound on the opacity exceeds the threshold
-    /// on Ã of a voxel's diagonal (the diagonal correction solved for Ã once).
-    Opacity { bound: OpacityBound, alpha_min: f64 },
+    /// Ranges of the values; relevant where they meet the values whose opacity exceeds the
+    /// threshold on Ã of a voxel's diagonal (the diagonal correction solved for Ã once).
+    Opacity(Visible),
     /// Ranges of the label indicator (1 for a label, else 0); relevant where the max is 1.
     Labels(Vec<f64>),
 }
@@ -53,10 +53,7 @@ impl Criterion {
                 // 1 − (1 − Ã)^{d/u} > α_t  ⇔  Ã > 1 − (1 − α_t)^{u/d}.
                 let d = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
                 let alpha_min = 1.0 - (1.0 - threshold).powf(u / d);
-                Ok(Criterion::Opacity {
-                    bound: OpacityBound::new(tf),
-                    alpha_min,
-                })
+                Ok(Criterion::Opacity(Visible::new(tf, alpha_min)))
             }
             Relevance::Labels(labels) => {
                 if labels.is_empty() {
@@ -73,13 +70,13 @@ impl Criterion {
     /// Whether the pyramid of this criterion is that of the values themselves (and so may be
     /// reused for any transfer function).
     pub fn on_values(&self) -> bool {
-        matches!(self, Criterion::Opacity { .. })
+        matches!(self, Criterion::Opacity(_))
     }
 
     /// The map applied to every sample before ranges are taken.
     pub fn map(&self, v: f64) -> f64 {
         match self {
-            Criterion::Opacity { .. } => v,
+            Criterion::Opacity(_) => v,
             Criterion::Labels(set) => {
                 if set.contains(&v) {
                     1.0
@@ -94,60 +91,75 @@ impl Criterion {
     #[inline]
     pub fn relevant(&self, [lo, hi]: [f64; 2]) -> bool {
         match self {
-            Criterion::Opacity { bound, alpha_min } => bound.max(lo, hi) > *alpha_min,
+            Criterion::Opacity(visible) => visible.meets(lo, hi),
             Criterion::Labels(_) => hi >= 0.5,
         }
     }
 }
 
-/// The largest opacity of a piecewise-linear table over any value interval in O(1): the ends
-/// by lookup and the table entries strictly inside by a sparse table of maxima. A transfer
-/// function change rebuilds this (O(N log N) for N entries), not the pyramid.
-pub(crate) struct OpacityBound {
-    tf: TransferFunction,
-    /// `max[k][i]` = the largest alpha of entries i..i+2^k.
-    max: Vec<Vec<f64>>,
+/// The values whose opacity exceeds a threshold t: for a piecewise-linear table, a union of
+/// open intervals, found once per transfer function (O(N) for N entries). A cell is relevant
+/// when its value range meets one — the maximum of α over the range exceeds t — which costs
+/// a binary search instead of a pass over the table, and no pass over the data.
+pub(crate) struct Visible {
+    /// Disjoint, ascending (a, b): α(v) > t for a < v < b (±∞ where the table is clamped).
+    intervals: Vec<(f64, f64)>,
 }
 
-impl OpacityBound {
-    pub fn new(tf: &TransferFunction) -> OpacityBound {
-        let mut max = vec![tf.table().iter().map(|e| e[3]).collect::<Vec<f64>>()];
-        let mut w = 1;
-        while 2 * w <= max[0].len() {
-            let prev = &max[max.len() - 1];
-            let next = (0..prev.len() - w)
-                .map(|i| prev[i].max(prev[i + w]))
-                .collect();
-            max.push(next);
-            w *= 2;
+impl Visible {
+    pub fn new(tf: &TransferFunction, t: f64) -> Visible {
+        let table = tf.table();
+        let (vmin, vmax) = tf.range();
+        let n = table.len();
+        let at = |i: usize| {
+            if n == 1 {
+                vmin
+            } else {
+                vmin + (vmax - vmin) * i as f64 / (n - 1) as f64
+            }
+        };
+        // Crossing points are rounded; widening them by this keeps the set a superset.
+        let eps = 1e-9 * (vmax - vmin);
+        let mut pieces: Vec<(f64, f64)> = Vec::new();
+        let mut push = |a: f64, b: f64| match pieces.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => pieces.push((a, b)),
+        };
+        if table[0][3] > t {
+            push(f64::NEG_INFINITY, if n == 1 { f64::INFINITY } else { vmin });
         }
-        OpacityBound {
-            tf: tf.clone(),
-            max,
+        for i in 0..n.saturating_sub(1) {
+            let (a0, a1) = (table[i][3], table[i + 1][3]);
+            let (v0, v1) = (at(i), at(i + 1));
+            let cross = |f: f64| (v0 + (v1 - v0) * f).clamp(v0, v1);
+            match (a0 > t, a1 > t) {
+                (true, true) => push(v0, v1),
+                (true, false) => push(v0, cross((t - a0) / (a1 - a0)) + eps),
+                (false, true) => push(cross((t - a0) / (a1 - a0)) - eps, v1),
+                (false, false) => {}
+            }
         }
+        if n > 1 && table[n - 1][3] > t {
+            push(vmax, f64::INFINITY);
+        }
+        // Knots where α > t are endpoints of the pieces; make them interior by closing gaps of
+        // touching pieces (done by `push`) and widening the isolated ones.
+        let intervals = pieces
+            .into_iter()
+            .map(|(a, b)| if a == b { (a - eps, b + eps) } else { (a, b) })
+            .collect();
+        Visible { intervals }
     }
 
-    /// max α(v) over v ∈ [lo, hi] (lo ≤ hi), with α the table's linear interpolation,
-    /// clamped outside its range.
-    pub fn max(&self, lo: f64, hi: f64) -> f64 {
-        let ends = self.tf.lookup(lo)[3].max(self.tf.lookup(hi)[3]);
-        let n = self.max[0].len();
-        if n < 2 {
-            return ends;
-        }
-        let (vmin, vmax) = self.tf.range();
-        let x = |v: f64| (v - vmin) / (vmax - vmin) * (n - 1) as f64;
-        // Entries with lo < v_i < hi: the maximum of a piecewise-linear function over an
-        // interval lies at an end or at a knot inside.
-        let first = (x(lo).floor() + 1.0).max(0.0);
-        let last = (x(hi).ceil() - 1.0).min((n - 1) as f64);
-        if first > last {
-            return ends;
-        }
-        let (i, j) = (first as usize, last as usize);
-        let k = (usize::BITS - 1 - (j - i + 1).leading_zeros()) as usize;
-        let w = 1usize << k;
-        ends.max(self.max[k][i]).max(self.max[k][j + 1 - w])
+    /// Whether some v in [lo, hi] has α(v) > t.
+    #[inline]
+    pub fn meets(&self, lo: f64, hi: f64) -> bool {
+        // The first interval ending above lo; it is met when it starts below hi. A knot where α
+        // itself exceeds t lies inside a piece (or at its closed end, v0 of (true, _)).
+        let i = self.intervals.partition_point(|&(_, b)| b < lo);
+        self.intervals
+            .get(i)
+            .is_some_and(|&(a, b)| a <= hi && b >= lo)
     }
 }
 
@@ -155,7 +167,7 @@ impl OpacityBound {
 mod tests {
     use super::*;
 
-    /// Brute force: the ends and every knot inside.
+    /// Brute force: the largest α over [lo, hi] — at an end or at a knot inside.
     fn brute(tf: &TransferFunction, lo: f64, hi: f64) -> f64 {
         let (vmin, vmax) = tf.range();
         let n = tf.table().len();
@@ -170,44 +182,74 @@ mod tests {
     }
 
     #[test]
-    fn opacity_bound_matches_brute_force() {
-        let table: Vec<[f64; 4]> = (0..37)
-            .map(|i| [0.5, 0.5, 0.5, ((i * 7919) % 101) as f64 / 100.0])
-            .collect();
-        let tf = TransferFunction::new(-2.0, 5.0, table).unwrap();
-        let b = OpacityBound::new(&tf);
+    fn visible_values_match_brute_force() {
         let mut s = 1u64;
-        for _ in 0..5000 {
+        let mut next = || {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            let a = -4.0 + 11.0 * ((s >> 11) as f64 / (1u64 << 53) as f64);
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let c = -4.0 + 11.0 * ((s >> 11) as f64 / (1u64 << 53) as f64);
-            let (lo, hi) = (a.min(c), a.max(c));
-            assert_eq!(b.max(lo, hi), brute(&tf, lo, hi), "[{lo}, {hi}]");
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for entries in [2usize, 3, 37] {
+            let table: Vec<[f64; 4]> = (0..entries)
+                .map(|i| {
+                    [
+                        0.5,
+                        0.5,
+                        0.5,
+                        if i % 3 == 0 {
+                            0.0
+                        } else {
+                            ((i * 7919) % 101) as f64 / 100.0
+                        },
+                    ]
+                })
+                .collect();
+            let tf = TransferFunction::new(-2.0, 5.0, table).unwrap();
+            for t in [0.0, 0.05, 0.3, 0.99] {
+                let vis = Visible::new(&tf, t);
+                for _ in 0..3000 {
+                    let (a, c) = (-4.0 + 11.0 * next(), -4.0 + 11.0 * next());
+                    let (lo, hi) = (a.min(c), a.max(c));
+                    let m = brute(&tf, lo, hi);
+                    // Exact but for ranges whose maximum is within rounding of t.
+                    if (m - t).abs() > 1e-7 {
+                        assert_eq!(
+                            vis.meets(lo, hi),
+                            m > t,
+                            "{entries} entries, t {t}, [{lo}, {hi}]: max α {m}"
+                        );
+                    }
+                }
+                // Point ranges at the knots.
+                for i in 0..entries {
+                    let v = -2.0 + 7.0 * i as f64 / (entries - 1) as f64;
+                    let m = tf.lookup(v)[3];
+                    if (m - t).abs() > 1e-7 {
+                        assert_eq!(vis.meets(v, v), m > t, "knot {i}, t {t}");
+                    }
+                }
+            }
         }
-        // A point interval and the exact knots.
-        assert_eq!(b.max(1.0, 1.0), tf.lookup(1.0)[3]);
-        assert_eq!(b.max(-2.0, 5.0), brute(&tf, -2.0, 5.0));
+        let constant = TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, 0.4]).unwrap();
+        assert!(Visible::new(&constant, 0.3).meets(-10.0, -9.0));
+        assert!(!Visible::new(&constant, 0.5).meets(0.0, 1.0));
     }
 
     #[test]
     fn the_threshold_is_the_voxel_diagonal_s_and_bad_criteria_fail() {
-        let tf = TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, 0.5]).unwrap();
-        let rel = Relevance::Opacity {
-            tf,
-            threshold: 0.03,
-        };
-        let c = Criterion::new(&rel, [1.0; 3]).unwrap();
-        let Criterion::Opacity { alpha_min, .. } = &c else {
-            panic!("opacity criterion expected")
-        };
-        // Over the voxel diagonal √3, Ã = 1 − 0.97^{1/√3}.
-        assert!((alpha_min - (1.0 - 0.97f64.powf(1.0 / 3f64.sqrt()))).abs() < 1e-15);
-        assert!(c.relevant([0.0, 0.5]));
+        // Over the voxel diagonal √3 (unit distance 1) the threshold on a table opacity is
+        // 1 − 0.97^{1/√3}: a constant opacity just above it is relevant, just below it not.
+        let t = 1.0 - 0.97f64.powf(1.0 / 3f64.sqrt());
+        for (alpha, relevant) in [(t * 1.001, true), (t * 0.999, false)] {
+            let tf = TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, alpha]).unwrap();
+            let rel = Relevance::Opacity {
+                tf,
+                threshold: 0.03,
+            };
+            let c = Criterion::new(&rel, [1.0; 3]).unwrap();
+            assert_eq!(c.relevant([0.2, 0.5]), relevant, "opacity {alpha}");
+        }
         for t in [0.0, 1.0, f64::NAN] {
             let rel = Relevance::Opacity {
                 tf: TransferFunction::constant(0.0, 1.0, [1.0; 4]).unwrap(),

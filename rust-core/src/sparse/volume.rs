@@ -105,30 +105,71 @@ impl UniformVolume {
         sample_dims(self.cells, self.centering)
     }
 
-    /// The `[min, max]` of `map` over the samples that the interpolant of the finest cells
-    /// `lo..=hi` reads — their vertices, or the cells themselves for nearest-neighbour cell
-    /// data — clamped to the volume (the grid beyond it repeats its border, see
-    /// [`super`]'s padding). For trilinear vertex data this is the range of the interpolant
-    /// over those cells (4.4.6).
-    pub(crate) fn range_over(
+    /// For each finest cell `x0..=x1` of row (y, z), into `out` (cleared first): the
+    /// `[min, max]` of `map` over the samples its interpolant reads — its 8 vertices, or the
+    /// cell itself for nearest-neighbour cell data — clamped to the volume (the grid beyond it
+    /// repeats its border, see [`super`]'s padding). For trilinear vertex data this is the
+    /// range of the interpolant over the cell (4.4.6). One pass over the 4 sample rows of
+    /// vertex data (column ranges, then pairs of columns), not 8 reads per cell.
+    pub(crate) fn row_ranges(
         &self,
-        lo: [i64; 3],
-        hi: [i64; 3],
+        [x0, x1]: [i64; 2],
+        y: i64,
+        z: i64,
         map: &impl Fn(f64) -> f64,
-    ) -> [f64; 2] {
-        let extra = match self.centering {
-            Centering::Vertex => 1,
-            Centering::Cell => 0,
-        };
-        let dims = self.dims();
-        let clamp = |a: usize, v: i64| v.clamp(0, dims[a] - 1) as usize;
-        let (x0, x1) = (clamp(0, lo[0]), clamp(0, hi[0] + extra));
-        let (nx, ny) = (dims[0] as usize, dims[1] as usize);
-        let ys = clamp(1, lo[1])..=clamp(1, hi[1] + extra);
-        let zs = clamp(2, lo[2])..=clamp(2, hi[2] + extra);
+        out: &mut Vec<[f64; 2]>,
+    ) {
         match &self.samples {
-            Samples::F32(v) => range_of_rows(v, (nx, ny), x0..=x1, ys, zs, map),
-            Samples::F64(v) => range_of_rows(v, (nx, ny), x0..=x1, ys, zs, map),
+            Samples::F32(v) => self.row_ranges_of(v, [x0, x1], y, z, map, out),
+            Samples::F64(v) => self.row_ranges_of(v, [x0, x1], y, z, map, out),
+        }
+    }
+
+    fn row_ranges_of<T: Copy + Into<f64>>(
+        &self,
+        v: &[T],
+        [x0, x1]: [i64; 2],
+        y: i64,
+        z: i64,
+        map: &impl Fn(f64) -> f64,
+        out: &mut Vec<[f64; 2]>,
+    ) {
+        out.clear();
+        let d = self.dims();
+        let c = |a: usize, i: i64| i.clamp(0, d[a] - 1) as usize;
+        let (nx, ny) = (d[0] as usize, d[1] as usize);
+        let row = |y: usize, z: usize| &v[(z * ny + y) * nx..(z * ny + y + 1) * nx];
+        match self.centering {
+            Centering::Cell => {
+                let r = row(c(1, y), c(2, z));
+                out.extend((x0..=x1).map(|x| {
+                    let m = map(r[c(0, x)].into());
+                    [m, m]
+                }));
+            }
+            Centering::Vertex => {
+                let rows = [
+                    row(c(1, y), c(2, z)),
+                    row(c(1, y + 1), c(2, z)),
+                    row(c(1, y), c(2, z + 1)),
+                    row(c(1, y + 1), c(2, z + 1)),
+                ];
+                let (s0, s1) = (c(0, x0), c(0, x1 + 1));
+                let cols: Vec<[f64; 2]> = (s0..=s1)
+                    .map(|i| {
+                        let mut r = [f64::INFINITY, f64::NEG_INFINITY];
+                        for row in &rows {
+                            let m = map(row[i].into());
+                            r = [r[0].min(m), r[1].max(m)];
+                        }
+                        r
+                    })
+                    .collect();
+                out.extend((x0..=x1).map(|x| {
+                    let (a, b) = (cols[c(0, x) - s0], cols[c(0, x + 1) - s0]);
+                    [a[0].min(b[0]), a[1].max(b[1])]
+                }));
+            }
         }
     }
 
@@ -140,30 +181,6 @@ impl UniformVolume {
         self.samples
             .get((c(2) * d[1] as usize + c(1)) * d[0] as usize + c(0))
     }
-}
-
-/// `[min, max]` of `map` over the rows `ys × zs` of `v` (row length `nx`, `ny` rows per z),
-/// columns `xs`: one monomorphic loop per precision.
-fn range_of_rows<T: Copy + Into<f64>>(
-    v: &[T],
-    (nx, ny): (usize, usize),
-    xs: std::ops::RangeInclusive<usize>,
-    ys: std::ops::RangeInclusive<usize>,
-    zs: std::ops::RangeInclusive<usize>,
-    map: &impl Fn(f64) -> f64,
-) -> [f64; 2] {
-    let mut r = [f64::INFINITY, f64::NEG_INFINITY];
-    for z in zs {
-        for y in ys.clone() {
-            let base = (z * ny + y) * nx;
-            for s in &v[base + xs.start()..=base + xs.end()] {
-                let m = map((*s).into());
-                r[0] = r[0].min(m);
-                r[1] = r[1].max(m);
-            }
-        }
-    }
-    r
 }
 
 fn sample_dims(cells: [i64; 3], centering: Centering) -> [i64; 3] {
