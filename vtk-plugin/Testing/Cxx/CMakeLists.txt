@@ -17,6 +17,7 @@ endforeach ()
 vtk_add_test_cxx(vtkSAMRCxxTests tests
   NO_DATA NO_VALID NO_OUTPUT
   TestSAMRDecomposition.cxx
+  TestSAMRSparseVolume.cxx
   ${samr_data_tests})
 list(REMOVE_DUPLICATES tests)
 vtk_test_cxx_executable(vtkSAMRCxxTests tests
