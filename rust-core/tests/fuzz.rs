@@ -42,7 +42,7 @@ fn number(r: &mut Rng, lo: f64, hi: f64) -> f64 {
 /// dropped or moved by a cell, a ratio changed, an array cut short, a NaN sample; then the
 /// consumers with hostile parameters (every other case), or random input from scratch.
 fn hierarchy_case(seed: u64) {
-    if seed % 2 == 0 {
+    if seed.is_multiple_of(2) {
         return mutated_case(seed);
     }
     random_case(seed);
