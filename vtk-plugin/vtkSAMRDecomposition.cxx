@@ -127,6 +127,11 @@ int vtkSAMRDecomposition::RequestData(vtkInformation* vtkNotUsed(request),
 
       const rust::String summary = hierarchy->summary();
       this->Summary.assign(summary.data(), summary.size());
+      // The arrays the core never saw (vectors, tensors) are listed too, with why.
+      for (const std::string& n : notes)
+      {
+        this->Summary += n + "\n";
+      }
       return true;
     });
 }

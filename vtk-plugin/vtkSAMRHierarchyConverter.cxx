@@ -192,7 +192,13 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     std::array<std::int64_t, 3> ratio = { 1, 1, 1 };
     if (l > 0)
     {
+      // 0 is "not set" (the ratio then follows from the spacings); a negative one is corrupt.
       const int r = hasRatios ? amr->GetRefinementRatio(l - 1) : 0;
+      if (r < 0)
+      {
+        Fail("level " + std::to_string(l - 1) + " has the refinement ratio " + std::to_string(r) +
+          " (it must be a positive integer)");
+      }
       for (int a = 0; a < 3; ++a)
       {
         if (flatAxes[a])

@@ -175,9 +175,10 @@ def test_render_errors(tmp_path):
     assert r.returncode == 2 and "no pixels" in r.stderr
 
 
-def write_amr(path, arrays):
+def write_amr(path, arrays, vector=None):
     """A two-level .vthb (level 0: 8³ cells on [0, 8], level 1: a 6³-cell patch) with
-    `arrays`: (name, "cell" or "point", value of sample i of `level`), in that order."""
+    `arrays`: (name, "cell" or "point", value of sample i of `level`), in that order, and a
+    3-component cell array named `vector` if given."""
     from vtkmodules.vtkCommonCore import vtkDoubleArray
     from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
     from vtkmodules.vtkIOXML import vtkXMLUniformGridAMRWriter
@@ -205,6 +206,13 @@ def write_amr(path, arrays):
             for i in range(n):
                 a.SetValue(i, value(i, level))
             attrs.AddArray(a)
+        if vector:
+            v = vtkDoubleArray()
+            v.SetName(vector)
+            v.SetNumberOfComponents(3)
+            v.SetNumberOfTuples(grid.GetNumberOfCells())
+            v.Fill(1.0)
+            grid.GetCellData().AddArray(v)
         amr.SetDataSet(level, 0, grid)
     w = vtkXMLUniformGridAMRWriter()
     w.SetInputData(amr)
@@ -498,3 +506,12 @@ def test_sparse_errors(tmp_path):
     r = run("render", str(ok), "-o", str(tmp_path / "x.png"), "--log")
     assert r.returncode == 2 and "--log" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_info_lists_arrays_it_does_not_use(tmp_path):
+    path = tmp_path / "vec.vthb"
+    write_amr(path, [("density", "cell", lambda i, level: i + level)], vector="velocity")
+    r = run("info", str(path))
+    assert r.returncode == 0, r.stderr
+    assert "array density (cell)" in r.stdout
+    assert "array 'velocity' skipped: 3 components" in r.stdout, r.stdout

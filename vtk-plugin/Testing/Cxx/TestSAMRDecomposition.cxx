@@ -40,6 +40,7 @@ struct Spec
   double H0[3] = { 0.5, 0.5, 0.5 };
   int Ratio = 2;
   bool SetRatios = true;
+  int StoredRatio = 0; // if not 0, the ratio stored in the AMR meta data instead of Ratio
   // Per level, the blocks' inclusive cell boxes: lo x, y, z, hi x, y, z.
   std::vector<std::vector<std::array<int, 6>>> Boxes;
   int GhostLevel = -1, GhostBlock = -1; // this block's grid carries one ghost layer
@@ -82,7 +83,7 @@ vtkSmartPointer<vtkOverlappingAMR> MakeAMR(const Spec& s)
     amr->SetSpacing(l, h);
     if (s.SetRatios)
     {
-      amr->SetRefinementRatio(l, s.Ratio);
+      amr->SetRefinementRatio(l, s.StoredRatio ? s.StoredRatio : s.Ratio);
     }
     for (unsigned int i = 0; i < s.Boxes[l].size(); ++i)
     {
@@ -405,6 +406,12 @@ int TestSAMRDecomposition(int, char*[])
     s.NullLevel = 1;
     s.NullBlock = 1;
     failures += CheckMalformed("block without data set", MakeAMR(s), { "level 1 block 1 has no data set" });
+  }
+  {
+    Spec s = ValidSpec();
+    s.StoredRatio = -2;
+    failures +=
+      CheckMalformed("negative refinement ratio", MakeAMR(s), { "refinement ratio -2", "positive" });
   }
   {
     vtkNew<vtkOverlappingAMR> empty;
