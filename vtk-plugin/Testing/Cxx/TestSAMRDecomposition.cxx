@@ -233,14 +233,16 @@ int CheckValid(const char* name, const Spec& spec, std::string* summaryOut = nul
   {
     return Fail(std::string(name) + ": PrintSelf lacks the options");
   }
-  for (const char* want : { "array density (cell)", "array count (cell)", "array temperature (point)" })
+  // The vector array is listed as skipped (with why), never as an array the core holds.
+  for (const char* want : { "array density (cell)", "array count (cell)", "array temperature (point)",
+         "array 'velocity' skipped: 3 components" })
   {
     if (summary.find(want) == std::string::npos)
     {
       return Fail(std::string(name) + ": summary lacks '" + want + "'");
     }
   }
-  for (const char* unwanted : { "velocity", "vtkGhostType" })
+  for (const char* unwanted : { "array velocity (", "vtkGhostType" })
   {
     if (summary.find(unwanted) != std::string::npos)
     {
