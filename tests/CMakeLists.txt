@@ -45,3 +45,15 @@ set_tests_properties("samrvis-faults" PROPERTIES
     "SAMRVIS_CLI=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}/samrvis;SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 2400
   LABELS "cli;faults")
+
+# Fuzzing of those file checks (issue 19): randomly mutated copies of the shared data sets
+# must be accepted or refused with the checks' one error, never raise anything else or hang.
+add_test(
+  NAME    "samrvis-precheck-fuzz"
+  COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/faults/test_precheck_fuzz.py")
+set_tests_properties("samrvis-precheck-fuzz" PROPERTIES
+  ENVIRONMENT
+    "PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 600
+  LABELS "cli;faults")
