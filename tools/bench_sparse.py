@@ -126,6 +126,10 @@ def part_covers(n):
         tight = [o for o in octrees if o[2] <= irr]
         few = [o for o in octrees if o[1] <= bricks]
         print()
+        if not tight:
+            print(f"no octree covers as few non-relevant cells as AMR's {irr}")
+        if not few:
+            print(f"no octree has as few bricks as AMR's {bricks}")
         if tight:
             o = min(tight, key=lambda o: o[1])
             print(f"octrees covering at most AMR's non-relevant cells: fewest bricks {o[1]} ({o[0]}), "

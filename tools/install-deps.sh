@@ -2,11 +2,12 @@
 # Debian bookworm packages samrvis builds and tests with: cmake and g++, VTK 9.1 for C++ and
 # Python (libvtk9-dev, python3-vtk9), pytest, and xvfb with Mesa for offscreen rendering.
 # libvulkan1 + mesa-vulkan-drivers give the lavapipe Vulkan adapter the GPU raycaster tests
-# (cargo feature `gpu`) use on machines without a GPU.
+# (cargo feature `gpu`) use on machines without a GPU; valgrind runs the C++ tests' memory
+# checks.
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
 pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
-      libvulkan1 mesa-vulkan-drivers)
+      libvulkan1 mesa-vulkan-drivers valgrind)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
