@@ -205,6 +205,58 @@ if (SAMRVIS_WRAP_PYTHON)
 endif ()
 
 # --------------------------------------------------------------------------------------
+# The ParaView 5.11 plugin SAMRVis (vtk-plugin/ParaView): the same C++ sources and Rust static
+# library built a second time against ParaView's own VTK (libvtk*-pv5.11.so), as the separate
+# project build/paraview (one project cannot import both VTKs: their targets share names).
+# On by default when find_package(ParaView 5.11) succeeds; asked of a probe project for that
+# reason too.
+if (NOT DEFINED SAMRVIS_PARAVIEW_PLUGIN)
+  execute_process(
+    COMMAND "${CMAKE_COMMAND}"
+            -S "${CMAKE_CURRENT_SOURCE_DIR}/cmake/paraview-probe"
+            -B "${CMAKE_BINARY_DIR}/paraview-probe"
+            "-DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}"
+            "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+    RESULT_VARIABLE samrvis_paraview_probe
+    OUTPUT_QUIET ERROR_QUIET)
+  if (samrvis_paraview_probe EQUAL 0)
+    set(samrvis_paraview_default ON)
+  else ()
+    set(samrvis_paraview_default OFF)
+  endif ()
+  file(REMOVE_RECURSE "${CMAKE_BINARY_DIR}/paraview-probe")
+endif ()
+option(SAMRVIS_PARAVIEW_PLUGIN
+  "Build the ParaView 5.11 plugin SAMRVis (needs paraview-dev)" "${samrvis_paraview_default}")
+if (SAMRVIS_PARAVIEW_PLUGIN)
+  include(ExternalProject)
+  set(SAMRVIS_PARAVIEW_BINARY_DIR "${CMAKE_BINARY_DIR}/paraview")
+  # Debian's python3-paraview, unpacked (not installed) by the plugin project: the hierarchy
+  # files its wrapping reads and the Python modules pvbatch runs the plugin's tests with.
+  set(SAMRVIS_PARAVIEW_PYTHON_ROOT "${SAMRVIS_PARAVIEW_BINARY_DIR}/python3-paraview")
+  set(SAMRVIS_PARAVIEW_PLUGIN_FILE
+    "${SAMRVIS_PARAVIEW_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/paraview-5.11/plugins/SAMRVis/SAMRVis.so")
+  ExternalProject_Add(samrvis_paraview
+    SOURCE_DIR        "${CMAKE_CURRENT_SOURCE_DIR}/vtk-plugin/ParaView"
+    BINARY_DIR        "${SAMRVIS_PARAVIEW_BINARY_DIR}"
+    CMAKE_ARGS
+      "-DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}"
+      "-DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}"
+      "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}"
+      "-DCMAKE_INSTALL_LIBDIR=${CMAKE_INSTALL_LIBDIR}"
+      "-DSAMRVIS_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}"
+      "-DSAMRVIS_RUST_LIBRARY=${SAMRVIS_RUST_LIBRARY}"
+      "-DSAMRVIS_CXXBRIDGE_DIR=${SAMRVIS_CXXBRIDGE_DIR}"
+      "-DSAMRVIS_PARAVIEW_PYTHON_ROOT=${SAMRVIS_PARAVIEW_PYTHON_ROOT}"
+    BUILD_ALWAYS      ON
+    INSTALL_COMMAND   ""
+    DEPENDS           samrvis_cargo
+    USES_TERMINAL_CONFIGURE ON
+    USES_TERMINAL_BUILD     ON)
+  message(STATUS "samrvis: ParaView plugin in ${SAMRVIS_PARAVIEW_PLUGIN_FILE}")
+endif ()
+
+# --------------------------------------------------------------------------------------
 # End-to-end tests (Python-VTK pipelines on real data).
 if (SAMRVIS_BUILD_TESTING AND SAMRVIS_WRAP_PYTHON)
   add_subdirectory(tests)

@@ -3,10 +3,13 @@
 # Python (libvtk9-dev, python3-vtk9), pytest, and xvfb with Mesa for offscreen rendering.
 # libvulkan1 + mesa-vulkan-drivers give the lavapipe Vulkan adapter the GPU raycaster tests
 # (cargo feature `gpu`) use on machines without a GPU.
+# paraview + paraview-dev (5.11, its own VTK as libvtk*-pv5.11.so) build and test the ParaView
+# plugin (SAMRVIS_PARAVIEW_PLUGIN). --no-install-recommends matters: the recommended
+# python3-paraview conflicts with python3-vtk9 and would remove it (and libvtk9-dev).
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
 pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
-      libvulkan1 mesa-vulkan-drivers)
+      libvulkan1 mesa-vulkan-drivers paraview paraview-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,392 @@
+<ServerManagerConfiguration>
+  <!-- Server-manager proxies of the SAMRVis plugin: the samrvis VTK classes (vtk-plugin/)
+       as ParaView filters for vtkOverlappingAMR inputs (AMReX, Enzo, FLASH, .vthb readers).
+       Menu Filters > SAMR. -->
+  <ProxyGroup name="filters">
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRContour" class="vtkSAMRContour" label="SAMR Contour">
+      <Documentation
+        short_help="Crack-free isosurfaces of an AMR hierarchy."
+        long_help="Watertight isosurfaces of a vtkOverlappingAMR across all refinement levels.">
+        SAMR Contour extracts isosurfaces on the leaf cells of the kd decomposition of the
+        hierarchy, so the surface is one welded, watertight mesh across level boundaries
+        with any level jump, unlike the Contour filter, which contours every block on its
+        own and leaves cracks where levels meet. Point data is contoured trilinearly, with a
+        conforming split of the cells at level boundaries. Cell data is contoured either as
+        the faces between cells on opposite sides of the value (Mode Faces) or through a
+        cell-to-vertex resampling of the hierarchy (Mode Smooth). The output has the
+        isovalue as point scalars, point normals and a cell array `level`.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any-except-field" number_of_components="1"/>
+        <Documentation>The AMR hierarchy (vtkOverlappingAMR) to contour.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="ContourBy" label="Contour By" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The point or cell array to contour (one component).
+        </Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="ContourValues" label="Isosurfaces" command="SetValue"
+        number_of_elements="1" default_values="0" number_of_elements_per_command="1"
+        repeat_command="1" set_number_command="SetNumberOfContours" use_index="1">
+        <ArrayRangeDomain name="scalar_range">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+            <Property name="ContourBy" function="ArraySelection"/>
+          </RequiredProperties>
+        </ArrayRangeDomain>
+        <Documentation>
+          The isovalues: one surface per value, each watertight (default: the middle of the
+          array's range).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Mode" command="SetMode" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Faces"/>
+          <Entry value="1" text="Smooth"/>
+        </EnumerationDomain>
+        <Documentation>
+          How cell data is contoured: Faces (the cell faces between cells on opposite sides
+          of the value, nearest-neighbour interpolation) or Smooth (trilinear, through the
+          cell-to-vertex resampling of the hierarchy). Point data is always contoured
+          trilinearly.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="MaxLevel" label="Max Level" command="SetMaxLevel"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1"/>
+        <Documentation>
+          The finest level used; -1 (the default) uses all levels.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Reduction" command="SetReduction" number_of_elements="1"
+        default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Triangle reduction of the trilinear path: the split cells at level boundaries are
+          re-triangulated without their interior points, and the surface is merged across
+          aligned groups of cells (within 0.1 cell of the trilinear isosurface). Fewer
+          triangles, still watertight.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ComputeScalars" label="Compute Scalars" command="SetComputeScalars"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Output the isovalue as point scalars, named like the input array.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ComputeNormals" label="Compute Normals" command="SetComputeNormals"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Output point normals from the gradient of the field.
+        </Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR" icon=":/pqWidgets/Icons/pqIsosurface.svg"/>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRSlice" class="vtkSAMRSlice" label="SAMR Slice">
+      <Documentation
+        short_help="Planar slice through the leaf cells of an AMR hierarchy."
+        long_help="A slice of any orientation through a vtkOverlappingAMR, finest level first, no region covered twice.">
+        SAMR Slice cuts the leaf cells of the kd decomposition of the hierarchy by a plane.
+        The leaf cells are disjoint and cover the domain, so every point of the plane inside
+        the domain is covered by exactly one polygon, on the finest level there. The output
+        has the cell arrays `level` and `patch_id` and the selected array: cell data for a
+        cell array, the C0 trilinear interpolant as point data for a point array.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any-except-field" number_of_components="1"/>
+        <Documentation>The AMR hierarchy (vtkOverlappingAMR) to slice.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point or cell array sampled on the slice.</Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="Origin" command="SetOrigin" number_of_elements="3"
+        default_values="0 0 0">
+        <BoundsDomain name="range" mode="normal" default_mode="mid">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </BoundsDomain>
+        <Documentation>A point of the plane (default: the centre of the domain).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Normal" command="SetNormal" number_of_elements="3"
+        default_values="0 0 1">
+        <Documentation>The plane normal, any non-zero length.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MaxLevel" label="Max Level" command="SetMaxLevel"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1"/>
+        <Documentation>The finest level whose cells are sliced; -1 (the default) uses all levels.</Documentation>
+      </IntVectorProperty>
+      <PropertyGroup label="Plane Parameters" panel_widget="InteractivePlane">
+        <Property function="Origin" name="Origin"/>
+        <Property function="Normal" name="Normal"/>
+        <Property function="Input" name="Input"/>
+      </PropertyGroup>
+      <Hints>
+        <ShowInMenu category="SAMR" icon=":/pqWidgets/Icons/pqCut.svg"/>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRHeightField" class="vtkSAMRHeightField" label="SAMR Height Field">
+      <Documentation
+        short_help="Height field over an axis-aligned slice of an AMR hierarchy."
+        long_help="The leaf cells of a vtkOverlappingAMR sliced by an axis-aligned plane, lifted by the array's value.">
+        SAMR Height Field slices the leaf cells by the plane Axis = Position and lifts every
+        point to Position + Scale Factor * value along Axis. Cell data gives axis-aligned
+        bars (a flat top per cell, vertical walls between neighbours); point data gives a
+        triangle mesh of the C0 interpolant without T-vertices at level boundaries.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any-except-field" number_of_components="1"/>
+        <Documentation>The AMR hierarchy (vtkOverlappingAMR).</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point or cell array that lifts the slice.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="Axis" command="SetAxis" number_of_elements="1" default_values="2">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="X"/>
+          <Entry value="1" text="Y"/>
+          <Entry value="2" text="Z"/>
+        </EnumerationDomain>
+        <Documentation>The axis normal to the slice; points are lifted along it.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Position" command="SetPosition" number_of_elements="1"
+        default_values="0">
+        <Documentation>
+          Where the slice crosses Axis (used when Use Domain Centre is off).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="enabled_state"
+            property="UseDomainCentre" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="UseDomainCentre" label="Use Domain Centre"
+        command="SetUseDomainCentre" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Slice through the centre of the domain's bounds along Axis instead of at Position.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ScaleFactor" label="Scale Factor" command="SetScaleFactor"
+        number_of_elements="1" default_values="1">
+        <Documentation>How far a unit of the array lifts a point along Axis.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MaxLevel" label="Max Level" command="SetMaxLevel"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1"/>
+        <Documentation>The finest level used; -1 (the default) uses all levels.</Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR" icon=":/pqWidgets/Icons/pqWarp.svg"/>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRDecomposition" class="vtkSAMRDecomposition" label="SAMR Decomposition">
+      <Documentation
+        short_help="The kd-tree blocks of an AMR hierarchy."
+        long_help="The blocks of the kd-tree over the same-level patches of a vtkOverlappingAMR, as box surfaces.">
+        SAMR Decomposition validates the hierarchy and produces the blocks of the kd-tree
+        over its same-level patches: every block is an axis-aligned box of cells of one
+        level. With Leaves Only on, the blocks tile the domain exactly once, each point in
+        the block of the finest level that covers it. The output has 6 quads per block and
+        the cell arrays `level`, `refined`, `patch_id` and `block_id`. An invalid hierarchy
+        is an error naming the level, block and rule.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <Documentation>The AMR hierarchy (vtkOverlappingAMR).</Documentation>
+      </InputProperty>
+      <IntVectorProperty name="MaxLevel" label="Max Level" command="SetMaxLevel"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1"/>
+        <Documentation>The finest level used; -1 (the default) uses all levels.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="LeavesOnly" label="Leaves Only" command="SetLeavesOnly"
+        number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Only the leaf blocks (which tile the domain once); off: every block of every level.
+        </Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="Summary" command="GetSummary" information_only="1">
+        <SimpleStringInformationHelper/>
+        <Documentation>Levels, patches, blocks and the arrays accepted or rejected.</Documentation>
+      </StringVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR" icon=":/pqWidgets/Icons/pqOutline.svg"/>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRCellToPoint" class="vtkSAMRCellToPoint" label="SAMR Cell To Point">
+      <Documentation
+        short_help="C0 point data from a cell array of an AMR hierarchy."
+        long_help="Resamples a cell array of a vtkOverlappingAMR to the vertices, continuous across levels.">
+        SAMR Cell To Point produces a vtkOverlappingAMR with the same levels and boxes whose
+        blocks carry the array resampled to the vertices: a vertex gets the mean of the cell
+        samples around it on the finest level there, a dangling vertex the value of the
+        coarse cell it lies on, so trilinear interpolation of the result is continuous across
+        levels (unlike Cell Data to Point Data per block).
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="cell" number_of_components="1"/>
+        <Documentation>The AMR hierarchy (vtkOverlappingAMR) with a cell array.</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The cell array to resample.</Documentation>
+      </StringVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR" icon=":/pqWidgets/Icons/pqCellDataToPointData.svg"/>
+      </Hints>
+    </SourceProxy>
+
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRTemporalInterpolator" class="vtkSAMRTemporalInterpolator"
+      label="SAMR Temporal Interpolator">
+      <Documentation
+        short_help="An AMR hierarchy at any time between key frames whose patches move."
+        long_help="Interpolates a time series of vtkOverlappingAMR to the requested time, with patches that move, appear and vanish.">
+        SAMR Temporal Interpolator merges the grids of the key frames around the requested
+        time (per level the union of their cells, re-cut into disjoint boxes), projects each
+        key frame onto that grid and blends them: Linear, cubic Hermite (Catmull-Rom
+        derivatives) or Flux (Hermite with derivatives from the flux -div(rho v); needs the
+        density and velocity arrays). Unlike Temporal Interpolator, it does not need the
+        blocks of the key frames to match.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="cell"/>
+        <Documentation>A time-aware source of vtkOverlappingAMR key frames.</Documentation>
+      </InputProperty>
+      <IntVectorProperty name="InterpolationMethod" label="Interpolation Method"
+        command="SetInterpolationMethod" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Linear"/>
+          <Entry value="1" text="Hermite"/>
+          <Entry value="2" text="Flux"/>
+        </EnumerationDomain>
+        <Documentation>How the key frames are blended.</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="DensityArray" label="Density Array" command="SetDensityArray"
+        number_of_elements="1" default_values="">
+        <ArrayListDomain name="array_list" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The density array of the Flux method.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+            property="InterpolationMethod" value="2"/>
+        </Hints>
+      </StringVectorProperty>
+      <StringVectorProperty name="VelocityArrays" label="Velocity Arrays" command="SetVelocityArrays"
+        number_of_elements="3" default_values=";;">
+        <Documentation>
+          The three velocity component arrays (x, y, z) of the Flux method.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+            property="InterpolationMethod" value="2"/>
+        </Hints>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="ClusterEfficiency" label="Cluster Efficiency"
+        command="SetClusterEfficiency" number_of_elements="1" default_values="0.8"
+        panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.000001" max="1"/>
+        <Documentation>
+          Berger-Rigoutsos efficiency when the merged cells of a level are re-cut into boxes.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MinimumBoxExtent" label="Minimum Box Extent"
+        command="SetMinimumBoxExtent" number_of_elements="1" default_values="2"
+        panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>The smallest box edge, in cells, of the re-cut merged grid.</Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="Summary" command="GetSummary" information_only="1">
+        <SimpleStringInformationHelper/>
+        <Documentation>The key frames used and the merged grid.</Documentation>
+      </StringVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR"/>
+      </Hints>
+    </SourceProxy>
+
+  </ProxyGroup>
+</ServerManagerConfiguration>
