@@ -356,7 +356,7 @@
         </Hints>
       </StringVectorProperty>
       <StringVectorProperty name="VelocityArrays" label="Velocity Arrays" command="SetVelocityArrays"
-        number_of_elements="3" default_values=";;">
+        number_of_elements="3" default_values=";;" default_values_delimiter=";">
         <Documentation>
           The three velocity component arrays (x, y, z) of the Flux method.
         </Documentation>

@@ -1,0 +1,232 @@
+"""The ParaView 5.11 plugin SAMRVis without a GUI: pvbatch loads the plugin and builds
+reader → SAMR filter pipelines through ParaView's proxies (pv_pipeline.py); this driver, with
+Debian's /usr/bin/python3 and the VTK 9.1 module, runs the same filters on the same input and
+checks what pvbatch wrote: the same triangle and polygon counts, SAMR Contour watertight (no
+open edge away from the domain boundary), the property defaults and domains a ParaView user
+sees.
+
+pvbatch runs with python3-paraview's modules unpacked in the build (SAMRVIS_PARAVIEW_PYTHON)
+and nothing of python3-vtk9 on its path: the two VTKs in one process crash.
+
+Run by ctest (see tests/CMakeLists.txt) when the plugin is built.
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+
+import samrvis
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
+from test_contour import edge_report, median, quantile  # noqa: E402
+from test_slice import domain_bounds  # noqa: E402
+
+from conftest import _enzo  # noqa: E402
+
+HERE = pathlib.Path(__file__).resolve().parent
+ENZO_EMBEDDED = HERE.parent / "data" / "enzo_moving7" / "moving7_0010.hierarchy"
+CELLS = vtkDataObject.FIELD_ASSOCIATION_CELLS
+
+
+def pvbatch(spec, tmp):
+    """Runs pv_pipeline.py in pvbatch on `spec` (jobs as pv_pipeline.py reads them); returns
+    its result."""
+    spec = dict(spec, plugin=os.environ["SAMRVIS_PARAVIEW_PLUGIN"])
+    jobs = tmp / "jobs.json"
+    result = tmp / "result.json"
+    jobs.write_text(json.dumps(spec))
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VTK", "PV_"))}
+    env["PYTHONPATH"] = os.environ["SAMRVIS_PARAVIEW_PYTHON"]
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    run = subprocess.run(
+        [os.environ["SAMRVIS_PVBATCH"], str(HERE / "pv_pipeline.py"), str(jobs), str(result)],
+        env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "ERR|" not in run.stdout + run.stderr, run.stdout + run.stderr
+    return json.loads(result.read_text())
+
+
+def read_vtp(path):
+    r = vtkXMLPolyDataReader()
+    r.SetFileName(str(path))
+    r.Update()
+    return r.GetOutput()
+
+
+def cell_count(amr):
+    return sum(amr.GetDataSet(l, i).GetNumberOfCells()
+               for l in range(amr.GetNumberOfLevels())
+               for i in range(amr.GetNumberOfDataSets(l)) if amr.GetDataSet(l, i))
+
+
+def array_range(amr, name):
+    lo, hi = float("inf"), float("-inf")
+    for l in range(amr.GetNumberOfLevels()):
+        for i in range(amr.GetNumberOfDataSets(l)):
+            r = amr.GetDataSet(l, i).GetCellData().GetArray(name).GetRange()
+            lo, hi = min(lo, r[0]), max(hi, r[1])
+    return lo, hi
+
+
+def vtk_contour(reader, name, isos, smooth, max_level):
+    c = samrvis.vtkSAMRContour()
+    c.SetInputConnection(reader.GetOutputPort())
+    c.SetInputArrayToProcess(0, 0, 0, CELLS, name)
+    for k, iso in enumerate(isos):
+        c.SetValue(k, iso)
+    c.SetMode(1 if smooth else 0)
+    c.SetMaxLevel(max_level)
+    c.Update()
+    return c.GetOutput()
+
+
+def contour_jobs(tmp, name, cases):
+    """SAMR Contour of `name` in both modes for each (isovalues, max level) of `cases`."""
+    return [{"name": f"contour-{mode}-{k}", "filter": "SAMRContour",
+             "properties": {"ContourBy": ["CELLS", name], "Isosurfaces": list(isos),
+                            "Mode": mode, "MaxLevel": m},
+             "output": str(tmp / f"contour-{mode}-{k}.vtp")}
+            for mode in ("Faces", "Smooth") for k, (isos, m) in enumerate(cases)]
+
+
+def check_contours(result, tmp, reader, amr, name, cases):
+    """pvbatch's contours: the VTK module's triangle and point counts and bounds, watertight."""
+    bounds = domain_bounds(amr)
+    for mode in ("Faces", "Smooth"):
+        counts = []
+        for k, (isos, m) in enumerate(cases):
+            job = f"contour-{mode}-{k}"
+            ours = vtk_contour(reader, name, isos, mode == "Smooth", m)
+            theirs = read_vtp(tmp / f"{job}.vtp")
+            assert ours.GetNumberOfCells() > 0, job
+            assert result[job]["cells"] == ours.GetNumberOfCells(), job
+            assert theirs.GetNumberOfCells() == ours.GetNumberOfCells(), job
+            assert theirs.GetNumberOfPoints() == ours.GetNumberOfPoints(), job
+            assert edge_report(theirs, bounds) == (0, 0, 0), job
+            for a in range(6):
+                assert theirs.GetBounds()[a] == pytest.approx(ours.GetBounds()[a], abs=1e-12), job
+            counts.append(ours.GetNumberOfCells())
+        # The cases differ (several values, fewer levels): each setting reached the filter.
+        assert len(set(counts)) == len(counts), (mode, counts)
+
+
+def test_enzo_pipelines_match_the_vtk_module(tmp_path):
+    """The embedded Enzo data (8 levels): every SAMR filter of the plugin, through ParaView's
+    EnzoReader and proxies, against the VTK module on VTK's vtkAMREnzoReader."""
+    reader = _enzo(str(ENZO_EMBEDDED))
+    reader.Update()
+    amr = reader.GetOutputDataObject(0)
+    # The median surface lies in the coarse levels, the 0.999 quantile's in the collapsing core,
+    # the 0.9 quantile's across levels 0 to 7 (88 triangles up to level 3, 1472 with all).
+    mid, core = median(amr, "Density"), quantile(amr, "Density", 0.999)
+    dense = quantile(amr, "Density", 0.9)
+    cases = [([mid], -1), ([mid, core], -1), ([dense], -1), ([dense], 3)]
+    jobs = contour_jobs(tmp_path, "Density", cases)
+    jobs += [
+        {"name": "decomposition", "filter": "SAMRDecomposition", "properties": {},
+         "output": str(tmp_path / "decomposition.vtp")},
+        {"name": "slice", "filter": "SAMRSlice", "properties": {"Scalars": ["CELLS", "Density"]},
+         "output": str(tmp_path / "slice.vtp")},
+        {"name": "slice-oblique", "filter": "SAMRSlice",
+         "properties": {"Scalars": ["CELLS", "Density"], "Origin": [0.4, 0.45, 0.5],
+                        "Normal": [1.0, 1.0, 0.5], "MaxLevel": 5},
+         "output": str(tmp_path / "slice-oblique.vtp")},
+        {"name": "height", "filter": "SAMRHeightField",
+         "properties": {"Scalars": ["CELLS", "Temperature"], "Axis": "Y", "ScaleFactor": 1e-5},
+         "output": str(tmp_path / "height.vtp")},
+        {"name": "cell-to-point", "filter": "SAMRCellToPoint",
+         "properties": {"Scalars": ["CELLS", "Temperature"]}, "output": ""},
+        {"name": "temporal", "filter": "SAMRTemporalInterpolator", "properties": {}, "output": ""},
+    ]
+    result = pvbatch({"file": str(ENZO_EMBEDDED), "reader": "enzo", "jobs": jobs}, tmp_path)
+    assert result["reader"]["levels"] == amr.GetNumberOfLevels() == 8
+
+    check_contours(result, tmp_path, reader, amr, "Density", cases)
+    # The panel: every cell array of the input offered, the isovalue's range that of the array
+    # chosen, its default the middle of that range, the other defaults as in the VTK class.
+    contour = result["contour-Faces-0"]
+    names = [amr.GetDataSet(0, 0).GetCellData().GetArrayName(k)
+             for k in range(amr.GetDataSet(0, 0).GetCellData().GetNumberOfArrays())]
+    assert set(names) - {"vtkGhostType"} <= set(contour["arrays"])
+    default_array = contour["defaults"]["ContourBy"][1]
+    lo, hi = array_range(amr, default_array)
+    assert contour["range"] == pytest.approx([lo, hi], rel=1e-12)
+    assert contour["defaults"]["Isosurfaces"] == pytest.approx([(lo + hi) / 2], rel=1e-12)
+    defaults = samrvis.vtkSAMRContour()
+    assert contour["defaults"]["Mode"] == ["Faces"] and defaults.GetMode() == 0
+    assert contour["defaults"]["MaxLevel"] == defaults.GetMaxLevel() == -1
+    assert contour["defaults"]["Reduction"] == defaults.GetReduction() == 1
+    assert contour["defaults"]["ComputeScalars"] == defaults.GetComputeScalars() == 1
+    assert contour["defaults"]["ComputeNormals"] == defaults.GetComputeNormals() == 1
+
+    d = samrvis.vtkSAMRDecomposition()
+    d.SetInputConnection(reader.GetOutputPort())
+    d.Update()
+    assert result["decomposition"]["cells"] == d.GetOutput().GetNumberOfCells() > 0
+    assert read_vtp(tmp_path / "decomposition.vtp").GetNumberOfCells() == d.GetOutput().GetNumberOfCells()
+    assert result["decomposition"]["summary"] == d.GetSummary()
+
+    # The slice's default plane: through the domain centre (ParaView's bounds domain), normal z.
+    lo = domain_bounds(amr)
+    centre = [(lo[2 * a] + lo[2 * a + 1]) / 2 for a in range(3)]
+    assert result["slice"]["defaults"]["Origin"] == pytest.approx(centre)
+    assert result["slice"]["defaults"]["Normal"] == [0.0, 0.0, 1.0]
+    for job, setup in (("slice", lambda s: None),
+                       ("slice-oblique", lambda s: (s.SetOrigin(0.4, 0.45, 0.5),
+                                                    s.SetNormal(1.0, 1.0, 0.5), s.SetMaxLevel(5)))):
+        s = samrvis.vtkSAMRSlice()
+        s.SetInputConnection(reader.GetOutputPort())
+        s.SetInputArrayToProcess(0, 0, 0, CELLS, "Density")
+        setup(s)
+        s.Update()
+        theirs = read_vtp(tmp_path / f"{job}.vtp")
+        assert theirs.GetNumberOfCells() == s.GetOutput().GetNumberOfCells() > 0, job
+        assert theirs.GetNumberOfPoints() == s.GetOutput().GetNumberOfPoints(), job
+
+    h = samrvis.vtkSAMRHeightField()
+    h.SetInputConnection(reader.GetOutputPort())
+    h.SetInputArrayToProcess(0, 0, 0, CELLS, "Temperature")
+    h.SetAxis(1)
+    h.SetScaleFactor(1e-5)
+    h.Update()
+    theirs = read_vtp(tmp_path / "height.vtp")
+    assert theirs.GetNumberOfCells() == h.GetOutput().GetNumberOfCells() > 0
+    for a in range(6):
+        assert theirs.GetBounds()[a] == pytest.approx(h.GetOutput().GetBounds()[a], abs=1e-12)
+    assert result["height"]["defaults"]["UseDomainCentre"] == 1
+    assert result["height"]["defaults"]["Axis"] == ["Z"]
+
+    c2p = samrvis.vtkSAMRCellToPoint()
+    c2p.SetInputConnection(reader.GetOutputPort())
+    c2p.SetInputArrayToProcess(0, 0, 0, CELLS, "Temperature")
+    c2p.Update()
+    out = c2p.GetOutputDataObject(0)
+    points = sum(out.GetDataSet(l, i).GetNumberOfPoints()
+                 for l in range(out.GetNumberOfLevels()) for i in range(out.GetNumberOfDataSets(l)))
+    assert result["cell-to-point"]["type"] == "vtkOverlappingAMR"
+    assert result["cell-to-point"]["points"] == points
+
+    # No TIME_STEPS upstream: the interpolator passes the one hierarchy on.
+    assert result["temporal"]["type"] == "vtkOverlappingAMR"
+    assert result["temporal"]["cells"] == cell_count(amr)
+    assert result["temporal"]["defaults"]["InterpolationMethod"] == ["Linear"]
+
+
+def test_amrex_contour_matches_the_vtk_module(datasets, tmp_path):
+    """The AMReX plotfile of ../shared/data (3 levels, many boxes), where ParaView's own
+    Contour cracks: SAMR Contour through ParaView's AMReX reader, watertight and as the VTK
+    module's."""
+    amrex = datasets["amrex"]
+    reader, amr = amrex.read()
+    cases = [([median(amr, "phi")], -1)]
+    result = pvbatch({"file": amrex.require(), "reader": "amrex",
+                      "jobs": contour_jobs(tmp_path, "phi", cases)}, tmp_path)
+    assert result["reader"]["levels"] == amr.GetNumberOfLevels()
+    check_contours(result, tmp_path, reader, amr, "phi", cases)
