@@ -4,8 +4,10 @@ as a ParaView user would), writes each output and what ParaView reports about it
 
     pvbatch pv_pipeline.py JOBS.json RESULT.json
 
-JOBS.json: {"plugin": ".../SAMRVis.so", "file": ..., "reader": "enzo" | "amrex",
-"jobs": [{"name", "filter", "properties": {...}, "output": ".vtp" or ""}]}. RESULT.json: per
+JOBS.json: {"plugin": ".../SAMRVis.so", "reader": "enzo" | "amrex" | "series", "file": ...
+(or "files": [...] for the plugin's SAMR Series Reader), "jobs": [{"name", "filter",
+"properties": {...}, "time" and "input" (an earlier job's name; default the reader), both
+optional, "output": ".vtp" or ""}]}. RESULT.json: per
 job the property values before the job's own were set (the defaults and domain defaults
 ParaView gave), the array list and value range the domains offer, and the output's counts.
 Runs with ParaView's own Python modules only (never Debian's python3-vtk9).
@@ -17,24 +19,33 @@ import sys
 from paraview import simple
 
 spec = json.load(open(sys.argv[1]))
-simple.LoadPlugin(spec["plugin"], remote=False)
+simple.LoadPlugin(spec["plugin"], remote=False, ns=globals())
 
-if spec["reader"] == "enzo":
-    reader = simple.EnzoReader(FileNames=[spec["file"]])
-    reader.ConvertToCGS = 1  # as VTK's vtkAMREnzoReader does by default
+if spec["reader"] == "series":
+    reader = SAMRSeriesReader(FileNames=spec["files"])
 else:
-    reader = simple.AMReXBoxLibGridReader(FileNames=[spec["file"]])
+    if spec["reader"] == "enzo":
+        reader = simple.EnzoReader(FileNames=[spec["file"]])
+        reader.ConvertToCGS = 1  # as VTK's vtkAMREnzoReader does by default
+    else:
+        reader = simple.AMReXBoxLibGridReader(FileNames=[spec["file"]])
+    reader.UpdatePipelineInformation()
+    # ParaView's AMR readers load one level and no array unless told: all levels (as the
+    # tests' VTK readers, SetMaxLevel(100)), all arrays.
+    reader.Level = 100
+    reader.CellArrayStatus = reader.CellArrayStatus.Available
 reader.UpdatePipelineInformation()
-# ParaView's AMR readers load one level and no array unless told: all levels (as the tests'
-# VTK readers, SetMaxLevel(100)), all arrays.
-reader.Level = 100
-reader.CellArrayStatus = reader.CellArrayStatus.Available
-reader.UpdatePipeline()
+times = reader.TimestepValues
+times = [times] if isinstance(times, float) else list(times or [])
+reader.UpdatePipeline(times[0] if times else 0.0)
 
-result = {"reader": {"levels": reader.GetDataInformation().DataInformation.GetNumberOfAMRLevels()}}
+result = {"reader": {"levels": reader.GetDataInformation().DataInformation.GetNumberOfAMRLevels(),
+                     "times": times}}
+made = {}
 for job in spec["jobs"]:
-    make = getattr(simple, job["filter"])
-    filt = make(Input=reader)
+    make = globals()[job["filter"]]
+    filt = make(Input=made[job["input"]] if "input" in job else reader)
+    made[job["name"]] = filt
     seen = {"defaults": {}}
     for name in filt.ListProperties():
         if name == "Input":
@@ -51,7 +62,10 @@ for job in spec["jobs"]:
         seen["range"] = [domain.GetMinimum(0), domain.GetMaximum(0)]
     for name, value in job["properties"].items():
         setattr(filt, name, value)
-    filt.UpdatePipeline()
+    if "time" in job:
+        filt.UpdatePipeline(job["time"])
+    else:
+        filt.UpdatePipeline()
     info = filt.GetDataInformation()
     seen["type"] = info.GetDataSetTypeAsString()
     seen["cells"] = info.GetNumberOfCells()
@@ -62,6 +76,5 @@ for job in spec["jobs"]:
     if job["output"]:
         simple.SaveData(job["output"], proxy=filt)
     result[job["name"]] = seen
-    simple.Delete(filt)
 
 json.dump(result, open(sys.argv[2], "w"), indent=1)

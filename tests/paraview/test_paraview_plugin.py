@@ -20,6 +20,7 @@ import sys
 import pytest
 
 from vtkmodules.vtkCommonDataModel import vtkDataObject
+from vtkmodules.vtkCommonExecutionModel import vtkStreamingDemandDrivenPipeline
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
 
 import samrvis
@@ -27,6 +28,7 @@ import samrvis
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
 from test_contour import edge_report, median, quantile  # noqa: E402
 from test_slice import domain_bounds  # noqa: E402
+from test_temporal import series_paths  # noqa: E402
 
 from conftest import _enzo  # noqa: E402
 
@@ -230,3 +232,46 @@ def test_amrex_contour_matches_the_vtk_module(datasets, tmp_path):
                       "jobs": contour_jobs(tmp_path, "phi", cases)}, tmp_path)
     assert result["reader"]["levels"] == amr.GetNumberOfLevels()
     check_contours(result, tmp_path, reader, amr, "phi", cases)
+
+
+def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
+    """SAMR Series Reader → SAMR Temporal Interpolator (→ SAMR Contour) on the AMReX series of
+    ../shared/data (6 plotfiles whose patches move): the files' times as ParaView's time
+    steps, and at a time between two key frames the VTK module's merged hierarchy and contour."""
+    paths = series_paths()
+    series = samrvis.vtkSAMRSeriesReader()
+    for p in paths:
+        series.AddFileName(p)
+    series.UpdateInformation()
+    times = list(series.GetOutputInformation(0).Get(vtkStreamingDemandDrivenPipeline.TIME_STEPS()))
+    between = 0.5 * (times[1] + times[2])
+    interp = samrvis.vtkSAMRTemporalInterpolator()
+    interp.SetInputConnection(series.GetOutputPort())
+    interp.SetInterpolationMethod(1)
+    interp.UpdateInformation()
+    interp.GetOutputInformation(0).Set(vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP(), between)
+    interp.Update()
+    merged = interp.GetOutputDataObject(0)
+    contour = samrvis.vtkSAMRContour()
+    contour.SetInputConnection(interp.GetOutputPort())
+    contour.SetInputArrayToProcess(0, 0, 0, CELLS, "phi")
+    iso = quantile(merged, "phi", 0.7)
+    contour.SetValue(0, iso)
+    contour.UpdateInformation()
+    contour.GetOutputInformation(0).Set(vtkStreamingDemandDrivenPipeline.UPDATE_TIME_STEP(), between)
+    contour.Update()
+
+    jobs = [{"name": "between", "filter": "SAMRTemporalInterpolator", "time": between,
+             "properties": {"InterpolationMethod": "Hermite"}, "output": ""},
+            {"name": "contour", "filter": "SAMRContour", "input": "between", "time": between,
+             "properties": {"ContourBy": ["CELLS", "phi"], "Isosurfaces": [iso]},
+             "output": str(tmp_path / "contour.vtp")}]
+    result = pvbatch({"files": paths, "reader": "series", "jobs": jobs}, tmp_path)
+    assert result["reader"]["times"] == pytest.approx(times, rel=1e-12)
+    assert len(times) == len(paths)
+    assert result["between"]["type"] == "vtkOverlappingAMR"
+    assert result["between"]["cells"] == cell_count(merged)
+    assert result["between"]["summary"] == interp.GetSummary() != ""
+    theirs = read_vtp(tmp_path / "contour.vtp")
+    assert theirs.GetNumberOfCells() == contour.GetOutput().GetNumberOfCells() > 0
+    assert edge_report(theirs, domain_bounds(merged)) == (0, 0, 0)

@@ -2,6 +2,36 @@
   <!-- Server-manager proxies of the SAMRVis plugin: the samrvis VTK classes (vtk-plugin/)
        as ParaView filters for vtkOverlappingAMR inputs (AMReX, Enzo, FLASH, .vthb readers).
        Menu Filters > SAMR. -->
+  <ProxyGroup name="sources">
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRSeriesReader" class="vtkSAMRSeriesReader" label="SAMR Series Reader">
+      <Documentation
+        short_help="A time series of AMR files as one time-aware source."
+        long_help="AMReX plotfiles, Enzo hierarchies or VTK .vthb files, one key frame each, as one source with time steps.">
+        SAMR Series Reader reports the time of each file (the AMReX plotfile Header's time,
+        the Enzo parameter file's InitialTime) as its time steps and produces, for a time,
+        the vtkOverlappingAMR of the latest file at or before it, with every level and array
+        read. Connect SAMR Temporal Interpolator to get any time in between. Times that do
+        not increase, a file of unknown format and a .vthb (which stores no time) are errors
+        naming the file.
+      </Documentation>
+      <StringVectorProperty name="FileNames" command="AddFileName" clean_command="RemoveAllFileNames"
+        repeat_command="1" number_of_elements_per_command="1" animateable="0">
+        <FileListDomain name="files"/>
+        <Documentation>
+          The key frames in time order: AMReX plotfile folders or Enzo .hierarchy files.
+        </Documentation>
+      </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" repeatable="1" information_only="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The times of the files.</Documentation>
+      </DoubleVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+
   <ProxyGroup name="filters">
 
     <!-- ================================================================================= -->
