@@ -33,7 +33,9 @@ endforeach ()
 # made to accept its files there (cmake/samrvisParaView.cmake).
 include("${SAMRVIS_SOURCE_DIR}/cmake/samrvisParaView.cmake")
 samrvis_paraview_predefine_targets(UNPACK_INTO "${SAMRVIS_PARAVIEW_PYTHON_ROOT}")
-find_package(ParaView 5.11 REQUIRED COMPONENTS RemotingCore RemotingServerManager VTKExtensionsCore)
+# RemotingViews: the SAMR Volume representation (SAMRVis/Representation).
+find_package(ParaView 5.11 REQUIRED
+  COMPONENTS RemotingCore RemotingServerManager VTKExtensionsCore RemotingViews)
 find_package(Threads REQUIRED)
 include(GNUInstallDirs)
 

@@ -2,6 +2,147 @@
   <!-- Server-manager proxies of the SAMRVis plugin: the samrvis VTK classes (vtk-plugin/)
        as ParaView filters for vtkOverlappingAMR inputs (AMReX, Enzo, FLASH, .vthb readers).
        Menu Filters > SAMR. -->
+  <ProxyGroup name="representations">
+    <!-- ================================================================================= -->
+    <RepresentationProxy name="SAMRVolumeRepresentation" class="vtkSAMRVolumeRepresentation"
+      processes="client|renderserver|dataserver">
+      <Documentation>
+        Volume rendering of a vtkOverlappingAMR on the hierarchy itself (vtkSAMRVolumeMapper):
+        rays walk the kd blocks front to back and sample each block at its own resolution,
+        the opacity corrected per level, no resampling to a uniform grid.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkOverlappingAMR"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array_any" attribute_type="any"/>
+      </InputProperty>
+      <StringVectorProperty name="ColorArrayName" command="SetInputArrayToProcess"
+        element_types="0 0 0 0 2" number_of_elements="5" default_values="0 0 0 0 ">
+        <RepresentedArrayListDomain name="array_list" input_domain_name="input_array_any">
+          <RequiredProperties>
+            <Property function="Input" name="Input"/>
+          </RequiredProperties>
+        </RepresentedArrayListDomain>
+        <Documentation>The array to render.</Documentation>
+      </StringVectorProperty>
+      <ProxyProperty name="LookupTable" command="SetColor">
+        <ProxyGroupDomain name="groups">
+          <Group name="transfer_functions"/>
+        </ProxyGroupDomain>
+        <Documentation>The colour transfer function.</Documentation>
+      </ProxyProperty>
+      <ProxyProperty name="ScalarOpacityFunction" command="SetScalarOpacity">
+        <ProxyGroupDomain name="groups">
+          <Group name="piecewise_functions"/>
+        </ProxyGroupDomain>
+        <Documentation>The opacity transfer function.</Documentation>
+      </ProxyProperty>
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance" command="SetScalarOpacityUnitDistance"
+        number_of_elements="1" default_values="1">
+        <BoundsDomain name="bounds" mode="approximate_cell_length">
+          <RequiredProperties>
+            <Property function="Input" name="Input"/>
+          </RequiredProperties>
+        </BoundsDomain>
+        <Documentation>
+          The distance over which the opacity of the transfer function is reached.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="InterpolationType" command="SetInterpolationType"
+        number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry text="Nearest" value="0"/>
+          <Entry text="Linear" value="1"/>
+        </EnumerationDomain>
+        <Documentation>
+          Cell data: Nearest samples each cell's value; Linear the C0 vertex resampling of
+          the hierarchy (SAMR Cell To Point), trilinearly. Point data is always trilinear.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SampleDistance" label="Sample Distance" command="SetSampleDistance"
+        number_of_elements="1" default_values="-1">
+        <Documentation>
+          The level-0 sample distance in world units (finer levels divide it by their
+          refinement ratio); -1 takes half the smallest level-0 cell size.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Adaptive" command="SetAdaptive" number_of_elements="1"
+        default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Adaptive trapezoid/Simpson integration instead of fixed steps.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Tolerance" command="SetTolerance" number_of_elements="1"
+        default_values="0.003" panel_visibility="advanced">
+        <Documentation>The relative tolerance of the adaptive integration.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="LODPixelThreshold" label="LOD Pixel Threshold"
+        command="SetLODPixelThreshold" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Level of detail: a refined block is drawn with its own cells when the finer cells
+          would project to fewer than this many pixels (0: off).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MaxLevel" label="Max Level" command="SetMaxLevel"
+        number_of_elements="1" default_values="-1">
+        <IntRangeDomain name="range" min="-1"/>
+        <Documentation>The finest level drawn; -1 (the default) draws all.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="UseGPU" label="Use GPU" command="SetUseGPU" number_of_elements="1"
+        default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Raycast on the GPU (wgpu; fixed steps).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Position" command="SetPosition" number_of_elements="3"
+        default_values="0 0 0">
+        <DoubleRangeDomain name="range"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Scale" command="SetScale" number_of_elements="3"
+        default_values="1 1 1">
+        <DoubleRangeDomain name="range"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Orientation" command="SetOrientation" number_of_elements="3"
+        default_values="0 0 0">
+        <DoubleRangeDomain name="range"/>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Origin" command="SetOrigin" number_of_elements="3"
+        default_values="0 0 0">
+        <DoubleRangeDomain name="range"/>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Pickable" command="SetPickable" number_of_elements="1"
+        default_values="1">
+        <BooleanDomain name="bool"/>
+      </IntVectorProperty>
+    </RepresentationProxy>
+
+    <!-- "SAMR Volume" among the representation types of AMR data. -->
+    <Extension name="AMRRepresentation">
+      <RepresentationType subproxy="SAMRVolumeRepresentation" text="SAMR Volume"/>
+      <SubProxy>
+        <Proxy name="SAMRVolumeRepresentation" proxygroup="representations"
+          proxyname="SAMRVolumeRepresentation"/>
+        <ShareProperties subproxy="VolumeRepresentation">
+          <Exception name="Input"/>
+        </ShareProperties>
+        <ExposedProperties>
+          <PropertyGroup label="SAMR Volume">
+            <Property name="SampleDistance"/>
+            <Property name="Adaptive"/>
+            <Property name="Tolerance"/>
+            <Property name="LODPixelThreshold"/>
+            <Property name="MaxLevel"/>
+            <Property name="UseGPU"/>
+            <Hints>
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                property="Representation" value="SAMR Volume"/>
+            </Hints>
+          </PropertyGroup>
+        </ExposedProperties>
+      </SubProxy>
+    </Extension>
+  </ProxyGroup>
+
   <ProxyGroup name="sources">
     <!-- ================================================================================= -->
     <SourceProxy name="SAMRSeriesReader" class="vtkSAMRSeriesReader" label="SAMR Series Reader">
