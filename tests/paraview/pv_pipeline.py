@@ -77,4 +77,37 @@ for job in spec["jobs"]:
         simple.SaveData(job["output"], proxy=filt)
     result[job["name"]] = seen
 
+# A volume rendering of the reader's output in the SAMR Volume representation, offscreen:
+# {"array", "size", "camera": {"position", "focal_point", "view_up", "view_angle"},
+#  "rgb_points" (value r g b ...), "opacity_points" (value alpha ...), "unit_distance", "png"}.
+if "render" in spec:
+    job = spec["render"]
+    view = simple.CreateRenderView()
+    view.ViewSize = job["size"]
+    view.OrientationAxesVisibility = 0
+    view.UseColorPaletteForBackground = 0
+    view.Background = [0.0, 0.0, 0.0]
+    shown = simple.Show(reader, view)
+    shown.Representation = "SAMR Volume"
+    simple.ColorBy(shown, ("CELLS", job["array"]))
+    lut = simple.GetColorTransferFunction(job["array"])
+    lut.AutomaticRescaleRangeMode = "Never"
+    lut.Discretize = 0
+    lut.ColorSpace = "RGB"
+    lut.RGBPoints = job["rgb_points"]
+    opacity = simple.GetOpacityTransferFunction(job["array"])
+    opacity.Points = [v for x, a in zip(job["opacity_points"][0::2], job["opacity_points"][1::2])
+                      for v in (x, a, 0.5, 0.0)]
+    shown.ScalarOpacityUnitDistance = job["unit_distance"]
+    simple.Render(view)  # the first render resets the camera: set it after
+    cam = job["camera"]
+    view.CameraPosition = cam["position"]
+    view.CameraFocalPoint = cam["focal_point"]
+    view.CameraViewUp = cam["view_up"]
+    view.CameraViewAngle = cam["view_angle"]
+    view.CameraParallelProjection = 0
+    simple.Render(view)
+    simple.SaveScreenshot(job["png"], view, ImageResolution=job["size"], TransparentBackground=0)
+    result["render"] = {"representations": list(shown.Representation.Available)}
+
 json.dump(result, open(sys.argv[2], "w"), indent=1)

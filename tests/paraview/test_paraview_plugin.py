@@ -275,3 +275,75 @@ def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
     theirs = read_vtp(tmp_path / "contour.vtp")
     assert theirs.GetNumberOfCells() == contour.GetOutput().GetNumberOfCells() > 0
     assert edge_report(theirs, domain_bounds(merged)) == (0, 0, 0)
+
+
+def test_samr_volume_representation_renders_what_render_image_renders(datasets, tmp_path):
+    """ParaView's AMR representation offers "SAMR Volume"; pvbatch renders the AMReX plotfile
+    in it offscreen (ParaView's colour and opacity transfer functions, unit distance, camera)
+    and the image is the VTK module's vtkSAMRVolumeMapper.RenderImage of the same volume and
+    camera, composited over the same black background: PSNR ≥ 40 dB, and not a blank image."""
+    import math
+
+    from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
+    from vtkmodules.vtkIOImage import vtkPNGReader
+    from vtkmodules.vtkRenderingCore import vtkCamera, vtkColorTransferFunction, vtkVolume, vtkVolumeProperty
+
+    amrex = datasets["amrex"]
+    reader, amr = amrex.read()
+    lo, hi = array_range(amr, "phi")
+    size = [160, 160]
+    camera = {"position": [1.0, -0.15, 0.85], "focal_point": [0.5, 0.75, 0.25],
+              "view_up": [0.0, 0.0, 1.0], "view_angle": 30.0}
+    rgb_points = [lo, 0.23, 0.30, 0.75, 0.5 * (lo + hi), 0.87, 0.87, 0.87, hi, 0.71, 0.02, 0.15]
+    opacity_points = [lo, 0.0, lo + 0.05 * (hi - lo), 0.02, hi, 0.9]
+    unit_distance = 0.02
+    png = tmp_path / "samr_volume.png"
+    result = pvbatch({"file": amrex.require(), "reader": "amrex", "jobs": [],
+                      "render": {"array": "phi", "size": size, "camera": camera,
+                                 "rgb_points": rgb_points, "opacity_points": opacity_points,
+                                 "unit_distance": unit_distance, "png": str(png)}}, tmp_path)
+    assert "SAMR Volume" in result["render"]["representations"]
+
+    ctf = vtkColorTransferFunction()
+    for k in range(0, len(rgb_points), 4):
+        ctf.AddRGBPoint(*rgb_points[k:k + 4])
+    pwf = vtkPiecewiseFunction()
+    for k in range(0, len(opacity_points), 2):
+        pwf.AddPoint(*opacity_points[k:k + 2])
+    prop = vtkVolumeProperty()
+    prop.SetColor(ctf)
+    prop.SetScalarOpacity(pwf)
+    prop.SetScalarOpacityUnitDistance(unit_distance)
+    mapper = samrvis.vtkSAMRVolumeMapper()
+    mapper.SetInputConnection(reader.GetOutputPort())
+    mapper.SelectScalarArray("phi")
+    vol = vtkVolume()
+    vol.SetMapper(mapper)
+    vol.SetProperty(prop)
+    cam = vtkCamera()
+    cam.SetPosition(camera["position"])
+    cam.SetFocalPoint(camera["focal_point"])
+    cam.SetViewUp(camera["view_up"])
+    cam.SetViewAngle(camera["view_angle"])
+    img = vtkImageData()
+    assert mapper.RenderImage(cam, vol, size[0], size[1], img) == 1
+    ours = img.GetPointData().GetScalars()
+
+    r = vtkPNGReader()
+    r.SetFileName(str(png))
+    r.Update()
+    shot = r.GetOutput()
+    assert shot.GetDimensions()[:2] == tuple(size)
+    theirs = shot.GetPointData().GetScalars()
+    n = size[0] * size[1]
+    err2, lit = 0.0, 0
+    for i in range(n):
+        cr, cg, cb, a = ours.GetTuple4(i)
+        want = [c * a / 255.0 for c in (cr, cg, cb)]
+        got = [theirs.GetComponent(i, k) for k in range(3)]
+        err2 += sum((want[k] - got[k]) ** 2 for k in range(3))
+        lit += max(want) > 8
+    assert lit > 0.05 * n, f"only {lit} of {n} pixels show the volume"
+    mse = err2 / (3 * n)
+    psnr = float("inf") if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
+    assert psnr >= 40.0, f"PSNR {psnr:.1f} dB"
