@@ -58,19 +58,21 @@ set_tests_properties("samrvis-precheck-fuzz" PROPERTIES
   TIMEOUT 600
   LABELS "cli;faults")
 
-# The ParaView 5.11 plugin (issue 20): pvbatch loads it and builds reader → SAMR filter
-# pipelines through ParaView's proxies, checked against the VTK module on the same input.
-# pvbatch runs with python3-paraview's Python modules, unpacked (not installed) by the plugin
-# build, and without python3-vtk9's.
+# The ParaView 5.11 plugin (issue 20): pvbatch (and pvpython connected to a pvserver) loads it
+# and builds reader → SAMR filter pipelines through ParaView's proxies, and renders the SAMR
+# Volume representation, checked against the VTK module on the same input. ParaView's
+# programs run with python3-paraview's Python modules, unpacked (not installed) by the plugin
+# build, and without python3-vtk9's. Rendering needs an X display (CI: xvfb-run).
 if (SAMRVIS_PARAVIEW_PLUGIN)
   find_program(SAMRVIS_PVBATCH pvbatch REQUIRED)
+  find_program(SAMRVIS_PVSERVER pvserver REQUIRED)
   add_test(
     NAME    "samrvis-paraview-plugin"
     COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
             "${CMAKE_CURRENT_SOURCE_DIR}/paraview/test_paraview_plugin.py")
   set_tests_properties("samrvis-paraview-plugin" PROPERTIES
     ENVIRONMENT
-      "PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1;SAMRVIS_PVBATCH=${SAMRVIS_PVBATCH};SAMRVIS_PARAVIEW_PLUGIN=${SAMRVIS_PARAVIEW_PLUGIN_FILE};SAMRVIS_PARAVIEW_PYTHON=${SAMRVIS_PARAVIEW_PYTHON_ROOT}/usr/lib/python3/dist-packages"
+      "PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1;SAMRVIS_PVBATCH=${SAMRVIS_PVBATCH};SAMRVIS_PVSERVER=${SAMRVIS_PVSERVER};SAMRVIS_PVPYTHON=${SAMRVIS_PARAVIEW_PYTHON_ROOT}/usr/bin/pvpython;SAMRVIS_PARAVIEW_PLUGIN=${SAMRVIS_PARAVIEW_PLUGIN_FILE};SAMRVIS_PARAVIEW_PYTHON=${SAMRVIS_PARAVIEW_PYTHON_ROOT}/usr/lib/python3/dist-packages"
     TIMEOUT 900
     LABELS  "paraview")
 endif ()

@@ -1,8 +1,10 @@
-"""Run by pvbatch (ParaView 5.11) for test_paraview_plugin.py: loads the SAMRVis plugin, builds
+"""Run by pvbatch (ParaView 5.11) for test_paraview_plugin.py, or by pvpython connected to a
+pvserver ("server": port in JOBS.json): loads the SAMRVis plugin, builds
 the pipelines a job file asks for (an AMR reader → one SAMR filter, through ParaView's proxies
 as a ParaView user would), writes each output and what ParaView reports about it.
 
     pvbatch pv_pipeline.py JOBS.json RESULT.json
+    pvpython pv_pipeline.py JOBS.json RESULT.json      (with "server" in JOBS.json)
 
 JOBS.json: {"plugin": ".../SAMRVis.so", "reader": "enzo" | "amrex" | "series", "file": ...
 (or "files": [...] for the plugin's SAMR Series Reader), "jobs": [{"name", "filter",
@@ -14,11 +16,21 @@ Runs with ParaView's own Python modules only (never Debian's python3-vtk9).
 """
 
 import json
+import os
 import sys
 
-from paraview import simple
+# pvpython puts /lib/python3/dist-packages (python3-vtk9's vtkmodules, through the /lib → /usr/lib
+# link) before PYTHONPATH: ParaView's own modules (PYTHONPATH) must come first.
+sys.path.sort(key=lambda p: os.path.realpath(p or ".") == "/usr/lib/python3/dist-packages")
+
+from paraview import simple  # noqa: E402
 
 spec = json.load(open(sys.argv[1]))
+if "server" in spec:
+    # Client–server: pvpython connects to a pvserver on this port; the plugin is loaded on
+    # both sides, the pipelines run and render on the server.
+    simple.Connect("localhost", spec["server"])
+    simple.LoadPlugin(spec["plugin"], remote=True, ns=globals())
 simple.LoadPlugin(spec["plugin"], remote=False, ns=globals())
 
 if spec["reader"] == "series":

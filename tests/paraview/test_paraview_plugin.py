@@ -37,22 +37,59 @@ ENZO_EMBEDDED = HERE.parent / "data" / "enzo_moving7" / "moving7_0010.hierarchy"
 CELLS = vtkDataObject.FIELD_ASSOCIATION_CELLS
 
 
-def pvbatch(spec, tmp):
-    """Runs pv_pipeline.py in pvbatch on `spec` (jobs as pv_pipeline.py reads them); returns
-    its result."""
+def paraview_env():
+    """The environment ParaView's programs run in: python3-paraview's unpacked modules, nothing
+    of python3-vtk9 or of this process's Python settings."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VTK", "PV_"))}
+    env["PYTHONPATH"] = os.environ["SAMRVIS_PARAVIEW_PYTHON"]
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def run_pipeline(program, spec, tmp):
+    """Runs pv_pipeline.py with `program` (pvbatch, or pvpython for a pvserver) on `spec`
+    (jobs as pv_pipeline.py reads them); returns its result."""
     spec = dict(spec, plugin=os.environ["SAMRVIS_PARAVIEW_PLUGIN"])
     jobs = tmp / "jobs.json"
     result = tmp / "result.json"
     jobs.write_text(json.dumps(spec))
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VTK", "PV_"))}
-    env["PYTHONPATH"] = os.environ["SAMRVIS_PARAVIEW_PYTHON"]
-    env["PYTHONDONTWRITEBYTECODE"] = "1"
-    run = subprocess.run(
-        [os.environ["SAMRVIS_PVBATCH"], str(HERE / "pv_pipeline.py"), str(jobs), str(result)],
-        env=env, capture_output=True, text=True, timeout=600)
+    run = subprocess.run([program, str(HERE / "pv_pipeline.py"), str(jobs), str(result)],
+                         env=paraview_env(), capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "ERR|" not in run.stdout + run.stderr, run.stdout + run.stderr
     return json.loads(result.read_text())
+
+
+def pvbatch(spec, tmp):
+    """pv_pipeline.py in pvbatch (builtin session)."""
+    return run_pipeline(os.environ["SAMRVIS_PVBATCH"], spec, tmp)
+
+
+def pvserver_session(spec, tmp):
+    """pv_pipeline.py in pvpython connected to a pvserver of its own (client–server session)."""
+    import socket
+    import time
+
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        port = s.getsockname()[1]
+    log = open(tmp / "pvserver.log", "w")
+    server = subprocess.Popen([os.environ["SAMRVIS_PVSERVER"], f"--server-port={port}"],
+                              env=paraview_env(), stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 60
+        while "Accepting connection" not in (tmp / "pvserver.log").read_text():
+            assert server.poll() is None and time.monotonic() < deadline, \
+                (tmp / "pvserver.log").read_text()
+            time.sleep(0.2)
+        return run_pipeline(os.environ["SAMRVIS_PVPYTHON"], dict(spec, server=port), tmp)
+    finally:
+        try:
+            server.wait(timeout=30)  # pvserver exits when its client disconnects
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
+        log.close()
 
 
 def read_vtp(path):
@@ -221,15 +258,19 @@ def test_enzo_pipelines_match_the_vtk_module(tmp_path):
     assert result["temporal"]["defaults"]["InterpolationMethod"] == ["Linear"]
 
 
-def test_amrex_contour_matches_the_vtk_module(datasets, tmp_path):
+SESSIONS = {"builtin": pvbatch, "pvserver": pvserver_session}
+
+
+@pytest.mark.parametrize("session", SESSIONS)
+def test_amrex_contour_matches_the_vtk_module(session, datasets, tmp_path):
     """The AMReX plotfile of ../shared/data (3 levels, many boxes), where ParaView's own
     Contour cracks: SAMR Contour through ParaView's AMReX reader, watertight and as the VTK
-    module's."""
+    module's; in pvbatch and in pvpython connected to a pvserver."""
     amrex = datasets["amrex"]
     reader, amr = amrex.read()
     cases = [([median(amr, "phi")], -1)]
-    result = pvbatch({"file": amrex.require(), "reader": "amrex",
-                      "jobs": contour_jobs(tmp_path, "phi", cases)}, tmp_path)
+    result = SESSIONS[session]({"file": amrex.require(), "reader": "amrex",
+                                "jobs": contour_jobs(tmp_path, "phi", cases)}, tmp_path)
     assert result["reader"]["levels"] == amr.GetNumberOfLevels()
     check_contours(result, tmp_path, reader, amr, "phi", cases)
 
@@ -277,9 +318,10 @@ def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
     assert edge_report(theirs, domain_bounds(merged)) == (0, 0, 0)
 
 
-def test_samr_volume_representation_renders_what_render_image_renders(datasets, tmp_path):
-    """ParaView's AMR representation offers "SAMR Volume"; pvbatch renders the AMReX plotfile
-    in it offscreen (ParaView's colour and opacity transfer functions, unit distance, camera)
+@pytest.mark.parametrize("session", SESSIONS)
+def test_samr_volume_representation_renders_what_render_image_renders(session, datasets, tmp_path):
+    """ParaView's AMR representation offers "SAMR Volume"; pvbatch (or a pvserver for
+    pvpython) renders the AMReX plotfile in it offscreen (ParaView's colour and opacity transfer functions, unit distance, camera)
     and the image is the VTK module's vtkSAMRVolumeMapper.RenderImage of the same volume and
     camera, composited over the same black background: PSNR ≥ 40 dB, and not a blank image."""
     import math
@@ -298,10 +340,11 @@ def test_samr_volume_representation_renders_what_render_image_renders(datasets, 
     opacity_points = [lo, 0.0, lo + 0.05 * (hi - lo), 0.02, hi, 0.9]
     unit_distance = 0.02
     png = tmp_path / "samr_volume.png"
-    result = pvbatch({"file": amrex.require(), "reader": "amrex", "jobs": [],
+    result = SESSIONS[session]({"file": amrex.require(), "reader": "amrex", "jobs": [],
                       "render": {"array": "phi", "size": size, "camera": camera,
                                  "rgb_points": rgb_points, "opacity_points": opacity_points,
-                                 "unit_distance": unit_distance, "png": str(png)}}, tmp_path)
+                                 "unit_distance": unit_distance, "png": str(png)}},
+                               tmp_path)
     assert "SAMR Volume" in result["render"]["representations"]
 
     ctf = vtkColorTransferFunction()

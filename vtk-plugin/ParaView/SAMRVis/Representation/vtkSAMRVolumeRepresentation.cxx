@@ -75,6 +75,9 @@ int vtkSAMRVolumeRepresentation::ProcessViewRequest(
   {
     vtkPVView::SetPiece(inInfo, this, this->Cache, this->DataSize);
     vtkPVRenderView::SetGeometryBounds(inInfo, this, this->DataBounds);
+    // The hierarchy is rendered where it is: a client (pvserver sessions) gets the image,
+    // never the data (ParaView's data movers do not carry vtkOverlappingAMR).
+    vtkPVRenderView::SetRequiresDistributedRendering(inInfo, this, true);
   }
   else if (request_type == vtkPVView::REQUEST_UPDATE_LOD())
   {
