@@ -32,6 +32,20 @@ function (samrvis_unpack_python3_paraview root)
     RESULT_VARIABLE download
     OUTPUT_QUIET)
   file(GLOB deb "${root}/deb/python3-paraview_*.deb")
+  if (NOT deb)
+    # No package lists yet (a fresh machine whose packages came preinstalled): as root, fetch
+    # them and try once more.
+    execute_process(COMMAND id -u OUTPUT_VARIABLE uid OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if (uid STREQUAL "0")
+      execute_process(COMMAND "${SAMRVIS_APT_GET}" update -q OUTPUT_QUIET)
+      execute_process(
+        COMMAND "${SAMRVIS_APT_GET}" download python3-paraview
+        WORKING_DIRECTORY "${root}/deb"
+        RESULT_VARIABLE download
+        OUTPUT_QUIET)
+      file(GLOB deb "${root}/deb/python3-paraview_*.deb")
+    endif ()
+  endif ()
   if (NOT download EQUAL 0 OR NOT deb)
     message(FATAL_ERROR "`apt-get download python3-paraview` failed (${download}): the "
       "ParaView plugin needs its files. Configure samrvis with -DSAMRVIS_PARAVIEW_PLUGIN=OFF "

@@ -9,9 +9,9 @@
  * ParaView's volume representation (vtkVolumeRepresentation), and the mapper's sample
  * distance, adaptive integration, level of detail, finest level and GPU switch.
  *
- * Builtin sessions only: the hierarchy is handed to the mapper where it is, not moved between
- * processes. This class only translates pipeline information; the mapper and the samr core do
- * the rendering.
+ * The hierarchy is rendered where it is (builtin session, or the pvserver in client–server
+ * sessions, which sends the image): it is never moved between processes. This class only
+ * translates pipeline information; the mapper and the samr core do the rendering.
  */
 #ifndef vtkSAMRVolumeRepresentation_h
 #define vtkSAMRVolumeRepresentation_h
