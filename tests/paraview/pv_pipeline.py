@@ -6,10 +6,12 @@ as a ParaView user would), writes each output and what ParaView reports about it
     pvbatch pv_pipeline.py JOBS.json RESULT.json
     pvpython pv_pipeline.py JOBS.json RESULT.json      (with "server" in JOBS.json)
 
-JOBS.json: {"plugin": ".../SAMRVis.so", "reader": "enzo" | "amrex" | "series", "file": ...
-(or "files": [...] for the plugin's SAMR Series Reader), "jobs": [{"name", "filter",
-"properties": {...}, "time" and "input" (an earlier job's name; default the reader), both
-optional, "output": ".vtp" or ""}]}. RESULT.json: per
+JOBS.json: {"plugin": ".../SAMRVis.so", "reader": "enzo" | "amrex" | "series" | "wavelet",
+"file": ... (or "files": [...] for the plugin's SAMR Series Reader, "extent" for ParaView's
+Wavelet source), "jobs": [{"name", "filter",
+"properties": {...}, optional "time", "input" (an earlier job's name; default the reader),
+"opacity_points" (value, alpha, ... for a ScalarOpacityFunction) and "information" (names of
+information properties to report), "output": ".vtp" or ""}]}. RESULT.json: per
 job the property values before the job's own were set (the defaults and domain defaults
 ParaView gave), the array list and value range the domains offer, and the output's counts.
 Runs with ParaView's own Python modules only (never Debian's python3-vtk9).
@@ -35,6 +37,8 @@ simple.LoadPlugin(spec["plugin"], remote=False, ns=globals())
 
 if spec["reader"] == "series":
     reader = SAMRSeriesReader(FileNames=spec["files"])
+elif spec["reader"] == "wavelet":
+    reader = simple.Wavelet(WholeExtent=spec["extent"])
 else:
     if spec["reader"] == "enzo":
         reader = simple.EnzoReader(FileNames=[spec["file"]])
@@ -47,7 +51,7 @@ else:
     reader.Level = 100
     reader.CellArrayStatus = reader.CellArrayStatus.Available
 reader.UpdatePipelineInformation()
-times = reader.TimestepValues
+times = reader.TimestepValues if reader.GetProperty("TimestepValues") is not None else []
 times = [times] if isinstance(times, float) else list(times or [])
 reader.UpdatePipeline(times[0] if times else 0.0)
 
@@ -63,7 +67,9 @@ for job in spec["jobs"]:
         if name == "Input":
             continue
         value = filt.GetPropertyValue(name)
-        seen["defaults"][name] = value if isinstance(value, (int, float, str)) else list(value)
+        if value is not None and not isinstance(value, (int, float, str)):
+            value = list(value) if hasattr(value, "__len__") else str(value)
+        seen["defaults"][name] = value
     prop = filt.GetProperty("ContourBy") or filt.GetProperty("SelectInputScalars")
     if prop is not None:
         domain = prop.FindDomain("vtkSMArrayListDomain")
@@ -74,6 +80,10 @@ for job in spec["jobs"]:
         seen["range"] = [domain.GetMinimum(0), domain.GetMaximum(0)]
     for name, value in job["properties"].items():
         setattr(filt, name, value)
+    if "opacity_points" in job:  # (value, alpha) pairs: a piecewise function proxy
+        pairs = zip(job["opacity_points"][0::2], job["opacity_points"][1::2])
+        filt.ScalarOpacityFunction = simple.CreatePiecewiseFunction(
+            Points=[v for x, a in pairs for v in (x, a, 0.5, 0.0)])
     if "time" in job:
         filt.UpdatePipeline(job["time"])
     else:
@@ -82,9 +92,11 @@ for job in spec["jobs"]:
     seen["type"] = info.GetDataSetTypeAsString()
     seen["cells"] = info.GetNumberOfCells()
     seen["points"] = info.GetNumberOfPoints()
+    filt.UpdatePropertyInformation()
     if filt.GetProperty("Summary") is not None:
-        filt.UpdatePropertyInformation()
         seen["summary"] = filt.GetPropertyValue("Summary")
+    seen["information"] = {name: filt.GetPropertyValue(name) for name in job.get("information", [])}
+    seen["levels"] = info.DataInformation.GetNumberOfAMRLevels()
     if job["output"]:
         simple.SaveData(job["output"], proxy=filt)
     result[job["name"]] = seen

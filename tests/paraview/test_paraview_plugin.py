@@ -390,3 +390,39 @@ def test_samr_volume_representation_renders_what_render_image_renders(session, d
     mse = err2 / (3 * n)
     psnr = float("inf") if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
     assert psnr >= 40.0, f"PSNR {psnr:.1f} dB"
+
+
+def test_sparse_volume_matches_the_vtk_module(tmp_path):
+    """SAMR Sparse Volume on ParaView's Wavelet source (64³ cells) with a ParaView opacity
+    function: the cover (bricks, covered, relevant and enclosed cells) and the hierarchy's
+    levels and cells are the VTK module's on VTK's vtkRTAnalyticSource of the same extent."""
+    from vtkmodules.vtkCommonDataModel import vtkPiecewiseFunction
+    from vtkmodules.vtkImagingCore import vtkRTAnalyticSource
+
+    extent = [0, 63, 0, 63, 0, 63]
+    opacity_points = [200.0, 0.0, 260.0, 0.8]
+    wavelet = vtkRTAnalyticSource()
+    wavelet.SetWholeExtent(*extent)
+    pwf = vtkPiecewiseFunction()
+    for k in range(0, len(opacity_points), 2):
+        pwf.AddPoint(*opacity_points[k:k + 2])
+    sparse = samrvis.vtkSAMRSparseVolume()
+    sparse.SetInputConnection(wavelet.GetOutputPort())
+    sparse.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_POINTS, "RTData")
+    sparse.SetScalarOpacity(pwf)
+    sparse.Update()
+    ours = sparse.GetOutputDataObject(0)
+    names = ["NumberOfBricks", "CoveredCells", "RelevantCells", "EnclosedRelevantCells"]
+    expected = [sparse.GetNumberOfBricks(), sparse.GetCoveredCells(), sparse.GetRelevantCells(),
+                sparse.GetEnclosedRelevantCells()]
+    # Not trivial: some bricks, some of the volume relevant, not all of it.
+    assert expected[0] > 0 and 0 < expected[2] < 64 ** 3 and expected[3] == expected[2]
+
+    jobs = [{"name": "sparse", "filter": "SAMRSparseVolume", "output": "",
+             "properties": {"Scalars": ["POINTS", "RTData"]}, "opacity_points": opacity_points,
+             "information": names}]
+    result = pvbatch({"reader": "wavelet", "extent": extent, "jobs": jobs}, tmp_path)["sparse"]
+    assert [result["information"][n] for n in names] == expected
+    assert result["type"] == "vtkOverlappingAMR"
+    assert result["levels"] == ours.GetNumberOfLevels() > 1
+    assert result["cells"] == cell_count(ours)

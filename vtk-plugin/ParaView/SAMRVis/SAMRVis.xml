@@ -559,5 +559,128 @@
       </Hints>
     </SourceProxy>
 
+    <!-- ================================================================================= -->
+    <SourceProxy name="SAMRSparseVolume" class="vtkSAMRSparseVolume" label="SAMR Sparse Volume">
+      <Documentation
+        short_help="An AMR hierarchy whose finest blocks enclose the relevant voxels of an image."
+        long_help="Turns a sparse uniform volume (vtkImageData) into a vtkOverlappingAMR for SAMR Volume rendering.">
+        SAMR Sparse Volume builds a min-max pyramid of the image (Subsampling Factor) and
+        clusters, subgrid by subgrid, the relevant cells into finer levels down to the
+        original voxels (Method AMR, Berger-Rigoutsos), or covers them with an octree of
+        bricks (Method Octree, for comparison). A cell is relevant when the opacity it can
+        reach under Scalar Opacity Function exceeds Opacity Threshold, or, with Labels set,
+        when it touches a voxel holding one of them. Render the output with the SAMR Volume
+        representation: samples are spent only where the transfer function is not
+        transparent.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any-except-field" number_of_components="1"/>
+        <Documentation>The uniform volume (3-D, one-component array).</Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+        number_of_elements="5" element_types="0 0 0 0 2" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The array: point data becomes vertex data of the hierarchy, cell data cell data.
+        </Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="AMR"/>
+          <Entry value="1" text="Octree"/>
+        </EnumerationDomain>
+        <Documentation>The cover built: the AMR hierarchy (default) or an octree of bricks.</Documentation>
+      </IntVectorProperty>
+      <ProxyProperty name="ScalarOpacityFunction" label="Scalar Opacity Function"
+        command="SetScalarOpacity">
+        <ProxyGroupDomain name="groups">
+          <Group name="piecewise_functions"/>
+        </ProxyGroupDomain>
+        <Documentation>
+          The opacity transfer function that decides relevance (in Python, e.g.
+          GetOpacityTransferFunction('RTData')); the one of the SAMR Volume rendering.
+        </Documentation>
+      </ProxyProperty>
+      <DoubleVectorProperty name="ScalarOpacityUnitDistance" label="Scalar Opacity Unit Distance"
+        command="SetScalarOpacityUnitDistance" number_of_elements="1" default_values="1">
+        <Documentation>The length the opacities of the function refer to.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="OpacityThreshold" label="Opacity Threshold"
+        command="SetOpacityThreshold" number_of_elements="1" default_values="0.03">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>The opacity a cell must be able to reach to be relevant.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="Labels" command="AddLabel" clean_command="RemoveAllLabels"
+        repeat_command="1" number_of_elements_per_command="1" number_of_elements="0">
+        <Documentation>
+          Labels of a segmented image: when any is set, a cell is relevant when it touches a
+          voxel holding one of them (the opacity function is not used).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="SubsamplingFactor" label="Subsampling Factor"
+        command="SetSubsamplingFactor" number_of_elements="1" default_values="2">
+        <IntRangeDomain name="range" min="2" max="64"/>
+        <Documentation>The pyramid's subsampling factor: the refinement ratio of every level.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="NumberOfLevels" label="Number Of Levels" command="SetNumberOfLevels"
+        number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="0"/>
+        <Documentation>
+          Levels including the original resolution; 0 subsamples while an axis has more than
+          32 cells.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Efficiency" command="SetEfficiency" number_of_elements="1"
+        default_values="0.85" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Berger-Rigoutsos: the fraction of relevant cells at which a block is accepted.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="MinimumExtent" label="Minimum Extent" command="SetMinimumExtent"
+        number_of_elements="1" default_values="8" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>Berger-Rigoutsos: the thinnest cut-off piece, in cells.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="OctreeLeafSize" label="Octree Leaf Size" command="SetOctreeLeafSize"
+        number_of_elements="1" default_values="16" panel_visibility="advanced">
+        <Documentation>Octree: the edge of the smallest bricks in voxels (a power of two).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="OctreeFillRatio" label="Octree Fill Ratio"
+        command="SetOctreeFillRatio" number_of_elements="1" default_values="1"
+        panel_visibility="advanced">
+        <Documentation>Octree: the fraction of a node its bricks must cover to become one brick.</Documentation>
+      </DoubleVectorProperty>
+      <IdTypeVectorProperty name="NumberOfBricks" command="GetNumberOfBricks" information_only="1">
+        <SimpleIdTypeInformationHelper/>
+        <Documentation>Blocks at the original resolution.</Documentation>
+      </IdTypeVectorProperty>
+      <IdTypeVectorProperty name="CoveredCells" command="GetCoveredCells" information_only="1">
+        <SimpleIdTypeInformationHelper/>
+        <Documentation>Cells inside those blocks.</Documentation>
+      </IdTypeVectorProperty>
+      <IdTypeVectorProperty name="RelevantCells" command="GetRelevantCells" information_only="1">
+        <SimpleIdTypeInformationHelper/>
+        <Documentation>The relevant cells of the volume.</Documentation>
+      </IdTypeVectorProperty>
+      <IdTypeVectorProperty name="EnclosedRelevantCells" command="GetEnclosedRelevantCells"
+        information_only="1">
+        <SimpleIdTypeInformationHelper/>
+        <Documentation>The relevant cells inside blocks (all of them for a complete cover).</Documentation>
+      </IdTypeVectorProperty>
+      <Hints>
+        <ShowInMenu category="SAMR"/>
+      </Hints>
+    </SourceProxy>
+
   </ProxyGroup>
 </ServerManagerConfiguration>
