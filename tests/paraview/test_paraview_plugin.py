@@ -37,6 +37,26 @@ ENZO_EMBEDDED = HERE.parent / "data" / "enzo_moving7" / "moving7_0010.hierarchy"
 CELLS = vtkDataObject.FIELD_ASSOCIATION_CELLS
 
 
+@pytest.fixture(scope="module", autouse=True)
+def hold_display():
+    """Holds a connection to the X display while the tests run: an X server (xvfb-run's
+    Xvfb) resets when its last client disconnects, and a ParaView program that connects
+    during that reset fails ("bad X server connection"); with one client always there, it
+    never resets."""
+    import ctypes
+    import ctypes.util
+
+    display = None
+    if os.environ.get("DISPLAY") and ctypes.util.find_library("X11"):
+        x11 = ctypes.CDLL(ctypes.util.find_library("X11"))
+        x11.XOpenDisplay.restype = ctypes.c_void_p
+        x11.XCloseDisplay.argtypes = [ctypes.c_void_p]
+        display = x11.XOpenDisplay(None)
+    yield
+    if display:
+        x11.XCloseDisplay(display)
+
+
 def paraview_env():
     """The environment ParaView's programs run in: python3-paraview's unpacked modules, nothing
     of python3-vtk9 or of this process's Python settings."""
