@@ -13,7 +13,6 @@
 #include "vtkPolyDataMapper.h"
 #include "vtkRenderer.h"
 #include "vtkSAMRVolumeMapper.h"
-#include "vtkVolumeProperty.h"
 
 vtkStandardNewMacro(vtkSAMRVolumeRepresentation);
 
