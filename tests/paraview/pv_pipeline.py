@@ -103,7 +103,8 @@ for job in spec["jobs"]:
 
 # A volume rendering of the reader's output in the SAMR Volume representation, offscreen:
 # {"array", "size", "camera": {"position", "focal_point", "view_up", "view_angle"},
-#  "rgb_points" (value r g b ...), "opacity_points" (value alpha ...), "unit_distance", "png"}.
+#  "rgb_points" (value r g b ...), "opacity_points" (value alpha ...), "unit_distance",
+#  "use_gpu" (optional), "png"}.
 if "render" in spec:
     job = spec["render"]
     view = simple.CreateRenderView()
@@ -123,6 +124,7 @@ if "render" in spec:
     opacity.Points = [v for x, a in zip(job["opacity_points"][0::2], job["opacity_points"][1::2])
                       for v in (x, a, 0.5, 0.0)]
     shown.ScalarOpacityUnitDistance = job["unit_distance"]
+    shown.UseGPU = int(job.get("use_gpu", False))
     simple.Render(view)  # the first render resets the camera: set it after
     cam = job["camera"]
     view.CameraPosition = cam["position"]
@@ -132,6 +134,8 @@ if "render" in spec:
     view.CameraParallelProjection = 0
     simple.Render(view)
     simple.SaveScreenshot(job["png"], view, ImageResolution=job["size"], TransparentBackground=0)
-    result["render"] = {"representations": list(shown.Representation.Available)}
+    shown.UpdatePropertyInformation()
+    result["render"] = {"representations": list(shown.Representation.Available),
+                        "on_gpu": shown.GetPropertyValue("LastFrameOnGPU")}
 
 json.dump(result, open(sys.argv[2], "w"), indent=1)

@@ -338,12 +338,15 @@ def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
     assert edge_report(theirs, domain_bounds(merged)) == (0, 0, 0)
 
 
-@pytest.mark.parametrize("session", SESSIONS)
-def test_samr_volume_representation_renders_what_render_image_renders(session, datasets, tmp_path):
+@pytest.mark.parametrize("session,use_gpu", [("builtin", False), ("pvserver", False), ("builtin", True)],
+                         ids=["builtin", "pvserver", "builtin-gpu"])
+def test_samr_volume_representation_renders_what_render_image_renders(session, use_gpu, datasets,
+                                                                      tmp_path):
     """ParaView's AMR representation offers "SAMR Volume"; pvbatch (or a pvserver for
     pvpython) renders the AMReX plotfile in it offscreen (ParaView's colour and opacity transfer functions, unit distance, camera)
     and the image is the VTK module's vtkSAMRVolumeMapper.RenderImage of the same volume and
-    camera, composited over the same black background: PSNR ≥ 40 dB, and not a blank image."""
+    camera, composited over the same black background: PSNR ≥ 40 dB, and not a blank image.
+    With Use GPU, both through the wgpu raycaster (lavapipe where there is no GPU)."""
     import math
 
     from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
@@ -363,9 +366,11 @@ def test_samr_volume_representation_renders_what_render_image_renders(session, d
     result = SESSIONS[session]({"file": amrex.require(), "reader": "amrex", "jobs": [],
                       "render": {"array": "phi", "size": size, "camera": camera,
                                  "rgb_points": rgb_points, "opacity_points": opacity_points,
-                                 "unit_distance": unit_distance, "png": str(png)}},
+                                 "unit_distance": unit_distance, "use_gpu": use_gpu,
+                                 "png": str(png)}},
                                tmp_path)
     assert "SAMR Volume" in result["render"]["representations"]
+    assert result["render"]["on_gpu"] == use_gpu
 
     ctf = vtkColorTransferFunction()
     for k in range(0, len(rgb_points), 4):
@@ -380,6 +385,7 @@ def test_samr_volume_representation_renders_what_render_image_renders(session, d
     mapper = samrvis.vtkSAMRVolumeMapper()
     mapper.SetInputConnection(reader.GetOutputPort())
     mapper.SelectScalarArray("phi")
+    mapper.SetUseGPU(use_gpu)
     vol = vtkVolume()
     vol.SetMapper(mapper)
     vol.SetProperty(prop)
@@ -390,6 +396,7 @@ def test_samr_volume_representation_renders_what_render_image_renders(session, d
     cam.SetViewAngle(camera["view_angle"])
     img = vtkImageData()
     assert mapper.RenderImage(cam, vol, size[0], size[1], img) == 1
+    assert mapper.GetLastFrameOnGPU() == use_gpu
     ours = img.GetPointData().GetScalars()
 
     r = vtkPNGReader()

@@ -94,6 +94,10 @@
         <BooleanDomain name="bool"/>
         <Documentation>Raycast on the GPU (wgpu; fixed steps).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="LastFrameOnGPU" command="GetLastFrameOnGPU" information_only="1">
+        <SimpleIntInformationHelper/>
+        <Documentation>Whether the last frame was raycast on the GPU.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="Position" command="SetPosition" number_of_elements="3"
         default_values="0 0 0">
         <DoubleRangeDomain name="range"/>
@@ -133,6 +137,7 @@
             <Property name="LODPixelThreshold"/>
             <Property name="MaxLevel"/>
             <Property name="UseGPU"/>
+            <Property name="LastFrameOnGPU"/>
             <Hints>
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                 property="Representation" value="SAMR Volume"/>

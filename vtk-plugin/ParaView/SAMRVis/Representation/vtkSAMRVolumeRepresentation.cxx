@@ -150,6 +150,11 @@ void vtkSAMRVolumeRepresentation::SetUseGPU(bool gpu)
   this->Mapper->SetUseGPU(gpu);
 }
 
+bool vtkSAMRVolumeRepresentation::GetLastFrameOnGPU()
+{
+  return this->Mapper->GetLastFrameOnGPU();
+}
+
 //------------------------------------------------------------------------------
 void vtkSAMRVolumeRepresentation::PrintSelf(ostream& os, vtkIndent indent)
 {

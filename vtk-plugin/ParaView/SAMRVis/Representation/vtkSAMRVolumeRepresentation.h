@@ -48,6 +48,11 @@ public:
   ///@}
 
   /**
+   * Whether the mapper's last frame was raycast on the GPU.
+   */
+  bool GetLastFrameOnGPU();
+
+  /**
    * The mapper (for tests and scripts).
    */
   vtkSAMRVolumeMapper* GetMapper();
