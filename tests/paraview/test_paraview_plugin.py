@@ -1,12 +1,14 @@
-"""The ParaView 5.11 plugin SAMRVis without a GUI: pvbatch loads the plugin and builds
-reader → SAMR filter pipelines through ParaView's proxies (pv_pipeline.py); this driver, with
-Debian's /usr/bin/python3 and the VTK 9.1 module, runs the same filters on the same input and
-checks what pvbatch wrote: the same triangle and polygon counts, SAMR Contour watertight (no
-open edge away from the domain boundary), the property defaults and domains a ParaView user
-sees.
+"""The ParaView 5.11 plugin SAMRVis without a GUI: pvbatch (builtin session) or pvpython
+connected to a pvserver loads the plugin, builds reader → SAMR filter pipelines through
+ParaView's proxies and renders the SAMR Volume representation (pv_pipeline.py); this driver,
+with Debian's /usr/bin/python3 and the VTK 9.1 module, runs the same filters and mapper on the
+same input and checks what ParaView wrote: the same triangle and polygon counts, SAMR Contour
+watertight (no open edge away from the domain boundary), the property defaults and domains a
+ParaView user sees, the same image (PSNR ≥ 40 dB).
 
-pvbatch runs with python3-paraview's modules unpacked in the build (SAMRVIS_PARAVIEW_PYTHON)
-and nothing of python3-vtk9 on its path: the two VTKs in one process crash.
+ParaView's programs run with python3-paraview's modules unpacked in the build
+(SAMRVIS_PARAVIEW_PYTHON) and nothing of python3-vtk9 before them: the two VTKs in one
+process crash. Rendering needs an X display (ctest runs under xvfb-run).
 
 Run by ctest (see tests/CMakeLists.txt) when the plugin is built.
 """
@@ -343,9 +345,10 @@ def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
 def test_samr_volume_representation_renders_what_render_image_renders(session, use_gpu, datasets,
                                                                       tmp_path):
     """ParaView's AMR representation offers "SAMR Volume"; pvbatch (or a pvserver for
-    pvpython) renders the AMReX plotfile in it offscreen (ParaView's colour and opacity transfer functions, unit distance, camera)
-    and the image is the VTK module's vtkSAMRVolumeMapper.RenderImage of the same volume and
-    camera, composited over the same black background: PSNR ≥ 40 dB, and not a blank image.
+    pvpython) renders the AMReX plotfile in it offscreen (ParaView's colour and opacity
+    transfer functions, unit distance, camera) and the image is the VTK module's
+    vtkSAMRVolumeMapper.RenderImage of the same volume and camera, composited over the same
+    black background: PSNR ≥ 40 dB, and not a blank image.
     With Use GPU, both through the wgpu raycaster (lavapipe where there is no GPU)."""
     import math
 
