@@ -5,5 +5,7 @@ cmake_minimum_required(VERSION 3.16)
 project(samrvis_paraview_probe LANGUAGES C CXX)
 include("${CMAKE_CURRENT_SOURCE_DIR}/../samrvisParaView.cmake")
 samrvis_paraview_predefine_targets()
-find_package(ParaView 5.11 REQUIRED COMPONENTS RemotingCore RemotingServerManager VTKExtensionsCore)
+# The components the plugin needs (RemotingViews for its SAMR Volume representation).
+find_package(ParaView 5.11 REQUIRED
+  COMPONENTS RemotingCore RemotingServerManager VTKExtensionsCore RemotingViews)
 message(STATUS "ParaView ${ParaView_VERSION} in ${ParaView_DIR}")
