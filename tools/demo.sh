@@ -3,7 +3,8 @@
 # writes to out/: the kd block decomposition, a slice through the collapsing core, a height
 # field over it and a crack-free isosurface, each as .vtp plus a .png picture with a colour
 # legend, and a volume rendering (.png): the density, smooth (trilinear through the C0 vertex
-# resampling) on a log colour scale (it spans 7 decades).
+# resampling) on a log colour scale (it spans 7 decades). Then a generated sparse volume (a
+# 192³ vessel tree, .vti) as a sparse AMR hierarchy (.vthb) and rendered through it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
@@ -19,4 +20,8 @@ run height "$data" --array Temperature --axis 2 --position 0.75 --scale 2e-5 \
 run contour "$data" --array Density --iso 1e-24 --smooth -o out/contour.vtp --png out/contour.png
 run render "$data" --array Density --log --smooth --zoom 1.5 --unit-distance 0.03 \
   --background 0.05 0.05 0.08 -o out/render.png
+PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 -m samrvis.volumes out/vessels.vti 192
+run sparse out/vessels.vti -o out/vessels_sparse.vthb
+run render out/vessels.vti --background 0.05 0.05 0.08 --zoom 1.2 --unit-distance 0.005 \
+  --elevation 10 -o out/vessels.png
 ls -l out

@@ -48,3 +48,21 @@ def image_of(values, point_data=True, name="density", spacing=None):
     a.SetName(name)
     (img.GetPointData() if point_data else img.GetCellData()).SetScalars(a)
     return img
+
+
+def write_vessel_tree(path, n=192, segments=120, seed=3):
+    """Writes `vessel_tree(n, segments, seed)` as a .vti (point data 'density')."""
+    from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
+
+    w = vtkXMLImageDataWriter()
+    w.SetFileName(str(path))
+    w.SetInputData(image_of(vessel_tree(n, segments, seed, radius=n / 60)))
+    if not w.Write() or w.GetErrorCode() != 0:
+        raise OSError(f"{path}: could not write the volume")
+
+
+if __name__ == "__main__":
+    import sys
+
+    # python3 -m samrvis.volumes OUT.vti [N]: a vessel tree of N³ voxels (default 192).
+    write_vessel_tree(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 192)
