@@ -1,6 +1,7 @@
 #include "vtkSAMROutputBuilder.h"
 
 #include "vtkAMRBox.h"
+#include "vtkAMRInformation.h"
 #include "vtkAMRUtilities.h"
 #include "vtkAbstractArray.h"
 #include "vtkCellArray.h"
@@ -193,7 +194,20 @@ void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR
 
   if (structure)
   {
-    output->ShallowCopy(structure);
+    // The structure's meta data (boxes, spacings, blanking), not its blocks: VTK 9.1's
+    // SetDataSet over existing blocks appends a duplicate and bubbles it into place, O(n)
+    // per block, which made 10⁵ patches take minutes; blocks set in order into an empty
+    // container cost O(1) each.
+    const unsigned int numLevels = structure->GetNumberOfLevels();
+    std::vector<int> blocks(numLevels);
+    for (unsigned int l = 0; l < numLevels; ++l)
+    {
+      blocks[l] = static_cast<int>(structure->GetNumberOfDataSets(l));
+    }
+    output->Initialize(static_cast<int>(numLevels), blocks.data());
+    vtkNew<vtkAMRInformation> info;
+    info->DeepCopy(structure->GetAMRInfo());
+    output->SetAMRInfo(info);
   }
   else
   {
