@@ -4,6 +4,7 @@
 #include "vtkSAMROutputBuilder.h" // includes the cxx bridge header
 #include "vtkSAMRProgress.h"
 
+#include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
 #include "vtkFloatArray.h"
@@ -14,7 +15,6 @@
 #include "vtkOverlappingAMR.h"
 #include "vtkPiecewiseFunction.h"
 #include "vtkPointData.h"
-#include "vtkCellData.h"
 
 #include <algorithm>
 #include <optional>
@@ -177,21 +177,25 @@ int vtkSAMRSparseVolume::RequestData(vtkInformation* vtkNotUsed(request),
         const std::size_t n = static_cast<std::size_t>(array->GetNumberOfTuples());
         if (auto* f = vtkFloatArray::FastDownCast(array))
         {
-          in.Volume = samrcxx::new_sparse_volume_f32(d, rust::Slice<const float>(f->GetPointer(0), n));
+          in.Volume =
+            samrcxx::new_sparse_volume_f32(d, rust::Slice<const float>(f->GetPointer(0), n));
         }
         else if (auto* g = vtkDoubleArray::FastDownCast(array))
         {
-          in.Volume = samrcxx::new_sparse_volume_f64(d, rust::Slice<const double>(g->GetPointer(0), n));
+          in.Volume =
+            samrcxx::new_sparse_volume_f64(d, rust::Slice<const double>(g->GetPointer(0), n));
         }
         else
         {
-          // Integer voxels (8- and 16-bit microscopy) are exact in float.
+          // Other types as float: exact for 8- and 16-bit voxels (microscopy, labels); wider
+          // integers beyond 2^24 are rounded.
           std::vector<float> values(n);
           for (std::size_t i = 0; i < n; ++i)
           {
             values[i] = static_cast<float>(array->GetComponent(static_cast<vtkIdType>(i), 0));
           }
-          in.Volume = samrcxx::new_sparse_volume_f32(d, rust::Slice<const float>(values.data(), n));
+          in.Volume =
+            samrcxx::new_sparse_volume_f32(d, rust::Slice<const float>(values.data(), n));
         }
         in.Array = array;
         in.ArrayTime = array->GetMTime();
