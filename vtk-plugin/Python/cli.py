@@ -807,7 +807,10 @@ def key_frame_series(paths, times=None):
         else:
             series.AddFileName(path)
     errors = ErrorCatcher().watch(series)
-    series.UpdateInformation()
+    # The readers open every key frame here (levels, boxes, times): a crash or a hang of
+    # theirs is named as such.
+    with guard.phase("read", ", ".join(paths)):
+        series.UpdateInformation()
     if errors.messages:
         raise CliError(errors.messages[-1].splitlines()[-1])
     info = series.GetOutputInformation(0)
