@@ -303,6 +303,7 @@ bool vtkSAMRVolumeMapper::Internals::Frame(vtkSAMRVolumeMapper* self, vtkCamera*
     r.tolerance = self->GetTolerance();
     r.pre_classification = self->GetPreClassification();
     r.gpu = self->GetUseGPU();
+    r.empty_space_skipping = self->GetEmptySpaceSkipping();
     r.stop_points = std::move(stops);
     // The property's interpolation type decides how cell data is sampled: nearest (VTK's
     // default) per cell, linear through the C0 vertex resampling, kept across frames.
@@ -380,4 +381,5 @@ void vtkSAMRVolumeMapper::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "EarlyTerminationThreshold: " << this->EarlyTerminationThreshold << "\n";
   os << indent << "PreClassification: " << (this->PreClassification ? "On" : "Off") << "\n";
   os << indent << "UseGPU: " << (this->UseGPU ? "On" : "Off") << "\n";
+  os << indent << "EmptySpaceSkipping: " << (this->EmptySpaceSkipping ? "On" : "Off") << "\n";
 }

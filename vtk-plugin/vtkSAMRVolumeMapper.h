@@ -103,6 +103,19 @@ public:
   vtkGetMacro(LastFrameOnGPU, bool);
   ///@}
 
+  ///@{
+  /**
+   * Empty-space skipping (default on): per macro-cell of 8³ cells of every patch the value
+   * range is computed once per array, and the samples of macro-cells whose range the transfer
+   * function maps to zero opacity are left out, on the CPU and on the GPU. Only samples that
+   * would add nothing are left out and the others keep their positions, so the image is the
+   * same; off evaluates every step (for comparison, e.g. with GetLastEvaluations()).
+   */
+  vtkSetMacro(EmptySpaceSkipping, bool);
+  vtkGetMacro(EmptySpaceSkipping, bool);
+  vtkBooleanMacro(EmptySpaceSkipping, bool);
+  ///@}
+
   /**
    * Renders the volume as `camera` sees it into `output` (width × height, 4-component
    * unsigned char RGBA, straight alpha over a transparent background) without a window.
@@ -152,6 +165,7 @@ protected:
   double EarlyTerminationThreshold = 0.99;
   bool PreClassification = false;
   bool UseGPU = false;
+  bool EmptySpaceSkipping = true;
   bool LastFrameOnGPU = false;
   vtkTypeUInt64 LastEvaluations = 0;
   vtkTypeUInt64 LastHierarchyBytes = 0;

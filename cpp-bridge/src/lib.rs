@@ -92,6 +92,9 @@ mod ffi {
         /// Render on the GPU (wgpu) where it can: fixed steps (stop points are honoured there
         /// too); with adaptive integration, and where no adapter is found, on the CPU.
         gpu: bool,
+        /// Leave out the samples of macro-cells the transfer function makes fully
+        /// transparent (same image; off evaluates every step).
+        empty_space_skipping: bool,
     }
 
     /// A volume-rendered frame: straight-alpha RGBA, 8 bits per channel, rows top to bottom.
@@ -665,6 +668,7 @@ impl SamrHierarchy {
                 },
                 early_termination: r.early_termination,
                 background: r.background,
+                empty_space_skipping: r.empty_space_skipping,
                 ..Default::default()
             };
             let stops = if r.stop_points.is_empty() {

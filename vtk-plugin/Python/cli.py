@@ -493,6 +493,7 @@ def render_picture(source, args, output, value_range=None, progress=False):
     mapper.SetAdaptive(args.adaptive)
     mapper.SetTolerance(args.tolerance)
     mapper.SetUseGPU(args.gpu)
+    mapper.SetEmptySpaceSkipping(not args.no_skip)
     # The colour range of the array the mapper renders (named, or the mapper's default).
     array = mapper.GetArrayToRender()
     lo, hi = args.range or value_range or _array_range(amr, array)
@@ -1056,6 +1057,9 @@ def add_render_options(p):
     p.add_argument("--gpu", action="store_true",
                    help="render on the GPU (wgpu; fixed steps only, else the CPU renders)")
     p.add_argument("--adaptive", action="store_true", help="adaptive trapezoid/Simpson integration")
+    p.add_argument("--no-skip", action="store_true",
+                   help="evaluate every step, also in macro-cells the transfer function makes "
+                        "fully transparent (same picture; for comparison)")
     p.add_argument("--tolerance", type=float, default=3e-3, help="adaptive integration tolerance")
     p.add_argument("--lod-pixels", type=float, default=0.0, help="LOD threshold in pixels (0: off)")
     p.add_argument("--max-level", type=int, default=-1, help="deepest level (default: all)")

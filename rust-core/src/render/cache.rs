@@ -8,6 +8,7 @@ use super::gpu;
 #[cfg(feature = "gpu")]
 use super::params::Integration;
 use super::params::{Image, RenderParams, RenderRequest};
+use super::ranges::RangeCache;
 use super::sample::VertexCache;
 use super::tables::Tables;
 use super::transfer::TransferFunction;
@@ -27,6 +28,8 @@ use crate::Error;
 #[derive(Default)]
 pub struct RenderCache {
     vertices: VertexCache,
+    /// Value ranges per patch macro-cell (empty-space skipping), per field and depth.
+    ranges: RangeCache,
     /// The last frame's transfer-function tables, reused while the transfer function and
     /// the level steps stay the same (building them classifies ~10⁴–10⁵ values exactly).
     tables: Option<Tables>,
@@ -41,9 +44,10 @@ impl RenderCache {
         RenderCache::default()
     }
 
-    /// Bytes of the vertex tables held (the GPU's device buffers not counted).
+    /// Bytes of the vertex tables and value ranges held (the GPU's device buffers not
+    /// counted).
     pub fn heap_bytes(&self) -> usize {
-        self.vertices.heap_bytes()
+        self.vertices.heap_bytes() + self.ranges.heap_bytes()
     }
 
     /// [`render`](super::render) through this cache.
@@ -98,6 +102,13 @@ impl RenderCache {
         req: &RenderRequest,
         progress: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Image, Error> {
-        render_frame(kd, &mut self.vertices, &mut self.tables, req, progress)
+        render_frame(
+            kd,
+            &mut self.vertices,
+            &mut self.ranges,
+            &mut self.tables,
+            req,
+            progress,
+        )
     }
 }

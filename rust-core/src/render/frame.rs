@@ -9,7 +9,9 @@ use super::camera::Camera;
 use super::checks::{level_steps, validate};
 use super::params::{Image, RenderParams, RenderRequest, RenderStats};
 use super::pixel::{Ctx, Scratch};
+use super::ranges::RangeCache;
 use super::sample::{Classifier, VertexCache};
+use super::skip::FrameSkip;
 use super::tables::Tables;
 use super::transfer::TransferFunction;
 use super::traverse;
@@ -70,6 +72,7 @@ pub fn render_with_stops(
 pub(super) fn render_frame(
     kd: &KdTree,
     cache: &mut VertexCache,
+    ranges: &mut RangeCache,
     tables: &mut Option<Tables>,
     req: &RenderRequest,
     progress: &mut dyn FnMut(f64) -> bool,
@@ -104,10 +107,10 @@ pub(super) fn render_frame(
     }
     let cut = traverse::lod_cut(kd, &frame, max_level, params.lod_pixels);
     let tree = traverse::WalkTree::new(kd, &cut);
+    let needed = traverse::rendered_patches(kd, &cut, max_level);
     let vertices = match fld.centering {
         Centering::Cell => None,
         Centering::Vertex => {
-            let needed = traverse::rendered_patches(kd, &cut, max_level);
             cache.fill(kd, field, &needed)?;
             Some(cache.table(fld, max_level, &needed))
         }
@@ -117,7 +120,20 @@ pub(super) fn render_frame(
         *tables = None;
     }
     let tables = tables.get_or_insert_with(|| Tables::new(tf, steps));
-    let cls = Classifier::new(h, fld, tables, params.classification, vertices);
+    // Empty-space skipping: the value ranges once per array (and depth), the empty
+    // macro-cells per frame from the transfer function's prefix table (no pass over the data).
+    let skip = params.empty_space_skipping.then(|| {
+        ranges.fill(h, fld, &needed, vertices.as_ref());
+        FrameSkip::new(ranges, fld, &needed, tables.opacity(), max_level)
+    });
+    let cls = Classifier::new(
+        h,
+        fld,
+        tables,
+        params.classification,
+        vertices,
+        skip.as_ref(),
+    );
     let bg = params.background;
     let ctx = Ctx {
         kd,

@@ -125,14 +125,27 @@ pub(crate) fn fixed(
     let n = q as u64;
     let n = (n + u64::from((n as f64) < q)).max(1);
     let full = n - 1;
+    // Empty-space skipping: a segment no sample of which can be visible composites nothing.
+    if probe.all_empty() {
+        return;
+    }
     let mid = t0 + 0.5 * step;
     // A local copy keeps I and T in registers through the loop (the reference would be
     // stored and reloaded every step, lengthening the loop-carried T chain).
     let mut r = *ray;
     let mut k = 0;
+    let mut evaluated = 0;
     while k < full {
-        let (e, tr) = probe.step(table, probe.at(mid + k as f64 * step));
+        let t = mid + k as f64 * step;
+        if let Some(te) = probe.empty_until(t) {
+            // This step and the following ones before te lie in an empty macro-cell: they
+            // would composite b = 0, T = 1. Step positions stay t0 + (k + ½)·Δ_l.
+            k = next_step(k, (te - mid) / step, full);
+            continue;
+        }
+        let (e, tr) = probe.step(table, probe.at(t));
         k += 1;
+        evaluated += 1;
         r.composite(e, tr);
         if r.done() {
             break;
@@ -140,18 +153,37 @@ pub(crate) fn fixed(
     }
     if k == full && !r.done() {
         let a = t0 + full as f64 * step;
-        let x = probe.at(0.5 * (a + t1));
-        let (e, tr) = if uncorrected {
-            probe.step(table, x)
-        } else {
-            probe.coef(x).homogeneous(t1 - a)
-        };
-        k += 1;
-        r.composite(e, tr);
+        let tm = 0.5 * (a + t1);
+        if probe.empty_until(tm).is_none() {
+            let x = probe.at(tm);
+            let (e, tr) = if uncorrected {
+                probe.step(table, x)
+            } else {
+                probe.coef(x).homogeneous(t1 - a)
+            };
+            evaluated += 1;
+            r.composite(e, tr);
+        }
     }
-    n_out.evaluations += k;
-    n_out.intervals += k;
+    n_out.evaluations += evaluated;
+    n_out.intervals += evaluated;
     *ray = r;
+}
+
+/// The step to go on with after skipping step `k`: the first index ≥ `q` (the steps before
+/// it lie before the empty stretch's end), at least k + 1, at most `full`.
+#[inline]
+fn next_step(k: u64, q: f64, full: u64) -> u64 {
+    let j = if q >= full as f64 {
+        full
+    } else if q > 0.0 {
+        // ⌈q⌉ by truncation, as above.
+        let j = q as u64;
+        j + u64::from((j as f64) < q)
+    } else {
+        0
+    };
+    j.max(k + 1).min(full)
 }
 
 /// Cell data in adaptive mode: nearest-neighbour sampling (5.5.1) makes the classified
@@ -321,6 +353,9 @@ pub(crate) struct AdaptiveRay<'a> {
     open: Option<Open>,
     /// Simpson transparency of the initial intervals so far (for early ray termination).
     t_est: f64,
+    /// Initial intervals left out by empty-space skipping (they still count for the bound on
+    /// the intervals the refinement may make, so that bound is what it was without).
+    skipped: usize,
 }
 
 impl<'a> AdaptiveRay<'a> {
@@ -329,6 +364,7 @@ impl<'a> AdaptiveRay<'a> {
         self.cur.clear();
         self.open = None;
         self.t_est = 1.0;
+        self.skipped = 0;
     }
 
     /// Transparency of the intervals gathered so far: the walk stops once it is below the
@@ -438,11 +474,36 @@ impl<'a> AdaptiveRay<'a> {
             });
         }
         // Full intervals that end inside this segment; the rest stays open.
+        let cur = self.segs.len() as u32 - 1;
+        // The end of the empty macro-cell the last skipped interval lay in.
+        let mut empty_to = f64::NEG_INFINITY;
         while let Some(op) = self.open {
             let sr = op.sl + op.len;
             // A remainder below 1/1000 of an interval is not worth an interval of its own.
             if sr > t1 - 1e-3 * op.len {
                 break;
+            }
+            // Empty-space skipping: an interval of this segment inside one empty macro-cell
+            // has three transparent samples, and so has every bisection of it: its rules give
+            // b = 0, T = 1 and a local error of 0, so it adds nothing to S(G) and is never
+            // refined. It is left out; the grid goes on from its back end as before.
+            if op.seg == cur {
+                let probe = &self.segs[cur as usize].probe;
+                if sr >= empty_to {
+                    empty_to = probe.empty_until(op.sl).unwrap_or(f64::NEG_INFINITY);
+                }
+                if sr < empty_to {
+                    self.skipped += 1;
+                    // The back end's sample is transparent: η = 0, κ = 0 exactly.
+                    self.open = Some(Open {
+                        sl: sr,
+                        fl: Coef::default(),
+                        len: step * p.initial_step,
+                        step,
+                        seg: cur,
+                    });
+                    continue;
+                }
             }
             let fr = self.push_initial(&op, sr, n_out);
             // Intervals that start here take this level's length.
@@ -478,7 +539,7 @@ impl<'a> AdaptiveRay<'a> {
         // Bounds on the work for integrands the estimate never accepts: every pass deepens
         // some interval by one level, so 2·max_refinements + 2 passes let all reach the
         // limit, and at most 64 times the initial intervals are kept.
-        let budget = self.cur.len().saturating_mul(64);
+        let budget = (self.cur.len() + self.skipped).saturating_mul(64);
         let max_passes = 2 * p.max_refinements as usize + 2;
         let mut passes = 0;
         loop {

@@ -36,6 +36,13 @@
 //! * **Level of detail.** [`RenderParams::max_level`] and [`RenderParams::lod_pixels`] cut the
 //!   kd tree once per frame (5.5.4): a refined block is rendered with its own cells when its
 //!   subgrid cells would project below the pixel threshold.
+//! * **Empty-space skipping.** Value ranges per macro-cell of 8³ cells of every patch
+//!   (`ranges`, once per array) and a prefix count over the transfer function's transparent
+//!   value intervals (`skip`, once per transfer function) tell each ray segment which
+//!   stretches classify to zero opacity; their steps are left out without moving the others,
+//!   so the image is bit for bit the one without skipping
+//!   ([`RenderParams::empty_space_skipping`]; the leaping of 4.4 over what the transfer
+//!   function hides, done on the hierarchy's own bricks).
 //! * **Parallel and deterministic.** Tiles of pixels are rendered in parallel with rayon; a
 //!   pixel's value depends only on its ray, never on the tile schedule, so the image is bit
 //!   for bit the same for any number of threads.
@@ -60,7 +67,9 @@ pub mod gpu;
 mod integrate;
 mod params;
 mod pixel;
+mod ranges;
 mod sample;
+mod skip;
 mod tables;
 mod transfer;
 mod traverse;

@@ -101,6 +101,11 @@ pub struct RenderParams {
     pub background: [f64; 4],
     /// Tile edge in pixels for the parallel schedule (≥ 1); does not change the image.
     pub tile: usize,
+    /// Leave out the samples of macro-cells (8³ cells of a patch) whose values the transfer
+    /// function maps to zero opacity (on by default). Only samples that would composite
+    /// nothing are left out and the others keep their positions, so the image is the same;
+    /// off evaluates every step, for comparison.
+    pub empty_space_skipping: bool,
 }
 
 impl Default for RenderParams {
@@ -116,6 +121,7 @@ impl Default for RenderParams {
             accumulation: Accumulation::F64,
             background: [0.0; 4],
             tile: 16,
+            empty_space_skipping: true,
         }
     }
 }

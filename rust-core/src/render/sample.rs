@@ -22,6 +22,7 @@ use std::sync::{Arc, Weak};
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::skip::{FrameSkip, PatchSkip};
 use super::tables::{StepTable, Tables};
 use super::transfer::Coef;
 use crate::decompose::Block;
@@ -40,6 +41,8 @@ pub(crate) struct Classifier<'a> {
     tables: &'a Tables,
     class: Classification,
     vertices: Option<VertexTable<'a>>,
+    /// The frame's empty macro-cells (`None`: no empty-space skipping).
+    skip: Option<&'a FrameSkip>,
     origin: DVec3,
     inv_spacing: Vec<DVec3>,
 }
@@ -239,6 +242,10 @@ pub(crate) struct Probe<'a> {
     offset: i64,
     data: Data<'a>,
     tables: &'a Tables,
+    /// The patch's empty macro-cells, if it has any and skipping is on, and the block's lower
+    /// cell relative to the patch's (the macro-cells are the patch lattice's).
+    skip: Option<&'a PatchSkip>,
+    rel: [i64; 3],
 }
 
 impl<'a> Probe<'a> {
@@ -265,6 +272,41 @@ impl<'a> Probe<'a> {
     #[inline(always)]
     fn index(&self, c: [i64; 3]) -> usize {
         (self.offset + c[0] + self.stride[0] * c[1] + self.stride[1] * c[2]) as usize
+    }
+
+    /// Empty-space skipping: `Some(te)` when the sample at ray parameter `t` lies in a
+    /// macro-cell that no sample can make visible (so it composites b = 0, T = 1), with `te`
+    /// the ray parameter before which every sample stays in that macro-cell
+    /// ([`PatchSkip::exit`]); `None` where it may be visible or there is no skipping.
+    #[inline(always)]
+    pub fn empty_until(&self, t: f64) -> Option<f64> {
+        let s = self.skip?;
+        let c = self.cell(self.at(t));
+        let r = self.rel;
+        let pc = [c[0] + r[0], c[1] + r[1], c[2] + r[2]];
+        if !s.cell_empty(pc) {
+            return None;
+        }
+        let x0 = [
+            self.x0.x + r[0] as f64,
+            self.x0.y + r[1] as f64,
+            self.x0.z + r[2] as f64,
+        ];
+        Some(s.exit(pc, x0, self.dx.to_array()))
+    }
+
+    /// Whether no sample of the block can be visible (its whole patch is empty).
+    #[inline]
+    pub fn all_empty(&self) -> bool {
+        self.skip.is_some_and(|s| s.all_empty)
+    }
+
+    /// Whether cell offset `c` of the block lies in an empty macro-cell.
+    #[inline(always)]
+    fn cell_skipped(&self, c: [i64; 3]) -> bool {
+        let r = self.rel;
+        self.skip
+            .is_some_and(|s| s.cell_empty([c[0] + r[0], c[1] + r[1], c[2] + r[2]]))
     }
 
     /// The 8 corner values of the vertex cell at `x` (corner bit a = upper side on axis a)
@@ -326,7 +368,8 @@ impl<'a> Probe<'a> {
 
     /// Cell data: calls `f(ℓ, coef)` for the chord of length ℓ (ray parameter units) and
     /// the coefficients of every cell the ray crosses in [t0, t1], front to back, until `f`
-    /// returns false: a 3-D DDA (the cell boundaries are the integer planes of the block's
+    /// returns false (cells of empty macro-cells, whose chords composite nothing, are left
+    /// out): a 3-D DDA (the cell boundaries are the integer planes of the block's
     /// lattice, x(t) = x0 + t·dx). Chords of zero length (a ray through an edge or corner)
     /// are skipped. Each boundary crossing is recomputed from the cell index, so rounding
     /// does not accumulate; a crossing that would leave the block (rounding at its faces)
@@ -366,7 +409,8 @@ impl<'a> Probe<'a> {
             };
             let te = next[a].min(t1);
             if te > t {
-                if !f(te - t, self.tables.coef(self.value_at_cell(c))) {
+                // An empty macro-cell's cells composite nothing: not evaluated.
+                if !self.cell_skipped(c) && !f(te - t, self.tables.coef(self.value_at_cell(c))) {
                     return;
                 }
                 t = te;
@@ -415,6 +459,7 @@ impl<'a> Classifier<'a> {
         tables: &'a Tables,
         class: Classification,
         vertices: Option<VertexTable<'a>>,
+        skip: Option<&'a FrameSkip>,
     ) -> Self {
         Classifier {
             h,
@@ -422,6 +467,7 @@ impl<'a> Classifier<'a> {
             tables,
             class,
             vertices,
+            skip,
             origin: DVec3::from(h.origin()),
             inv_spacing: h
                 .levels()
@@ -465,6 +511,8 @@ impl<'a> Classifier<'a> {
             offset: rel[0] + stride[0] * rel[1] + stride[1] * rel[2],
             data,
             tables: self.tables,
+            skip: self.skip.and_then(|s| s.get(b.block.patch, b.depth)),
+            rel,
         }
     }
 }

@@ -5,6 +5,7 @@
 
 use rayon::prelude::*;
 
+use super::skip::OpacityPrefix;
 use super::transfer::{Coef, TransferFunction};
 
 /// Nodes the transfer function is resampled to for [`Tables`] (about; a multiple of the
@@ -65,6 +66,8 @@ pub(crate) struct Tables {
     sub_exact: Vec<bool>,
     /// Per level, the full-step table (nodes as in `coef`).
     steps: Vec<StepTable>,
+    /// Which intervals between even nodes classify to zero opacity (empty-space skipping).
+    opacity: OpacityPrefix,
 }
 
 /// Where one refined interval's nodes and flags are.
@@ -175,7 +178,7 @@ impl Tables {
             })
             .collect();
         let mut count = 0;
-        let interval = errors
+        let interval: Vec<u32> = errors
             .iter()
             .map(|&e| {
                 if !scale.is_finite() {
@@ -209,28 +212,41 @@ impl Tables {
                 .flat_map(|rows| rows.chunks(width).map(move |r| r[e]))
                 .collect()
         };
+        let coef = column(0);
+        let step_tables: Vec<StepTable> = steps
+            .iter()
+            .enumerate()
+            .map(|(l, &len)| StepTable {
+                len,
+                entries: column(l + 1),
+            })
+            .collect();
+        let opacity = OpacityPrefix::new(
+            tf.vmin,
+            tf.vmax,
+            &visible_intervals(&coef, &interval, &step_tables, last),
+        );
         Tables {
             tf: tf.clone(),
             vmin: tf.vmin,
             scale,
             last,
             last_f: last as f64,
-            coef: column(0),
+            coef,
             interval,
             refinements,
             sub_exact: refined
                 .iter()
                 .flat_map(|(_, e)| e.iter().copied())
                 .collect(),
-            steps: steps
-                .iter()
-                .enumerate()
-                .map(|(l, &len)| StepTable {
-                    len,
-                    entries: column(l + 1),
-                })
-                .collect(),
+            steps: step_tables,
+            opacity,
         }
+    }
+
+    /// Which value intervals classify to zero opacity, for empty-space skipping.
+    pub fn opacity(&self) -> &OpacityPrefix {
+        &self.opacity
     }
 
     /// Whether these are the tables of `tf` for `steps` (bit for bit).
@@ -315,6 +331,31 @@ impl StepTable {
             Err(false) => ([0.0; 3], 1.0),
         }
     }
+}
+
+/// Per interval between even nodes j and j + 1 (the partition [`Tables::locate`] uses):
+/// whether a value in it can classify to anything but η = 0, κ = 0 and a full step to
+/// anything but b = 0, T = 1. Transparent only where it is read by interpolation between
+/// two nodes that are exactly so (interpolating equal values gives them back exactly); a
+/// refined or exactly classified interval counts as visible (it lies next to opacity near
+/// 1, where the interpolation error is large, never inside a transparent stretch).
+fn visible_intervals(
+    coef: &[[f64; 4]],
+    interval: &[u32],
+    steps: &[StepTable],
+    last: usize,
+) -> Vec<bool> {
+    let clear = |i: usize| {
+        coef.get(i).is_some_and(|c| c.iter().all(|&x| x == 0.0))
+            && steps.iter().all(|s| {
+                s.entries
+                    .get(i)
+                    .is_some_and(|e| e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 && e[3] == 1.0)
+            })
+    };
+    (0..last)
+        .map(|j| !(interval.get(j) == Some(&INTERPOLATED) && clear(j) && clear(j + 1)))
+        .collect()
 }
 
 /// Linear interpolation between nodes `i` and `i + 1` of `t` (`i + 1` clamped to the table).
