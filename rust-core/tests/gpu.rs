@@ -297,3 +297,65 @@ fn gpu_rejects_what_it_does_not_do() {
         .render(&kd, "cell", &zero, &tf, &RenderParams::default())
         .is_err());
 }
+
+/// Empty-space skipping on the GPU: on and off give the same frames (the steps left out are
+/// those of macro-cells the transfer function makes transparent; the others keep their
+/// positions), for cell and vertex data, pre-classification and a coarser LOD cut, with
+/// transfer functions transparent over most of the data's range, in a gap, and everywhere.
+#[test]
+fn gpu_skipping_leaves_frames_the_same() {
+    let mut g = gpu();
+    let cam = Camera::perspective([1.9, 1.4, 1.6], [0.5; 3], [0.0, 0.0, 1.0], 35.0, 48, 48);
+    let mut table = vec![[0.0; 4]; 40];
+    for (i, e) in table.iter_mut().enumerate() {
+        if (22..26).contains(&i) || i >= 33 {
+            *e = [1.0, 0.5 + 0.01 * i as f64, 0.2, 0.6];
+        }
+    }
+    let tfs = [
+        TransferFunction::new(0.6, 2.3, table)
+            .unwrap()
+            .with_unit_distance(0.05)
+            .unwrap(),
+        TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, 0.0]).unwrap(),
+    ];
+    let mut frames = 0;
+    for h in test_set().unwrap().iter().take(3) {
+        let kd = KdTree::build(h).unwrap();
+        for field in ["cell", "vertex"] {
+            for (ti, tf) in tfs.iter().enumerate() {
+                for p in [
+                    RenderParams::default(),
+                    RenderParams {
+                        classification: Classification::Pre,
+                        max_level: 1,
+                        ..Default::default()
+                    },
+                ] {
+                    let on = g.render(&kd, field, &cam, tf, &p).unwrap();
+                    let off = RenderParams {
+                        empty_space_skipping: false,
+                        ..p
+                    };
+                    let off = g.render(&kd, field, &cam, tf, &off).unwrap();
+                    let n = on
+                        .rgba
+                        .iter()
+                        .zip(&off.rgba)
+                        .filter(|(a, b)| a.to_bits() != b.to_bits())
+                        .count();
+                    let (rmse, max) = diff(&on, &off);
+                    assert!(
+                        n == 0,
+                        "{field}, tf {ti}, {p:?}: {n} channels differ (rmse {rmse}, max {max} /255)"
+                    );
+                    if ti == 0 {
+                        assert!(on.rgba.iter().any(|&x| x > 0.01), "{field}: blank");
+                    }
+                    frames += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(frames, 3 * 2 * 2 * 2);
+}

@@ -27,6 +27,12 @@
 //!   (eq. 5.2), front-to-back compositing (eq. 3.12, 3.13) and early ray termination (3.4.3).
 //!   The transfer function is classified exactly per sample (RGBA interpolated, κ from α),
 //!   which the CPU tables approximate to 10⁻⁶.
+//! * **Empty-space skipping.** The value ranges of every upload's 8³ macro-cells are
+//!   computed from the uploaded f32 samples with the upload; per frame (the transfer
+//!   function may change) one flag per macro-cell is uploaded, from a prefix table over the
+//!   transfer function's transparent entry intervals ([`super::skip`]), and a step whose cell
+//!   lies in an empty macro-cell is left out with the following steps before the ray leaves
+//!   it ([`RenderParams::empty_space_skipping`]). The other steps keep their positions.
 //! * **Deterministic.** A pixel depends on its ray only; no atomics, no reductions.
 //!
 //! Differences from the CPU path: f32 arithmetic throughout (the CPU accumulates in f64 by
@@ -50,7 +56,9 @@ use wgpu::util::DeviceExt;
 
 use super::checks::{level_steps, validate};
 use super::pixel::stop_parameter;
+use super::ranges::MacroRanges;
 use super::sample::VertexCache;
+use super::skip::{OpacityPrefix, PatchSkip};
 use super::{traverse, Camera, Image, Integration, RenderParams, RenderStats};
 use super::{Classification, TransferFunction};
 use crate::decompose::KdTree;
@@ -122,6 +130,9 @@ struct Scene {
     /// number of those samples' upload (blocks of one number are joined along a ray).
     blocks: Vec<(crate::decompose::Block, u32, u32)>,
     samples: wgpu::Buffer,
+    /// Per upload (by number), the value ranges of its macro-cells, from the f32 samples the
+    /// shader reads.
+    ranges: Vec<MacroRanges>,
     /// The kd nodes of the cut as the shader walks them ([`traverse::WalkTree`]), and the
     /// root's id (or [`NONE`]).
     nodes: wgpu::Buffer,
@@ -180,6 +191,7 @@ impl GpuRenderer {
                 entry(4, ro),
                 entry(5, wgpu::BufferBindingType::Storage { read_only: false }),
                 entry(6, ro),
+                entry(7, ro),
             ],
         });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -282,6 +294,14 @@ impl GpuRenderer {
             return Err(gpu_err("upload", "no scene"));
         };
 
+        // Empty macro-cells per upload for this frame's transfer function: the flags of the
+        // uploads that have any, and each one's offset (NONE: nothing to skip).
+        let (empty, empty_at) = if p.empty_space_skipping {
+            empty_flags(&scene.ranges, tf)
+        } else {
+            (Vec::new(), vec![NONE; scene.ranges.len()])
+        };
+        let empty = if empty.is_empty() { vec![0u32] } else { empty };
         // Block records (the steps may change from frame to frame).
         let origin = DVec3::from(h.origin());
         let mut recs: Vec<u32> = Vec::with_capacity(scene.blocks.len().max(1) * BLOCK_WORDS);
@@ -299,7 +319,8 @@ impl GpuRenderer {
             recs.extend([f(hi.x), f(hi.y), f(hi.z), *off]);
             recs.extend([f(inv.x), f(inv.y), f(inv.z), b.level as u32]);
             recs.extend([f(org[0]), f(org[1]), f(org[2]), *upload]);
-            recs.extend([last[0], last[1], last[2], 0]);
+            let skip = empty_at.get(*upload as usize).copied().unwrap_or(NONE);
+            recs.extend([last[0], last[1], last[2], skip]);
         }
         if recs.is_empty() {
             recs.resize(BLOCK_WORDS, 0);
@@ -391,6 +412,7 @@ impl GpuRenderer {
         let blocks_buf = init("blocks", bytemuck::cast_slice(&recs), storage);
         let tf_buf = init("transfer function", bytemuck::cast_slice(&tfw), storage);
         let stop_buf = init("stops", bytemuck::cast_slice(&stop_t), storage);
+        let empty_buf = init("empty macro-cells", bytemuck::cast_slice(&empty), storage);
         let out_buf = dev.create_buffer(&wgpu::BufferDescriptor {
             label: Some("image"),
             size: out_bytes,
@@ -420,6 +442,7 @@ impl GpuRenderer {
                 bind(4, &tf_buf),
                 bind(5, &out_buf),
                 bind(6, &stop_buf),
+                bind(7, &empty_buf),
             ],
         });
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -506,6 +529,7 @@ impl GpuRenderer {
         let mut node_block = vec![NONE; tree.len()];
         let mut blocks = Vec::new();
         let mut samples: Vec<f32> = Vec::new();
+        let mut ranges: Vec<MacroRanges> = Vec::new();
         // Per (patch, search depth) the offset and number of its upload: the patch's whole
         // cell or vertex box, shared by its blocks, so that a ray marches consecutive
         // blocks of one patch as one segment, as the CPU path does. Cell data has no
@@ -543,11 +567,18 @@ impl GpuRenderer {
             let at = (samples.len() as u32, uploads.len() as u32);
             uploads.insert(key, at);
             blocks.push((b, at.0, at.1));
+            let start = samples.len();
             match table.as_ref().map(|t| t.values(b.patch, depth)) {
                 Some(v) => samples
                     .extend((0..data.len()).map(|i| v.get(i).copied().unwrap_or(f64::NAN) as f32)),
                 None => samples.extend((0..data.len()).map(|i| data.get(i) as f32)),
             }
+            // The ranges of what the shader reads: the f32 samples just converted.
+            let own = &samples[start..];
+            let cells = h.patch(b.patch).cells.shape();
+            ranges.push(MacroRanges::new(cells, fld.centering, own.len(), |i| {
+                f64::from(own[i])
+            }));
         }
         if deepest + 1 > STACK {
             return Err(Error::InvalidArgument(format!(
@@ -603,11 +634,44 @@ impl GpuRenderer {
             descend: cut.descend.clone(),
             blocks,
             samples: buf,
+            ranges,
             nodes: node_buf,
             root: tree.root().unwrap_or(NONE),
         });
         Ok(())
     }
+}
+
+/// Per upload, one flag per macro-cell (1: no sample in it can be visible under `tf`), for
+/// the uploads with an empty macro-cell, concatenated; and each upload's offset in them
+/// ([`NONE`] where none is empty). Transparency as the shader classifies: an interval
+/// between two table entries is transparent when both entries' opacity is 0 (the shader
+/// interpolates the RGBA entries linearly, and κ = −ln(1 − 0)/u = 0).
+fn empty_flags(ranges: &[MacroRanges], tf: &TransferFunction) -> (Vec<u32>, Vec<u32>) {
+    let t = tf.table();
+    let visible: Vec<bool> = if t.len() < 2 {
+        vec![t.first().is_none_or(|e| e[3] != 0.0)]
+    } else {
+        t.windows(2)
+            .map(|w| w[0][3] != 0.0 || w[1][3] != 0.0)
+            .collect()
+    };
+    let (vmin, vmax) = tf.range();
+    let op = OpacityPrefix::new(vmin, vmax, &visible);
+    let mut flags = Vec::new();
+    let at = ranges
+        .iter()
+        .map(|r| {
+            let s = PatchSkip::new(r, &op);
+            if !s.empty.iter().any(|&e| e) {
+                return NONE;
+            }
+            let off = flags.len() as u32;
+            flags.extend(s.empty.iter().map(|&e| u32::from(e)));
+            off
+        })
+        .collect();
+    (flags, at)
 }
 
 #[cfg(test)]

@@ -57,7 +57,8 @@ struct Block {
     upload: u32,
     // Largest cell offset per axis in the patch (cells − 1).
     last: vec3<u32>,
-    pad2: u32,
+    // First flag of the upload's macro-cells in `empty` (NONE: no macro-cell is empty).
+    skip: u32,
 }
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -72,6 +73,13 @@ struct Block {
 @group(0) @binding(5) var<storage, read_write> out_px: array<vec4<f32>>;
 // Per pixel the ray parameter where opaque geometry stops the ray (flags bit 3; +inf: none).
 @group(0) @binding(6) var<storage, read> stop_t: array<f32>;
+// Per macro-cell of 8³ cells of an upload (x fastest): 1 where no sample can be visible under
+// the frame's transfer function (empty-space skipping, render/skip.rs).
+@group(0) @binding(7) var<storage, read> empty: array<u32>;
+
+const MACRO: u32 = 8u;
+// How far inside a macro-cell's faces skipped samples stay, in cells (skip.rs `INSET`).
+const INSET: f32 = 0.01;
 
 fn is_finite(v: f32) -> bool {
     return (bitcast<u32>(v) & 0x7f800000u) != 0x7f800000u;
@@ -203,6 +211,30 @@ fn mix4(a: vec4<f32>, b: vec4<f32>, f: f32) -> vec4<f32> {
     return a + f * (b - a);
 }
 
+// Empty-space skipping (skip.rs `PatchSkip::exit`): x = 1 when the sample at lattice
+// position p lies in an empty macro-cell (it would composite b = 0, T = 1), and then y is the
+// ray parameter before which the ray x0 + t·dx stays in that macro-cell (faces moved in by
+// INSET; faces on the patch boundary are no exit, positions beyond clamp into the patch).
+fn empty_until(blk: Block, x0: vec3<f32>, dx: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
+    if (blk.skip == NONE) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    let m = cell_of(blk, p) / MACRO;
+    let dims = blk.last / MACRO + vec3<u32>(1u);
+    if (empty[blk.skip + m.x + dims.x * (m.y + dims.y * m.z)] == 0u) {
+        return vec2<f32>(0.0, 0.0);
+    }
+    var te = 3.0e38;
+    for (var a = 0u; a < 3u; a++) {
+        if (dx[a] > 0.0 && m[a] + 1u < dims[a]) {
+            te = min(te, (f32((m[a] + 1u) * MACRO) - INSET - x0[a]) / dx[a]);
+        } else if (dx[a] < 0.0 && m[a] > 0u) {
+            te = min(te, (f32(m[a] * MACRO) + INSET - x0[a]) / dx[a]);
+        }
+    }
+    return vec2<f32>(1.0, te);
+}
+
 // Marches the ray o + t·d over [t0, t1] in block `blk` (fixed steps, the last taking the
 // rest), compositing into acc and tr; true once the ray is opaque enough to stop.
 fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<function, vec3<f32>>,
@@ -220,8 +252,26 @@ fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<func
     }
     let n = max(u32(ceil((t1 - t0) / step)), 1u);
     let full = n - 1u;
-    for (var i = 0u; i < full; i++) {
+    var i = 0u;
+    loop {
+        if (i >= full) {
+            break;
+        }
         let t = t0 + (f32(i) + 0.5) * step;
+        let e = empty_until(blk, x0, dx, x0 + dx * t);
+        if (e.x != 0.0) {
+            // This step and the following ones before e.y composite nothing; the next one is
+            // the first at or after it, t0 + (j + ½)·Δ_l ≥ e.y.
+            let q = (e.y - t0) / step - 0.5;
+            var j = i + 1u;
+            if (q >= f32(full)) {
+                j = full;
+            } else if (q > f32(j)) {
+                j = u32(ceil(q));
+            }
+            i = min(j, full);
+            continue;
+        }
         var st: Step;
         if (pre) {
             st = homogeneous(coef_at(blk, x0 + dx * t), full_len);
@@ -233,10 +283,14 @@ fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<func
         if (1.0 - *tr >= P.stop_alpha) {
             return true;
         }
+        i++;
     }
     // The last step takes the rest r ∈ (0, Δ_l].
     let a = t0 + f32(full) * step;
     let xl = x0 + dx * (0.5 * (a + t1));
+    if (empty_until(blk, x0, dx, xl).x != 0.0) {
+        return 1.0 - *tr >= P.stop_alpha;
+    }
     var st: Step;
     if (uncorrected && !pre) {
         st = full_step(value_at(blk, xl), full_len);
