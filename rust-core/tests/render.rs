@@ -577,6 +577,12 @@ fn adaptive_needs_fewer_evaluations_than_fixed_on_smooth_data() {
     let h = with_field(&gen, &gaussian);
     let k = kd(&h);
     let cam = oblique(48);
+    // The integrators' own evaluations: empty-space skipping (which leaves out more of fixed
+    // stepping's samples than of the adaptive scheme's long initial intervals) off in both.
+    let base = RenderParams {
+        empty_space_skipping: false,
+        ..Default::default()
+    };
     for tf in [ramp_tf(0.0, 1.0), sparse_tf()] {
         let step0 = 0.5 * h.level(0).spacing[0];
         let reference = render(
@@ -586,11 +592,11 @@ fn adaptive_needs_fewer_evaluations_than_fixed_on_smooth_data() {
             &tf,
             &RenderParams {
                 step: Some(step0 / 16.0),
-                ..Default::default()
+                ..base
             },
         )
         .unwrap();
-        let fixed = render(&k, "v", &cam, &tf, &RenderParams::default()).unwrap();
+        let fixed = render(&k, "v", &cam, &tf, &base).unwrap();
         let adaptive = render(
             &k,
             "v",
@@ -598,7 +604,7 @@ fn adaptive_needs_fewer_evaluations_than_fixed_on_smooth_data() {
             &tf,
             &RenderParams {
                 integration: Integration::Adaptive(AdaptiveParams::default()),
-                ..Default::default()
+                ..base
             },
         )
         .unwrap();

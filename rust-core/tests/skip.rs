@@ -268,6 +268,29 @@ fn cached_ranges_follow_transfer_function_changes() {
         gappy_tf(),
         TransferFunction::new(0.5, 2.5, vec![[0.0; 4], [1.0, 0.5, 0.0, 0.7], [0.0; 4]]).unwrap(),
         TransferFunction::constant(0.0, 1.0, [0.5, 0.5, 0.5, 0.2]).unwrap(),
+        // Ranges over part of the data: values below (above) take the transparent first
+        // (last) entry, the common empty space of real data.
+        TransferFunction::new(
+            1.6,
+            2.4,
+            vec![[0.0; 4], [1.0, 0.5, 0.0, 0.3], [0.2, 0.3, 1.0, 0.9]],
+        )
+        .unwrap()
+        .with_unit_distance(0.05)
+        .unwrap(),
+        TransferFunction::new(
+            0.5,
+            1.2,
+            vec![
+                [1.0, 0.5, 0.0, 0.3],
+                [0.3, 0.5, 0.0, 0.6],
+                [0.0; 4],
+                [0.0; 4],
+            ],
+        )
+        .unwrap()
+        .with_unit_distance(0.05)
+        .unwrap(),
     ];
     for field in ["vertex", "cell"] {
         for (i, tf) in tfs.iter().enumerate() {
@@ -290,6 +313,14 @@ fn cached_ranges_follow_transfer_function_changes() {
                 };
                 let want = render(&kd, field, &cam, tf, &off).unwrap();
                 assert_same(&got, &want, &format!("{field}, transfer function {i}"));
+                if i >= 3 {
+                    assert!(
+                        got.stats.evaluations * 2 < want.stats.evaluations,
+                        "{field}, transfer function {i}: {} vs {} evaluations",
+                        got.stats.evaluations,
+                        want.stats.evaluations
+                    );
+                }
             }
         }
     }

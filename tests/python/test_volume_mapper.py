@@ -245,3 +245,45 @@ def test_a_kept_mapper_follows_the_array_selected(datasets):
         assert got == windowless(fresh_mapper, fresh, cam), field
         images[field] = got
     assert images[arrays[0]] != images[arrays[1]]
+
+
+def test_empty_space_skipping_leaves_the_image_unchanged(dataset):
+    """EmptySpaceSkipping (default on) leaves out the samples of macro-cells the transfer
+    function makes transparent: on every real data set, with an opacity that is 0 below the
+    median, nearest and linear (resampled) interpolation and the GPU give the same image with
+    it off, from more samples."""
+    name, arrays = dataset.name, dataset.arrays
+    reader = dataset.reader()
+    vol, mapper, _ = volume_for(reader, arrays[0])
+    assert mapper.GetEmptySpaceSkipping()
+    amr = reader.GetOutputDataObject(0)
+    lo, mid, hi = (quantile(amr, arrays[0], q) for q in (0.02, 0.5, 0.98))
+    if not hi > mid:
+        pytest.skip(f"{name}: {arrays[0]} is nearly constant")
+    opacity = vtkPiecewiseFunction()
+    opacity.AddPoint(lo, 0.0)
+    opacity.AddPoint(mid, 0.0)
+    opacity.AddPoint(hi, 0.7)
+    vol.GetProperty().SetScalarOpacity(opacity)
+    ren, _ = scene(vol)
+    cam = ren.GetActiveCamera()
+    cam.Azimuth(25)
+    cam.Elevation(15)
+    for linear, gpu in ((False, False), (True, False), (False, True)):
+        if linear:
+            vol.GetProperty().SetInterpolationTypeToLinear()
+        else:
+            vol.GetProperty().SetInterpolationTypeToNearest()
+        mapper.SetUseGPU(gpu)
+        mapper.EmptySpaceSkippingOn()
+        on = windowless(mapper, vol, cam)
+        samples_on = mapper.GetLastEvaluations()
+        mapper.EmptySpaceSkippingOff()
+        off = windowless(mapper, vol, cam)
+        samples_off = mapper.GetLastEvaluations()
+        what = f"{name}, linear {linear}, gpu {gpu}"
+        assert on == off, f"{what}: images differ with skipping on and off"
+        assert sum(1 for p in on if p[3] > 0) > 0, f"{what}: blank"
+        if not gpu:
+            assert samples_on < samples_off, f"{what}: {samples_on} vs {samples_off} samples"
+    assert "EmptySpaceSkipping: Off" in str(mapper)

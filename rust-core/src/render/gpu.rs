@@ -657,7 +657,9 @@ fn empty_flags(ranges: &[MacroRanges], tf: &TransferFunction) -> (Vec<u32>, Vec<
             .collect()
     };
     let (vmin, vmax) = tf.range();
-    let op = OpacityPrefix::new(vmin, vmax, &visible);
+    // Values outside the range take the first or last entry exactly (fraction 0).
+    let end = |e: Option<&[f64; 4]>| e.is_none_or(|e| e[3] != 0.0);
+    let op = OpacityPrefix::new(vmin, vmax, &visible, (end(t.first()), end(t.last())));
     let mut flags = Vec::new();
     let at = ranges
         .iter()

@@ -21,8 +21,10 @@ use super::ranges::{MacroRanges, Range, RangeCache, MACRO};
 use crate::model::Field;
 
 /// Whether value intervals are transparent, as a prefix count of the visible ones over `n`
-/// equal intervals of [vmin, vmax] (values outside clamp to the end intervals, as the
-/// classification does).
+/// equal intervals of [vmin, vmax], and whether the values below vmin and above vmax are
+/// (the classification clamps them to the end entries, so they take exactly the first or the
+/// last entry's opacity: data far outside the transfer function's range is the common empty
+/// space).
 #[derive(Clone, Debug)]
 pub(crate) struct OpacityPrefix {
     vmin: f64,
@@ -32,11 +34,20 @@ pub(crate) struct OpacityPrefix {
     n: usize,
     /// prefix[i] = visible intervals among the first i.
     prefix: Vec<u32>,
+    /// The first and the last entry are visible (values clamped below vmin, above vmax).
+    below: bool,
+    above: bool,
 }
 
 impl OpacityPrefix {
-    /// From one visibility flag per interval of [vmin, vmax] (at least one).
-    pub fn new(vmin: f64, vmax: f64, visible: &[bool]) -> OpacityPrefix {
+    /// From one visibility flag per interval of [vmin, vmax] (at least one), and those of the
+    /// first and last entry, which values outside the range take.
+    pub fn new(
+        vmin: f64,
+        vmax: f64,
+        visible: &[bool],
+        (below, above): (bool, bool),
+    ) -> OpacityPrefix {
         let n = visible.len().max(1);
         let mut prefix = Vec::with_capacity(n + 1);
         prefix.push(0u32);
@@ -51,6 +62,8 @@ impl OpacityPrefix {
             scale: n as f64 / (vmax - vmin),
             n,
             prefix,
+            below,
+            above,
         }
     }
 
@@ -64,17 +77,26 @@ impl OpacityPrefix {
     /// Whether any value in `r` can classify to a non-zero opacity. Conservative: the range is
     /// widened by a relative 10⁻⁵ (f32 rounding of samples and of the GPU's own index
     /// computation) and by one interval on either side (rounding of the classifier's index
-    /// near an interval boundary). An empty range (no finite sample) is invisible.
+    /// near an interval boundary); values below vmin or above vmax count as the first or last
+    /// entry, the part of the range inside as its intervals. An empty range (no finite sample)
+    /// is invisible.
     pub fn visible(&self, r: Range) -> bool {
         if r.is_empty() {
             return false;
         }
         if !self.scale.is_finite() {
-            return self.prefix[self.n] > 0;
+            return self.prefix[self.n] > 0 || self.below || self.above;
         }
         let pad = 1e-5 * (r.min.abs().max(r.max.abs()) + (self.vmax - self.vmin));
-        let i0 = self.index(r.min - pad).saturating_sub(1);
-        let i1 = (self.index(r.max + pad) + 1).min(self.n - 1);
+        let (lo, hi) = (r.min - pad, r.max + pad);
+        if (lo < self.vmin && self.below) || (hi > self.vmax && self.above) {
+            return true;
+        }
+        if hi < self.vmin || lo > self.vmax {
+            return false;
+        }
+        let i0 = self.index(lo).saturating_sub(1);
+        let i1 = (self.index(hi) + 1).min(self.n - 1);
         self.prefix[i1 + 1] > self.prefix[i0]
     }
 }
@@ -192,7 +214,8 @@ mod tests {
         let mut rng = crate::synthetic::Rng::new(11);
         for n in [1usize, 2, 7, 64, 1000] {
             let visible: Vec<bool> = (0..n).map(|_| rng.unit() < 0.3).collect();
-            let op = OpacityPrefix::new(-2.0, 3.0, &visible);
+            let (below, above) = (rng.unit() < 0.5, rng.unit() < 0.5);
+            let op = OpacityPrefix::new(-2.0, 3.0, &visible, (below, above));
             let w = 5.0 / n as f64;
             for _ in 0..2000 {
                 let a = rng.unit() * 7.0 - 3.0;
@@ -205,13 +228,22 @@ mod tests {
                     idx(a - pad).saturating_sub(1),
                     (idx(b + pad) + 1).min(n - 1),
                 );
-                let want = visible[i0..=i1].iter().any(|&v| v);
+                let inside = b + pad >= -2.0 && a - pad <= 3.0;
+                let want = (a - pad < -2.0 && below)
+                    || (b + pad > 3.0 && above)
+                    || (inside && visible[i0..=i1].iter().any(|&v| v));
                 assert_eq!(op.visible(r), want, "n {n} [{a}, {b}]");
                 // Never claims invisible where a value of the range maps to a visible one.
                 if !op.visible(r) {
                     for k in 0..=20 {
                         let v = a + (b - a) * k as f64 / 20.0;
-                        assert!(!visible[idx(v)]);
+                        if v < -2.0 {
+                            assert!(!below);
+                        } else if v > 3.0 {
+                            assert!(!above);
+                        } else {
+                            assert!(!visible[idx(v)]);
+                        }
                     }
                 }
             }

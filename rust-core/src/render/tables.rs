@@ -225,6 +225,13 @@ impl Tables {
             tf.vmin,
             tf.vmax,
             &visible_intervals(&coef, &interval, &step_tables, last),
+            // Above vmax a value reads the last interval at fraction 1: a + 1·(b − a), which
+            // is b exactly only where a = b, so both of its nodes must be clear.
+            (
+                !clear_node(&coef, &step_tables, 0),
+                !(clear_node(&coef, &step_tables, last)
+                    && clear_node(&coef, &step_tables, last - 1)),
+            ),
         );
         Tables {
             tf: tf.clone(),
@@ -345,17 +352,22 @@ fn visible_intervals(
     steps: &[StepTable],
     last: usize,
 ) -> Vec<bool> {
-    let clear = |i: usize| {
-        coef.get(i).is_some_and(|c| c.iter().all(|&x| x == 0.0))
-            && steps.iter().all(|s| {
-                s.entries
-                    .get(i)
-                    .is_some_and(|e| e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 && e[3] == 1.0)
-            })
-    };
+    let clear = |i: usize| clear_node(coef, steps, i);
     (0..last)
         .map(|j| !(interval.get(j) == Some(&INTERPOLATED) && clear(j) && clear(j + 1)))
         .collect()
+}
+
+/// Whether even node `i` classifies to η = 0, κ = 0 and full steps to b = 0, T = 1 (values
+/// clamped to an end of the range read node 0 or `last` exactly: fraction 0 of the interval,
+/// or of its first sub-interval, whose first node has the same value).
+fn clear_node(coef: &[[f64; 4]], steps: &[StepTable], i: usize) -> bool {
+    coef.get(i).is_some_and(|c| c.iter().all(|&x| x == 0.0))
+        && steps.iter().all(|s| {
+            s.entries
+                .get(i)
+                .is_some_and(|e| e[0] == 0.0 && e[1] == 0.0 && e[2] == 0.0 && e[3] == 1.0)
+        })
 }
 
 /// Linear interpolation between nodes `i` and `i + 1` of `t` (`i + 1` clamped to the table).

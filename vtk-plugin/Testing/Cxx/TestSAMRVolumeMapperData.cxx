@@ -1,7 +1,8 @@
 // vtkSAMRVolumeMapper on the real data sets of SAMRVIS_DATA_DIR. Argument: enzo | amrex |
 // chombo | synthetic. The volume renders in an offscreen render window and through the
 // windowless RenderImage, with the two images agreeing and the volume visible; an opaque
-// square in front of the volume hides it. Skips (return code 125) when the data set is
+// square in front of the volume hides it; empty-space skipping on and off give the same image.
+// Skips (return code 125) when the data set is
 // missing.
 
 #include "vtkSAMRVolumeMapper.h"
@@ -150,6 +151,56 @@ int TestSAMRVolumeMapperData(int argc, char* argv[])
   {
     std::cerr << "FAILED: " << differ << " pixels differ between window and RenderImage" << std::endl;
     ++failures;
+  }
+
+  // Empty-space skipping (on by default) leaves the image as it is: with an opacity that is 0
+  // over the lower 60 % of the range, RenderImage gives the same bytes with it off, from at
+  // most as many samples.
+  if (!mapper->GetEmptySpaceSkipping())
+  {
+    std::cerr << "FAILED: empty-space skipping is off by default" << std::endl;
+    ++failures;
+  }
+  {
+    vtkNew<vtkPiecewiseFunction> sparse;
+    sparse->AddPoint(range[0], 0.0);
+    sparse->AddPoint(range[0] + 0.6 * (range[1] - range[0]), 0.0);
+    sparse->AddPoint(range[1], 0.9);
+    vtkNew<vtkVolumeProperty> sparseProp;
+    sparseProp->SetColor(colour);
+    sparseProp->SetScalarOpacity(sparse);
+    sparseProp->SetScalarOpacityUnitDistance(diag / 10.0);
+    vtkNew<vtkVolume> sparseVolume;
+    sparseVolume->SetMapper(mapper);
+    sparseVolume->SetProperty(sparseProp);
+    vtkNew<vtkImageData> on, off;
+    mapper->EmptySpaceSkippingOn();
+    const bool okOn = mapper->RenderImage(ren->GetActiveCamera(), sparseVolume, Size, Size, on);
+    const vtkTypeUInt64 samplesOn = mapper->GetLastEvaluations();
+    mapper->EmptySpaceSkippingOff();
+    const bool okOff = mapper->RenderImage(ren->GetActiveCamera(), sparseVolume, Size, Size, off);
+    const vtkTypeUInt64 samplesOff = mapper->GetLastEvaluations();
+    mapper->EmptySpaceSkippingOn();
+    if (!okOn || !okOff || errors->GetError())
+    {
+      std::cerr << "FAILED: " << errors->GetErrorMessage() << std::endl;
+      return EXIT_FAILURE;
+    }
+    vtkUnsignedCharArray* a = vtkUnsignedCharArray::SafeDownCast(on->GetPointData()->GetScalars());
+    vtkUnsignedCharArray* z = vtkUnsignedCharArray::SafeDownCast(off->GetPointData()->GetScalars());
+    int bytes = 0;
+    for (vtkIdType i = 0; i < 4 * Size * Size; ++i)
+    {
+      bytes += a->GetValue(i) != z->GetValue(i);
+    }
+    std::cout << path << ": skipping on " << samplesOn << " samples, off " << samplesOff
+              << std::endl;
+    if (bytes != 0 || samplesOn > samplesOff || samplesOff == 0)
+    {
+      std::cerr << "FAILED: skipping on and off differ in " << bytes << " bytes (" << samplesOn
+                << " vs " << samplesOff << " samples)" << std::endl;
+      ++failures;
+    }
   }
 
   // An opaque square between camera and volume, over the whole view, hides the volume.
