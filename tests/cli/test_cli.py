@@ -158,6 +158,26 @@ def test_render_smooth_differs_from_nearest(tmp_path):
     assert pictures[0] != pictures[1]
 
 
+def test_render_no_skip_gives_the_same_picture_from_more_samples(tmp_path):
+    # AMReX phi lies in [1, 2]; the colour range from 1.6 leaves the values below it
+    # transparent (the default transfer function's low end): empty-space skipping leaves
+    # their samples out, --no-skip evaluates them, and the pictures are the same.
+    path = os.path.join(DATA_DIR, "amrex_advection_amrcore_3d", "plt00000")
+    if not os.path.isdir(path):
+        pytest.skip(f"{path} missing")
+    pictures, samples = [], []
+    for extra in ([], ["--no-skip"]):
+        png = tmp_path / f"s{len(pictures)}.png"
+        r = run("render", path, "--range", "1.6", "2.0", "--size", "64", "64", *extra, "-o", str(png))
+        assert r.returncode == 0, r.stderr
+        pictures.append(png.read_bytes())
+        samples.append(int(r.stdout.split(", ")[-1].split()[0]))
+    assert pictures[0] == pictures[1]
+    assert 0 < samples[0] < samples[1] / 2, samples
+    r = run("render", path, "--no-skip", "--gpu", "--size", "32", "32", "-o", str(tmp_path / "g.png"))
+    assert r.returncode == 0, r.stderr
+
+
 def test_render_on_the_gpu(tmp_path):
     png = tmp_path / "g.png"
     r = run("render", EMBEDDED, "--array", "Temperature", "--size", "48", "48", "--gpu", "-o", str(png))
