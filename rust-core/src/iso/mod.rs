@@ -24,8 +24,10 @@
 //! Work: the leaf blocks are cut into fixed work units that run in parallel and are welded in
 //! unit order (identical output for any thread count). A block is skipped when no isovalue
 //! lies within the value range of it and the blocks touching it, which bounds every value its
-//! cells can use (most blocks, for the thin surfaces of AMR data). What does not depend on the
-//! isovalue — those ranges, the units' vertex tables, the split cells' face pieces — a
+//! cells can use (most blocks, for the thin surfaces of AMR data); inside a block, a work unit
+//! away from the block's faces is skipped by the value ranges of the 8³ macro-cells around it
+//! (`model::ranges`, the raycaster's empty-space ranges), since its cells read only samples of
+//! its own patch within one cell of it. What does not depend on the isovalue — those ranges, the units' vertex tables, the split cells' face pieces — a
 //! [`ContourCache`] keeps for callers that contour the same data again (a moving isovalue).
 //!
 //! Orientation, all paths: a triangle is counter-clockwise seen from the side where the field
@@ -74,6 +76,7 @@ use rayon::prelude::*;
 use crate::decompose::{Block, FinestLattice, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::interp::cell_to_vertex;
+use crate::model::ranges::MacroRanges;
 use crate::model::{Centering, Hierarchy, IndexBox, Samples};
 use crate::Error;
 use lattice::{neighbourhood_ranges, Leaves, Loc};
@@ -185,6 +188,9 @@ pub struct ContourCache {
     ranges: HashMap<(String, usize), Ranges>,
     /// Whether to keep the trilinear path's unit vertices (not for a single contour).
     keep_units: bool,
+    /// Whether to skip work units inside blocks by their macro-cell ranges (off only to
+    /// check that it changes nothing).
+    skip_units: bool,
 }
 
 impl Default for ContourCache {
@@ -194,6 +200,7 @@ impl Default for ContourCache {
             tree: 0,
             ranges: HashMap::new(),
             keep_units: true,
+            skip_units: true,
         }
     }
 }
@@ -204,6 +211,11 @@ impl Default for ContourCache {
 struct Ranges {
     leaves: Leaves,
     near: Vec<(f64, f64)>,
+    /// Per patch, the value ranges of its macro-cells (the samples a unit's cells read).
+    macro_ranges: Vec<MacroRanges>,
+    /// Skip units by them, and how many units that skipped (last contour).
+    skip_units: bool,
+    skipped_units: usize,
     units: HashMap<(usize, [i64; 3]), trilinear::UnitVertices>,
     unit_bytes: usize,
     unit_budget: usize,
@@ -272,7 +284,10 @@ impl ContourCache {
                 if !progress(0.0) {
                     return Err(Error::Aborted);
                 }
-                let mut fresh = ContourCache::once();
+                let mut fresh = ContourCache {
+                    skip_units: self.skip_units,
+                    ..ContourCache::once()
+                };
                 let ranges = fresh.ranges(&kdv, field, max_level)?;
                 vertex_path(&kdv, ranges, field, isovalues, max_level, reduce, progress)
             }
@@ -291,6 +306,7 @@ impl ContourCache {
         }
         let f = h.field(field)?;
         let keep_units = self.keep_units;
+        let skip_units = self.skip_units;
         Ok(self
             .ranges
             .entry((field.to_string(), max_level))
@@ -305,6 +321,10 @@ impl ContourCache {
                     )
                 });
                 let near = neighbourhood_ranges(kd, max_level, &leaves);
+                let macro_ranges = (0..h.num_patches())
+                    .into_par_iter()
+                    .map(|p| MacroRanges::of_samples(h, f, p))
+                    .collect();
                 // As many bytes as the field's samples, and a few MiB for small data (whose
                 // split cells' parts outweigh its samples).
                 let unit_budget = if keep_units {
@@ -315,6 +335,9 @@ impl ContourCache {
                 Ranges {
                     leaves,
                     near,
+                    macro_ranges,
+                    skip_units,
+                    skipped_units: 0,
                     units: HashMap::new(),
                     unit_bytes: 0,
                     unit_budget,
@@ -415,15 +438,35 @@ where
 {
     // (index of the block in the leaves, block, unit)
     let mut units: Vec<(usize, Block, IndexBox)> = Vec::new();
+    let crosses = |lo: f64, hi: f64| isovalues.iter().any(|&iso| lo < iso && iso <= hi);
+    ranges.skipped_units = 0;
     for (bi, (&b, &(lo, hi))) in ranges.leaves.blocks.iter().zip(&ranges.near).enumerate() {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
         // outside it (v ≥ iso for all, or v < iso for all).
-        if !isovalues.iter().any(|&iso| lo < iso && iso <= hi) {
+        if !crosses(lo, hi) {
             continue;
         }
         let mut stack = vec![b.cells];
         while let Some(bx) = stack.pop() {
             if bx.num_cells() <= UNIT_CELLS {
+                // A unit off the block's faces has no finer leaf, other block or dangling
+                // vertex next to it: its cells (faces to their neighbours, canonical vertex
+                // values, groups of the reduction) read samples of its own patch only, within
+                // one cell of the unit, all inside the macro-cells around it.
+                let inside = (0..3).all(|a| b.cells.lo[a] < bx.lo[a] && bx.hi[a] < b.cells.hi[a]);
+                if inside && ranges.skip_units {
+                    if let Some(m) = ranges.macro_ranges.get(b.patch) {
+                        let plo = kd.hierarchy().patch(b.patch).cells.lo;
+                        let r = m.box_range(
+                            [0, 1, 2].map(|a| bx.lo[a] - 1 - plo[a]),
+                            [0, 1, 2].map(|a| bx.hi[a] + 1 - plo[a]),
+                        );
+                        if r.is_empty() || !crosses(r.min, r.max) {
+                            ranges.skipped_units += 1;
+                            continue;
+                        }
+                    }
+                }
                 units.push((bi, b, bx));
                 continue;
             }
@@ -512,4 +555,75 @@ where
         g.finish_into(iso, &mut mesh);
     }
     Ok(mesh)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::regrid::ClusterParams;
+    use crate::synthetic::{generate, test_set, SynthParams};
+
+    /// Skipping work units by their macro-cell ranges changes no triangle: the same mesh, bit
+    /// for bit, with it off, for cell faces, the smooth route and vertex data, several
+    /// isovalues and level cuts, on the test hierarchies and on one with large blocks (where
+    /// units lie inside blocks and are skipped).
+    #[test]
+    fn skipping_units_by_their_ranges_changes_no_triangle() {
+        let mut hs = test_set().unwrap();
+        hs.push(
+            generate(&SynthParams {
+                seed: 2,
+                root_cells: [40, 36, 44],
+                ratios: vec![[2; 3], [4; 3]],
+                spheres: 2,
+                cluster: ClusterParams {
+                    efficiency: 0.6,
+                    min_extent: 8,
+                },
+                band: 0.05,
+            })
+            .unwrap(),
+        );
+        let mut skipped = 0;
+        let mut triangles = 0;
+        for h in &hs {
+            let kd = KdTree::build(h).unwrap();
+            let (vmin, vmax) = h.field("cell").unwrap().range();
+            let isos: Vec<f64> = [0.3, 0.55, 0.8]
+                .iter()
+                .map(|f| vmin + f * (vmax - vmin))
+                .collect();
+            for (field, mode) in [
+                ("cell", IsoMode::Faces),
+                ("cell", IsoMode::Smooth),
+                ("vertex", IsoMode::Faces),
+            ] {
+                for max_level in [h.finest_level(), 1] {
+                    for (reduce, isos) in [(true, &isos[..]), (false, &isos[1..2])] {
+                        let req = IsoRequest {
+                            field,
+                            isovalues: isos,
+                            mode,
+                            max_level,
+                            reduce,
+                        };
+                        let mut on = ContourCache::default();
+                        let mut off = ContourCache {
+                            skip_units: false,
+                            ..Default::default()
+                        };
+                        let a = on.contour(&kd, &req, &mut |_| true).unwrap();
+                        let b = off.contour(&kd, &req, &mut |_| true).unwrap();
+                        assert!(a == b, "{field} {mode:?} level {max_level}: meshes differ");
+                        skipped += on.ranges.values().map(|r| r.skipped_units).sum::<usize>();
+                        assert!(off.ranges.values().all(|r| r.skipped_units == 0));
+                        triangles += a.triangles.len();
+                    }
+                }
+            }
+        }
+        println!("{skipped} units skipped, {triangles} triangles");
+        assert!(skipped > 20, "{skipped} units skipped");
+        assert!(triangles > 10_000, "{triangles} triangles");
+    }
 }

@@ -6,6 +6,7 @@ mod field;
 mod hierarchy;
 mod index_box;
 mod nesting;
+pub(crate) mod ranges;
 
 pub(crate) use box_tree::BoxTree;
 pub use field::{Centering, Field, Samples};

@@ -56,12 +56,12 @@ use wgpu::util::DeviceExt;
 
 use super::checks::{level_steps, validate};
 use super::pixel::stop_parameter;
-use super::ranges::MacroRanges;
 use super::sample::VertexCache;
 use super::skip::{OpacityPrefix, PatchSkip};
 use super::{traverse, Camera, Image, Integration, RenderParams, RenderStats};
 use super::{Classification, TransferFunction};
 use crate::decompose::KdTree;
+use crate::model::ranges::MacroRanges;
 use crate::model::{Centering, Hierarchy};
 use crate::Error;
 

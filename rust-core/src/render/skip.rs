@@ -17,7 +17,8 @@
 
 use rayon::prelude::*;
 
-use super::ranges::{MacroRanges, Range, RangeCache, MACRO};
+use super::ranges::RangeCache;
+use crate::model::ranges::{MacroRanges, Range, MACRO};
 use crate::model::Field;
 
 /// Whether value intervals are transparent, as a prefix count of the visible ones over `n`
@@ -113,6 +114,14 @@ pub(crate) struct PatchSkip {
 
 impl PatchSkip {
     pub fn new(r: &MacroRanges, op: &OpacityPrefix) -> PatchSkip {
+        // A patch whose whole range is invisible needs no query per macro-cell.
+        if !op.visible(r.whole) {
+            return PatchSkip {
+                dims: r.dims,
+                empty: vec![true; r.ranges.len()],
+                all_empty: true,
+            };
+        }
         let empty: Vec<bool> = r.ranges.iter().map(|&x| !op.visible(x)).collect();
         PatchSkip {
             dims: r.dims,
