@@ -212,17 +212,19 @@ fn mix4(a: vec4<f32>, b: vec4<f32>, f: f32) -> vec4<f32> {
 }
 
 // Empty-space skipping (skip.rs `PatchSkip::exit`): x = 1 when the sample at lattice
-// position p lies in an empty macro-cell (it would composite b = 0, T = 1), and then y is the
-// ray parameter before which the ray x0 + t·dx stays in that macro-cell (faces moved in by
-// INSET; faces on the patch boundary are no exit, positions beyond clamp into the patch).
-fn empty_until(blk: Block, x0: vec3<f32>, dx: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
+// position p lies in an empty macro-cell (it would composite b = 0, T = 1), and y is the ray
+// parameter before which the ray x0 + t·dx stays in that macro-cell (faces moved in by INSET;
+// faces on the patch boundary are no exit, positions beyond clamp into the patch), so the
+// samples up to there need no test of their own; y = 3e38 without skipping.
+fn macro_run(blk: Block, x0: vec3<f32>, dx: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
     if (blk.skip == NONE) {
-        return vec2<f32>(0.0, 0.0);
+        return vec2<f32>(0.0, 3.0e38);
     }
     let m = cell_of(blk, p) / MACRO;
     let dims = blk.last / MACRO + vec3<u32>(1u);
-    if (empty[blk.skip + m.x + dims.x * (m.y + dims.y * m.z)] == 0u) {
-        return vec2<f32>(0.0, 0.0);
+    var flag = 0.0;
+    if (empty[blk.skip + m.x + dims.x * (m.y + dims.y * m.z)] != 0u) {
+        flag = 1.0;
     }
     var te = 3.0e38;
     for (var a = 0u; a < 3u; a++) {
@@ -232,7 +234,7 @@ fn empty_until(blk: Block, x0: vec3<f32>, dx: vec3<f32>, p: vec3<f32>) -> vec2<f
             te = min(te, (f32(m[a] * MACRO) + INSET - x0[a]) / dx[a]);
         }
     }
-    return vec2<f32>(1.0, te);
+    return vec2<f32>(flag, te);
 }
 
 // Marches the ray o + t·d over [t0, t1] in block `blk` (fixed steps, the last taking the
@@ -253,24 +255,29 @@ fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<func
     let n = max(u32(ceil((t1 - t0) / step)), 1u);
     let full = n - 1u;
     var i = 0u;
+    // Steps before this lie in the visible macro-cell tested last.
+    var tested_to = -3.0e38;
     loop {
         if (i >= full) {
             break;
         }
         let t = t0 + (f32(i) + 0.5) * step;
-        let e = empty_until(blk, x0, dx, x0 + dx * t);
-        if (e.x != 0.0) {
-            // This step and the following ones before e.y composite nothing; the next one is
-            // the first at or after it, t0 + (j + ½)·Δ_l ≥ e.y.
-            let q = (e.y - t0) / step - 0.5;
-            var j = i + 1u;
-            if (q >= f32(full)) {
-                j = full;
-            } else if (q > f32(j)) {
-                j = u32(ceil(q));
+        if (t >= tested_to) {
+            let e = macro_run(blk, x0, dx, x0 + dx * t);
+            if (e.x != 0.0) {
+                // This step and the following ones before e.y composite nothing; the next one
+                // is the first at or after it, t0 + (j + ½)·Δ_l ≥ e.y.
+                let q = (e.y - t0) / step - 0.5;
+                var j = i + 1u;
+                if (q >= f32(full)) {
+                    j = full;
+                } else if (q > f32(j)) {
+                    j = u32(ceil(q));
+                }
+                i = min(j, full);
+                continue;
             }
-            i = min(j, full);
-            continue;
+            tested_to = e.y;
         }
         var st: Step;
         if (pre) {
@@ -288,7 +295,7 @@ fn march(blk: Block, o: vec3<f32>, d: vec3<f32>, t0: f32, t1: f32, acc: ptr<func
     // The last step takes the rest r ∈ (0, Δ_l].
     let a = t0 + f32(full) * step;
     let xl = x0 + dx * (0.5 * (a + t1));
-    if (empty_until(blk, x0, dx, xl).x != 0.0) {
+    if (macro_run(blk, x0, dx, xl).x != 0.0) {
         return 1.0 - *tr >= P.stop_alpha;
     }
     var st: Step;

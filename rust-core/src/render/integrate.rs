@@ -135,13 +135,22 @@ pub(crate) fn fixed(
     let mut r = *ray;
     let mut k = 0;
     let mut evaluated = 0;
+    // Steps before this lie in the visible macro-cell tested last: no test of their own.
+    let mut tested_to = f64::NEG_INFINITY;
     while k < full {
         let t = mid + k as f64 * step;
-        if let Some(te) = probe.empty_until(t) {
-            // This step and the following ones before te lie in an empty macro-cell: they
-            // would composite b = 0, T = 1. Step positions stay t0 + (k + ½)·Δ_l.
-            k = next_step(k, (te - mid) / step, full);
-            continue;
+        if t >= tested_to {
+            match probe.macro_run(t) {
+                Some((true, te)) => {
+                    // This step and the following ones before te lie in an empty
+                    // macro-cell: they would composite b = 0, T = 1. Step positions stay
+                    // t0 + (k + ½)·Δ_l.
+                    k = next_step(k, (te - mid) / step, full);
+                    continue;
+                }
+                Some((false, te)) => tested_to = te,
+                None => tested_to = f64::INFINITY,
+            }
         }
         let (e, tr) = probe.step(table, probe.at(t));
         k += 1;

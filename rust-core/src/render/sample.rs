@@ -280,19 +280,28 @@ impl<'a> Probe<'a> {
     /// ([`PatchSkip::exit`]); `None` where it may be visible or there is no skipping.
     #[inline(always)]
     pub fn empty_until(&self, t: f64) -> Option<f64> {
+        match self.macro_run(t) {
+            Some((true, te)) => Some(te),
+            _ => None,
+        }
+    }
+
+    /// Empty-space skipping: whether the sample at ray parameter `t` lies in an empty
+    /// macro-cell, and the ray parameter before which the ray stays in that macro-cell
+    /// ([`PatchSkip::exit`]), so that the samples up to there need no test of their own;
+    /// `None` without skipping.
+    #[inline(always)]
+    pub fn macro_run(&self, t: f64) -> Option<(bool, f64)> {
         let s = self.skip?;
         let c = self.cell(self.at(t));
         let r = self.rel;
         let pc = [c[0] + r[0], c[1] + r[1], c[2] + r[2]];
-        if !s.cell_empty(pc) {
-            return None;
-        }
         let x0 = [
             self.x0.x + r[0] as f64,
             self.x0.y + r[1] as f64,
             self.x0.z + r[2] as f64,
         ];
-        Some(s.exit(pc, x0, self.dx.to_array()))
+        Some((s.cell_empty(pc), s.exit(pc, x0, self.dx.to_array())))
     }
 
     /// Whether no sample of the block can be visible (its whole patch is empty).

@@ -142,9 +142,8 @@ impl PatchSkip {
         self.empty.get(i).copied().unwrap_or(false)
     }
 
-    /// For a ray x(t) = x0 + t·dx in patch-lattice coordinates whose sample at `c` (its cell)
-    /// lies in an empty macro-cell: the ray parameter before which it stays in that
-    /// macro-cell, its faces moved inwards by [`INSET`] cells (so that rounding of a sample
+    /// For a ray x(t) = x0 + t·dx in patch-lattice coordinates with a sample in cell `c`: the
+    /// ray parameter before which it stays in that cell's macro-cell, its faces moved inwards by [`INSET`] cells (so that rounding of a sample
     /// position near the exit cannot put it into the neighbour), and faces on the patch
     /// boundary taken as infinitely far (the sampler clamps positions there into the patch).
     #[inline]
