@@ -6,7 +6,10 @@
 //! space, as in the frames issue 22 measured.
 //!
 //! Run: `cargo run --release -p samr --example bench_skip` (`RAYON_NUM_THREADS=n` sets the
-//! thread count; `SAMR_BENCH_SIZE=n` renders n² frames; `SAMR_BENCH_ROOT=n` a root of n³).
+//! thread count; `SAMR_BENCH_SIZE=n` renders n² frames; `SAMR_BENCH_ROOT=n` a root of n³;
+//! `SAMR_BENCH_BAND`, `SAMR_BENCH_EFF`, `SAMR_BENCH_MIN` the generator's tag band, clustering
+//! efficiency and minimal extent). With `--features gpu` the fixed-step frames are also
+//! rendered by the GPU raycaster (wall time only; the GPU counts no evaluations).
 
 use std::time::Instant;
 
@@ -111,6 +114,10 @@ fn main() -> Result<(), Error> {
                         cpu[k] = cpu[k].min(cpu_seconds() - c);
                     }
                 }
+                #[cfg(feature = "gpu")]
+                if label == "fixed" {
+                    gpu_frames(&kd, field, &cam, &tf, tf_name)?;
+                }
                 let [Some(off), Some(on)] = imgs else {
                     continue;
                 };
@@ -153,4 +160,60 @@ fn cpu_seconds() -> f64 {
         .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
         .sum();
     ns as f64 * 1e-9
+}
+
+/// The GPU raycaster's frames with skipping off and on (the faster of three each, the first
+/// frame of a field paying for the upload), and whether they are the same bit for bit.
+#[cfg(feature = "gpu")]
+fn gpu_frames(
+    kd: &KdTree,
+    field: &str,
+    cam: &samr::render::Camera,
+    tf: &TransferFunction,
+    tf_name: &str,
+) -> Result<(), Error> {
+    use std::cell::RefCell;
+    thread_local! {
+        static GPU: RefCell<Option<samr::render::gpu::GpuRenderer>> = const { RefCell::new(None) };
+    }
+    GPU.with(|g| {
+        let mut g = g.borrow_mut();
+        if g.is_none() {
+            *g = Some(samr::render::gpu::GpuRenderer::new()?);
+        }
+        let Some(gpu) = g.as_mut() else {
+            return Ok(());
+        };
+        let mut best = [f64::INFINITY; 2];
+        let mut imgs: [Option<Image>; 2] = [None, None];
+        for k in 0..2 {
+            let p = RenderParams {
+                empty_space_skipping: k == 1,
+                ..Default::default()
+            };
+            for _ in 0..3 {
+                let t = Instant::now();
+                let img = gpu.render(kd, field, cam, tf, &p)?;
+                best[k] = best[k].min(t.elapsed().as_secs_f64());
+                imgs[k] = Some(img);
+            }
+        }
+        let same = match &imgs {
+            [Some(a), Some(b)] => a
+                .rgba
+                .iter()
+                .zip(&b.rgba)
+                .all(|(x, y)| x.to_bits() == y.to_bits()),
+            _ => false,
+        };
+        println!(
+            "  {field:6} {tf_name:11} GPU      off: {:.3} s | on: {:.3} s | on/off: time {:.3}× | \
+             identical: {same} ({})",
+            best[0],
+            best[1],
+            best[1] / best[0],
+            gpu.adapter_info()
+        );
+        Ok(())
+    })
 }
