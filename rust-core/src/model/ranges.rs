@@ -47,7 +47,10 @@ impl Range {
     }
 
     pub fn is_empty(&self) -> bool {
-        !(self.min <= self.max)
+        // Also true for NaN bounds (never made here: non-finite samples are left out).
+        self.min
+            .partial_cmp(&self.max)
+            .is_none_or(|o| o == std::cmp::Ordering::Greater)
     }
 }
 
