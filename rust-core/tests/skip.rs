@@ -246,6 +246,34 @@ fn evaluations_drop_where_the_volume_is_mostly_transparent() {
         );
         assert!(on.rgba.iter().any(|&x| x > 0.01), "{field}: blank");
     }
+    // Cell data, integrated exactly cell by cell: the walk leaves empty macro-cells in one
+    // move; the chords after it are the same bit for bit, also for rays along the axes and
+    // the diagonals (ties between the crossings of several axes).
+    let adaptive = RenderParams {
+        integration: Integration::Adaptive(AdaptiveParams::default()),
+        ..Default::default()
+    };
+    let cams = [
+        camera(48),
+        Camera::orthographic([0.5, 0.5, 3.0], [0.5; 3], [0.0, 1.0, 0.0], 0.6, 40, 40),
+        Camera::orthographic([3.0, 3.0, 3.0], [0.5; 3], [0.0, 0.0, 1.0], 0.8, 40, 40),
+        Camera::perspective(
+            [0.5, 0.5, 0.5],
+            [1.0, 1.0, 0.5],
+            [0.0, 0.0, 1.0],
+            80.0,
+            40,
+            40,
+        ),
+    ];
+    for (i, cam) in cams.iter().enumerate() {
+        let (on, off) = on_off(&kd, "cell", cam, &tf, &adaptive);
+        assert_same(&on, &off, &format!("cell, adaptive, camera {i}"));
+        assert!(
+            on.stats.evaluations * 4 < off.stats.evaluations,
+            "camera {i}"
+        );
+    }
     let clear = TransferFunction::constant(0.0, 1.0, [1.0, 1.0, 1.0, 0.0]).unwrap();
     let p = RenderParams {
         background: [0.2, 0.3, 0.4, 1.0],

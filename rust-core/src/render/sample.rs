@@ -29,6 +29,7 @@ use crate::decompose::Block;
 use crate::decompose::KdTree;
 use crate::decompose::Locator;
 use crate::interp::canonical::{vertex_box, vertex_field_value};
+use crate::model::ranges::MACRO;
 use crate::model::{Centering, Field, Hierarchy, Samples};
 
 use super::Classification;
@@ -409,6 +410,15 @@ impl<'a> Probe<'a> {
         let mut left = self.last.iter().map(|&l| l + 2).sum::<i64>();
         while left > 0 {
             left -= 1;
+            // An empty macro-cell is left in one move to the cell the walk would reach.
+            if self.cell_skipped(c) {
+                let tx = self.leave_macro(&mut c, &mut next, up, x0, dx);
+                if tx >= t1 || t1.is_nan() {
+                    return;
+                }
+                t = t.max(tx);
+                continue;
+            }
             let a = if next[0] <= next[1] && next[0] <= next[2] {
                 0
             } else if next[1] <= next[2] {
@@ -436,6 +446,95 @@ impl<'a> Probe<'a> {
                 next[a] = f64::INFINITY;
             }
         }
+    }
+
+    /// [`Probe::cell_chords`]'s walk from cell `c` (in an empty macro-cell, `next` its
+    /// crossings) to the cell it is in when it leaves the macro-cell: returns the ray parameter
+    /// of that crossing and updates `c` and `next` to what the cell-by-cell walk would hold
+    /// there, so that the chords after it are the same bit for bit (a crossing is a function
+    /// of its cell index alone). The walk takes the crossings in the order of their ray
+    /// parameters, the lowest axis first at ties: it leaves the macro-cell at the earliest
+    /// crossing of one of its faces (faces on the patch boundary are none); on the other axes
+    /// it has crossed every plane before that (found from the position there and checked
+    /// against the crossings; ties with the exit, zero-length chords either way, are left to
+    /// the walk). +∞ when the ray does not leave it.
+    fn leave_macro(
+        &self,
+        c: &mut [i64; 3],
+        next: &mut [f64; 3],
+        up: [bool; 3],
+        x0: [f64; 3],
+        dx: [f64; 3],
+    ) -> f64 {
+        let r = self.rel;
+        // The macro-cell's cells per axis, in block offsets, clamped to the block.
+        let span = |a: usize| {
+            let m = (c[a] + r[a]) / MACRO;
+            let lo = (m * MACRO - r[a]).max(0);
+            let hi = ((m + 1) * MACRO - 1 - r[a]).min(self.last[a]);
+            (lo, hi)
+        };
+        let spans = [span(0), span(1), span(2)];
+        // The crossing of the macro-cell's face the ray goes towards, per axis.
+        let exit = |a: usize| {
+            let (lo, hi) = spans[a];
+            let (cell, inside) = if up[a] {
+                (hi, hi < self.last[a])
+            } else {
+                (lo, lo > 0)
+            };
+            if inside && dx[a] != 0.0 {
+                crossing(cell, up[a], x0[a], dx[a])
+            } else {
+                f64::INFINITY
+            }
+        };
+        let te = [exit(0), exit(1), exit(2)];
+        let ae = if te[0] <= te[1] && te[0] <= te[2] {
+            0
+        } else if te[1] <= te[2] {
+            1
+        } else {
+            2
+        };
+        let tx = te[ae];
+        if !tx.is_finite() {
+            return tx;
+        }
+        for b in 0..3 {
+            if b == ae {
+                let (lo, hi) = spans[b];
+                c[b] = if up[b] { hi + 1 } else { lo - 1 };
+                next[b] = crossing(c[b], up[b], x0[b], dx[b]);
+                continue;
+            }
+            if dx[b] == 0.0 {
+                continue;
+            }
+            // The first cell (in the direction of travel) whose crossing is not before tx.
+            let (lo, hi) = if up[b] {
+                (c[b], spans[b].1)
+            } else {
+                (spans[b].0, c[b])
+            };
+            let x = x0[b] + tx * dx[b];
+            let tr = x as i64;
+            let mut g = (tr - i64::from((tr as f64) > x)).clamp(lo, hi);
+            let step = if up[b] { 1 } else { -1 };
+            let cr = |g: i64| crossing(g, up[b], x0[b], dx[b]);
+            let last = if up[b] { hi } else { lo };
+            let first = if up[b] { lo } else { hi };
+            while g != last && cr(g) < tx {
+                g += step;
+            }
+            while g != first && cr(g - step) >= tx {
+                g -= step;
+            }
+            c[b] = g;
+            // Past the patch's last plane the walk stops that axis.
+            next[b] = if cr(g) < tx { f64::INFINITY } else { cr(g) };
+        }
+        tx
     }
 
     /// The sample of cell offset `c` of cell data (NaN where the array lacks it).
