@@ -108,6 +108,9 @@ pub(crate) struct PatchSkip {
     pub dims: [i64; 3],
     /// Per macro-cell (x fastest): no sample in it can be visible.
     pub empty: Vec<bool>,
+    /// Per macro-cell: it and its 26 neighbours (those in the patch) are empty, so a ray in it
+    /// stays in empty space until it leaves the 3³ block of macro-cells around it.
+    deep: Vec<bool>,
     /// Every macro-cell is empty.
     pub all_empty: bool,
 }
@@ -119,14 +122,29 @@ impl PatchSkip {
             return PatchSkip {
                 dims: r.dims,
                 empty: vec![true; r.ranges.len()],
+                deep: vec![true; r.ranges.len()],
                 all_empty: true,
             };
         }
         let empty: Vec<bool> = r.ranges.iter().map(|&x| !op.visible(x)).collect();
+        let d = r.dims;
+        let idx = |m: [i64; 3]| (m[0] + d[0] * (m[1] + d[1] * m[2])) as usize;
+        let mut deep = vec![false; empty.len()];
+        for z in 0..d[2] {
+            for y in 0..d[1] {
+                for x in 0..d[0] {
+                    let around = |a: i64, n: i64| (a - 1).max(0)..=(a + 1).min(n - 1);
+                    deep[idx([x, y, z])] = around(z, d[2]).all(|k| {
+                        around(y, d[1]).all(|j| around(x, d[0]).all(|i| empty[idx([i, j, k])]))
+                    });
+                }
+            }
+        }
         PatchSkip {
             dims: r.dims,
             all_empty: empty.iter().all(|&e| e),
             empty,
+            deep,
         }
     }
 
@@ -143,18 +161,23 @@ impl PatchSkip {
     }
 
     /// For a ray x(t) = x0 + t·dx in patch-lattice coordinates with a sample in cell `c`: the
-    /// ray parameter before which it stays in that cell's macro-cell, its faces moved inwards by [`INSET`] cells (so that rounding of a sample
-    /// position near the exit cannot put it into the neighbour), and faces on the patch
-    /// boundary taken as infinitely far (the sampler clamps positions there into the patch).
+    /// ray parameter before which it stays in that cell's macro-cell (for a deep-empty one, in
+    /// the 3³ macro-cells around it, all empty), faces moved inwards by [`INSET`] cells (so
+    /// that rounding of a sample position near the exit cannot put it into the neighbour), and
+    /// faces on the patch boundary taken as infinitely far (the sampler clamps positions there
+    /// into the patch). Every position of the ray between the sample and that parameter lies
+    /// in the box (it is convex), so its cell lies in one of those macro-cells.
     #[inline]
     pub fn exit(&self, c: [i64; 3], x0: [f64; 3], dx: [f64; 3]) -> f64 {
+        let m = [c[0] / MACRO, c[1] / MACRO, c[2] / MACRO];
+        let i = (m[0] + self.dims[0] * (m[1] + self.dims[1] * m[2])) as usize;
+        let reach = i64::from(self.deep.get(i).copied().unwrap_or(false));
         let mut te = f64::INFINITY;
         for a in 0..3 {
-            let m = c[a] / MACRO;
-            let plane = if dx[a] > 0.0 && m + 1 < self.dims[a] {
-                ((m + 1) * MACRO) as f64 - INSET
-            } else if dx[a] < 0.0 && m > 0 {
-                (m * MACRO) as f64 + INSET
+            let plane = if dx[a] > 0.0 && m[a] + 1 + reach < self.dims[a] {
+                ((m[a] + 1 + reach) * MACRO) as f64 - INSET
+            } else if dx[a] < 0.0 && m[a] - reach > 0 {
+                ((m[a] - reach) * MACRO) as f64 + INSET
             } else {
                 continue;
             };
@@ -264,6 +287,7 @@ mod tests {
         let ps = PatchSkip {
             dims: [3, 3, 3],
             empty: vec![true; 27],
+            deep: vec![false; 27],
             all_empty: true,
         };
         // From cell (9, 9, 9) (macro-cell 1) along +x: leaves at x = 16 − INSET.
@@ -279,5 +303,19 @@ mod tests {
             f64::INFINITY
         );
         assert!(!ps.cell_empty([-1, 0, 0]) && !ps.cell_empty([0, 24, 0]) && ps.cell_empty([0; 3]));
+        // Deep-empty macro-cells (all neighbours empty) reach one macro-cell further.
+        let mr = MacroRanges {
+            dims: [4, 4, 4],
+            ranges: vec![Range::EMPTY; 64],
+            whole: Range { min: 0.0, max: 1.0 },
+        };
+        let op = OpacityPrefix::new(0.0, 1.0, &[true], (true, true));
+        let mut ps = PatchSkip::new(&mr, &op);
+        assert!(ps.deep.iter().all(|&d| d));
+        let te = ps.exit([9, 9, 9], [9.5, 9.5, 9.5], [1.0, 0.0, 0.0]);
+        assert!((te - (14.5 - INSET)).abs() < 1e-12);
+        ps.deep[ps.dims[0] as usize + 1 + 16] = false;
+        let te = ps.exit([9, 9, 9], [9.5, 9.5, 9.5], [1.0, 0.0, 0.0]);
+        assert!((te - (6.5 - INSET)).abs() < 1e-12);
     }
 }
