@@ -22,12 +22,14 @@ use std::sync::{Arc, Weak};
 use glam::DVec3;
 use rayon::prelude::*;
 
+use super::skip::{FrameSkip, PatchSkip};
 use super::tables::{StepTable, Tables};
 use super::transfer::Coef;
 use crate::decompose::Block;
 use crate::decompose::KdTree;
 use crate::decompose::Locator;
 use crate::interp::canonical::{vertex_box, vertex_field_value};
+use crate::model::ranges::MACRO;
 use crate::model::{Centering, Field, Hierarchy, Samples};
 
 use super::Classification;
@@ -40,6 +42,8 @@ pub(crate) struct Classifier<'a> {
     tables: &'a Tables,
     class: Classification,
     vertices: Option<VertexTable<'a>>,
+    /// The frame's empty macro-cells (`None`: no empty-space skipping).
+    skip: Option<&'a FrameSkip>,
     origin: DVec3,
     inv_spacing: Vec<DVec3>,
 }
@@ -239,6 +243,10 @@ pub(crate) struct Probe<'a> {
     offset: i64,
     data: Data<'a>,
     tables: &'a Tables,
+    /// The patch's empty macro-cells, if it has any and skipping is on, and the block's lower
+    /// cell relative to the patch's (the macro-cells are the patch lattice's).
+    skip: Option<&'a PatchSkip>,
+    rel: [i64; 3],
 }
 
 impl<'a> Probe<'a> {
@@ -265,6 +273,50 @@ impl<'a> Probe<'a> {
     #[inline(always)]
     fn index(&self, c: [i64; 3]) -> usize {
         (self.offset + c[0] + self.stride[0] * c[1] + self.stride[1] * c[2]) as usize
+    }
+
+    /// Empty-space skipping: `Some(te)` when the sample at ray parameter `t` lies in a
+    /// macro-cell that no sample can make visible (so it composites b = 0, T = 1), with `te`
+    /// the ray parameter before which every sample stays in that macro-cell
+    /// ([`PatchSkip::exit`]); `None` where it may be visible or there is no skipping.
+    #[inline(always)]
+    pub fn empty_until(&self, t: f64) -> Option<f64> {
+        match self.macro_run(t) {
+            Some((true, te)) => Some(te),
+            _ => None,
+        }
+    }
+
+    /// Empty-space skipping: whether the sample at ray parameter `t` lies in an empty
+    /// macro-cell, and the ray parameter before which the ray stays in that macro-cell
+    /// ([`PatchSkip::exit`]), so that the samples up to there need no test of their own;
+    /// `None` without skipping.
+    #[inline(always)]
+    pub fn macro_run(&self, t: f64) -> Option<(bool, f64)> {
+        let s = self.skip?;
+        let c = self.cell(self.at(t));
+        let r = self.rel;
+        let pc = [c[0] + r[0], c[1] + r[1], c[2] + r[2]];
+        let x0 = [
+            self.x0.x + r[0] as f64,
+            self.x0.y + r[1] as f64,
+            self.x0.z + r[2] as f64,
+        ];
+        Some((s.cell_empty(pc), s.exit(pc, x0, self.dx.to_array())))
+    }
+
+    /// Whether no sample of the block can be visible (its whole patch is empty).
+    #[inline]
+    pub fn all_empty(&self) -> bool {
+        self.skip.is_some_and(|s| s.all_empty)
+    }
+
+    /// Whether cell offset `c` of the block lies in an empty macro-cell.
+    #[inline(always)]
+    fn cell_skipped(&self, c: [i64; 3]) -> bool {
+        let r = self.rel;
+        self.skip
+            .is_some_and(|s| s.cell_empty([c[0] + r[0], c[1] + r[1], c[2] + r[2]]))
     }
 
     /// The 8 corner values of the vertex cell at `x` (corner bit a = upper side on axis a)
@@ -326,7 +378,8 @@ impl<'a> Probe<'a> {
 
     /// Cell data: calls `f(ℓ, coef)` for the chord of length ℓ (ray parameter units) and
     /// the coefficients of every cell the ray crosses in [t0, t1], front to back, until `f`
-    /// returns false: a 3-D DDA (the cell boundaries are the integer planes of the block's
+    /// returns false (cells of empty macro-cells, whose chords composite nothing, are left
+    /// out): a 3-D DDA (the cell boundaries are the integer planes of the block's
     /// lattice, x(t) = x0 + t·dx). Chords of zero length (a ray through an edge or corner)
     /// are skipped. Each boundary crossing is recomputed from the cell index, so rounding
     /// does not accumulate; a crossing that would leave the block (rounding at its faces)
@@ -357,6 +410,15 @@ impl<'a> Probe<'a> {
         let mut left = self.last.iter().map(|&l| l + 2).sum::<i64>();
         while left > 0 {
             left -= 1;
+            // An empty macro-cell is left in one move to the cell the walk would reach.
+            if self.cell_skipped(c) {
+                let tx = self.leave_macro(&mut c, &mut next, up, x0, dx);
+                if tx >= t1 || t1.is_nan() {
+                    return;
+                }
+                t = t.max(tx);
+                continue;
+            }
             let a = if next[0] <= next[1] && next[0] <= next[2] {
                 0
             } else if next[1] <= next[2] {
@@ -366,7 +428,8 @@ impl<'a> Probe<'a> {
             };
             let te = next[a].min(t1);
             if te > t {
-                if !f(te - t, self.tables.coef(self.value_at_cell(c))) {
+                // An empty macro-cell's cells composite nothing: not evaluated.
+                if !self.cell_skipped(c) && !f(te - t, self.tables.coef(self.value_at_cell(c))) {
                     return;
                 }
                 t = te;
@@ -383,6 +446,95 @@ impl<'a> Probe<'a> {
                 next[a] = f64::INFINITY;
             }
         }
+    }
+
+    /// [`Probe::cell_chords`]'s walk from cell `c` (in an empty macro-cell, `next` its
+    /// crossings) to the cell it is in when it leaves the macro-cell: returns the ray parameter
+    /// of that crossing and updates `c` and `next` to what the cell-by-cell walk would hold
+    /// there, so that the chords after it are the same bit for bit (a crossing is a function
+    /// of its cell index alone). The walk takes the crossings in the order of their ray
+    /// parameters, the lowest axis first at ties: it leaves the macro-cell at the earliest
+    /// crossing of one of its faces (faces on the patch boundary are none); on the other axes
+    /// it has crossed every plane before that (found from the position there and checked
+    /// against the crossings; ties with the exit, zero-length chords either way, are left to
+    /// the walk). +∞ when the ray does not leave it.
+    fn leave_macro(
+        &self,
+        c: &mut [i64; 3],
+        next: &mut [f64; 3],
+        up: [bool; 3],
+        x0: [f64; 3],
+        dx: [f64; 3],
+    ) -> f64 {
+        let r = self.rel;
+        // The macro-cell's cells per axis, in block offsets, clamped to the block.
+        let span = |a: usize| {
+            let m = (c[a] + r[a]) / MACRO;
+            let lo = (m * MACRO - r[a]).max(0);
+            let hi = ((m + 1) * MACRO - 1 - r[a]).min(self.last[a]);
+            (lo, hi)
+        };
+        let spans = [span(0), span(1), span(2)];
+        // The crossing of the macro-cell's face the ray goes towards, per axis.
+        let exit = |a: usize| {
+            let (lo, hi) = spans[a];
+            let (cell, inside) = if up[a] {
+                (hi, hi < self.last[a])
+            } else {
+                (lo, lo > 0)
+            };
+            if inside && dx[a] != 0.0 {
+                crossing(cell, up[a], x0[a], dx[a])
+            } else {
+                f64::INFINITY
+            }
+        };
+        let te = [exit(0), exit(1), exit(2)];
+        let ae = if te[0] <= te[1] && te[0] <= te[2] {
+            0
+        } else if te[1] <= te[2] {
+            1
+        } else {
+            2
+        };
+        let tx = te[ae];
+        if !tx.is_finite() {
+            return tx;
+        }
+        for b in 0..3 {
+            if b == ae {
+                let (lo, hi) = spans[b];
+                c[b] = if up[b] { hi + 1 } else { lo - 1 };
+                next[b] = crossing(c[b], up[b], x0[b], dx[b]);
+                continue;
+            }
+            if dx[b] == 0.0 {
+                continue;
+            }
+            // The first cell (in the direction of travel) whose crossing is not before tx.
+            let (lo, hi) = if up[b] {
+                (c[b], spans[b].1)
+            } else {
+                (spans[b].0, c[b])
+            };
+            let x = x0[b] + tx * dx[b];
+            let tr = x as i64;
+            let mut g = (tr - i64::from((tr as f64) > x)).clamp(lo, hi);
+            let step = if up[b] { 1 } else { -1 };
+            let cr = |g: i64| crossing(g, up[b], x0[b], dx[b]);
+            let last = if up[b] { hi } else { lo };
+            let first = if up[b] { lo } else { hi };
+            while g != last && cr(g) < tx {
+                g += step;
+            }
+            while g != first && cr(g - step) >= tx {
+                g -= step;
+            }
+            c[b] = g;
+            // Past the patch's last plane the walk stops that axis.
+            next[b] = if cr(g) < tx { f64::INFINITY } else { cr(g) };
+        }
+        tx
     }
 
     /// The sample of cell offset `c` of cell data (NaN where the array lacks it).
@@ -415,6 +567,7 @@ impl<'a> Classifier<'a> {
         tables: &'a Tables,
         class: Classification,
         vertices: Option<VertexTable<'a>>,
+        skip: Option<&'a FrameSkip>,
     ) -> Self {
         Classifier {
             h,
@@ -422,6 +575,7 @@ impl<'a> Classifier<'a> {
             tables,
             class,
             vertices,
+            skip,
             origin: DVec3::from(h.origin()),
             inv_spacing: h
                 .levels()
@@ -465,6 +619,8 @@ impl<'a> Classifier<'a> {
             offset: rel[0] + stride[0] * rel[1] + stride[1] * rel[2],
             data,
             tables: self.tables,
+            skip: self.skip.and_then(|s| s.get(b.block.patch, b.depth)),
+            rel,
         }
     }
 }
