@@ -42,7 +42,8 @@ public:
   ///@{
   /**
    * Level-0 sample distance in world units; finer levels use it divided by their ratio.
-   * Non-positive (the default, -1) takes half the smallest level-0 cell size.
+   * Non-positive (the default, -1) takes half the smallest level-0 cell size; NaN or infinity
+   * makes the frame fail with an error.
    */
   vtkSetMacro(SampleDistance, double);
   vtkGetMacro(SampleDistance, double);

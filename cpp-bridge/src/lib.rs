@@ -76,7 +76,7 @@ mod ffi {
         vmax: f64,
         table: Vec<f64>,
         unit_distance: f64,
-        /// Level-0 sample distance (≤ 0: automatic), levels finer by their ratio.
+        /// Level-0 sample distance (≤ 0: automatic; NaN: an error), finer levels by their ratio.
         sample_distance: f64,
         max_level: i32,
         lod_pixels: f64,
@@ -725,7 +725,9 @@ impl SamrHierarchy {
             let params = RenderParams {
                 max_level: self.max_level(r.max_level),
                 lod_pixels: r.lod_pixels,
-                step: (r.sample_distance > 0.0).then_some(r.sample_distance),
+                // ≤ 0 asks for the automatic step; NaN is passed on, so the core names it.
+                step: (r.sample_distance > 0.0 || r.sample_distance.is_nan())
+                    .then_some(r.sample_distance),
                 classification: if r.pre_classification {
                     Classification::Pre
                 } else {

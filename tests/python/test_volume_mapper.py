@@ -169,6 +169,13 @@ def test_errors_are_reported_not_fatal(datasets):
     assert mapper.RenderImage(vtkCamera(), vol, 0, 10, img) == 0
     mapper.SelectScalarArray("no such array")
     assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 0
+    # A NaN sample distance is an error, not "automatic" (which ≤ 0 asks for).
+    mapper.SelectScalarArray(arrays[0])
+    assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 1
+    mapper.SetSampleDistance(float("nan"))
+    assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 0
+    mapper.SetSampleDistance(-1.0)
+    assert mapper.RenderImage(vtkCamera(), vol, 8, 8, img) == 1
 
 
 def test_interpolation_type_selects_nearest_or_resampled_linear(datasets):
