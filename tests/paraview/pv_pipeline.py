@@ -104,7 +104,7 @@ for job in spec["jobs"]:
 # A volume rendering of the reader's output in the SAMR Volume representation, offscreen:
 # {"array", "size", "camera": {"position", "focal_point", "view_up", "view_angle"},
 #  "rgb_points" (value r g b ...), "opacity_points" (value alpha ...), "unit_distance",
-#  "use_gpu" (optional), "png"}.
+#  "use_gpu", "empty_space_skipping" (optional), "png"}.
 if "render" in spec:
     job = spec["render"]
     view = simple.CreateRenderView()
@@ -125,6 +125,9 @@ if "render" in spec:
                       for v in (x, a, 0.5, 0.0)]
     shown.ScalarOpacityUnitDistance = job["unit_distance"]
     shown.UseGPU = int(job.get("use_gpu", False))
+    skipping_default = shown.EmptySpaceSkipping[0] if hasattr(shown.EmptySpaceSkipping, "__getitem__") \
+        else shown.EmptySpaceSkipping
+    shown.EmptySpaceSkipping = int(job.get("empty_space_skipping", True))
     simple.Render(view)  # the first render resets the camera: set it after
     cam = job["camera"]
     view.CameraPosition = cam["position"]
@@ -136,6 +139,7 @@ if "render" in spec:
     simple.SaveScreenshot(job["png"], view, ImageResolution=job["size"], TransparentBackground=0)
     shown.UpdatePropertyInformation()
     result["render"] = {"representations": list(shown.Representation.Available),
-                        "on_gpu": shown.GetPropertyValue("LastFrameOnGPU")}
+                        "on_gpu": shown.GetPropertyValue("LastFrameOnGPU"),
+                        "skipping_default": int(skipping_default)}
 
 json.dump(result, open(sys.argv[2], "w"), indent=1)

@@ -340,16 +340,19 @@ def test_series_reader_and_temporal_interpolator_match_the_vtk_module(tmp_path):
     assert edge_report(theirs, domain_bounds(merged)) == (0, 0, 0)
 
 
-@pytest.mark.parametrize("session,use_gpu", [("builtin", False), ("pvserver", False), ("builtin", True)],
-                         ids=["builtin", "pvserver", "builtin-gpu"])
-def test_samr_volume_representation_renders_what_render_image_renders(session, use_gpu, datasets,
-                                                                      tmp_path):
+@pytest.mark.parametrize("session,use_gpu,skipping",
+                         [("builtin", False, True), ("pvserver", False, True), ("builtin", True, True),
+                          ("builtin", False, False)],
+                         ids=["builtin", "pvserver", "builtin-gpu", "builtin-no-skip"])
+def test_samr_volume_representation_renders_what_render_image_renders(session, use_gpu, skipping,
+                                                                      datasets, tmp_path):
     """ParaView's AMR representation offers "SAMR Volume"; pvbatch (or a pvserver for
     pvpython) renders the AMReX plotfile in it offscreen (ParaView's colour and opacity
     transfer functions, unit distance, camera) and the image is the VTK module's
     vtkSAMRVolumeMapper.RenderImage of the same volume and camera, composited over the same
     black background: PSNR ≥ 40 dB, and not a blank image.
-    With Use GPU, both through the wgpu raycaster (lavapipe where there is no GPU)."""
+    With Use GPU, both through the wgpu raycaster (lavapipe where there is no GPU). Empty
+    Space Skipping is on by default and, off, changes nothing in the image."""
     import math
 
     from vtkmodules.vtkCommonDataModel import vtkImageData, vtkPiecewiseFunction
@@ -370,10 +373,11 @@ def test_samr_volume_representation_renders_what_render_image_renders(session, u
                       "render": {"array": "phi", "size": size, "camera": camera,
                                  "rgb_points": rgb_points, "opacity_points": opacity_points,
                                  "unit_distance": unit_distance, "use_gpu": use_gpu,
-                                 "png": str(png)}},
+                                 "empty_space_skipping": skipping, "png": str(png)}},
                                tmp_path)
     assert "SAMR Volume" in result["render"]["representations"]
     assert result["render"]["on_gpu"] == use_gpu
+    assert result["render"]["skipping_default"] == 1
 
     ctf = vtkColorTransferFunction()
     for k in range(0, len(rgb_points), 4):

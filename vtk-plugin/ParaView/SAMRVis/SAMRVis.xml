@@ -94,6 +94,12 @@
         <BooleanDomain name="bool"/>
         <Documentation>Raycast on the GPU (wgpu; fixed steps).</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="EmptySpaceSkipping" label="Empty Space Skipping"
+        command="SetEmptySpaceSkipping" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Leave out the steps in 8³-cell blocks that the transfer function makes
+          fully transparent (the image stays the same; off only to compare).</Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="LastFrameOnGPU" command="GetLastFrameOnGPU" information_only="1">
         <SimpleIntInformationHelper/>
         <Documentation>Whether the last frame was raycast on the GPU.</Documentation>
@@ -137,6 +143,7 @@
             <Property name="LODPixelThreshold"/>
             <Property name="MaxLevel"/>
             <Property name="UseGPU"/>
+            <Property name="EmptySpaceSkipping"/>
             <Property name="LastFrameOnGPU"/>
             <Hints>
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"

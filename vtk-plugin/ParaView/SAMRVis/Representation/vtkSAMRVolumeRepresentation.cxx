@@ -150,6 +150,11 @@ void vtkSAMRVolumeRepresentation::SetUseGPU(bool gpu)
   this->Mapper->SetUseGPU(gpu);
 }
 
+void vtkSAMRVolumeRepresentation::SetEmptySpaceSkipping(bool skip)
+{
+  this->Mapper->SetEmptySpaceSkipping(skip);
+}
+
 bool vtkSAMRVolumeRepresentation::GetLastFrameOnGPU()
 {
   return this->Mapper->GetLastFrameOnGPU();

@@ -45,6 +45,7 @@ public:
   void SetLODPixelThreshold(double pixels);
   void SetMaxLevel(int level);
   void SetUseGPU(bool gpu);
+  void SetEmptySpaceSkipping(bool skip);
   ///@}
 
   /**
