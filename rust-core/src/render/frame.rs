@@ -124,7 +124,7 @@ pub(super) fn render_frame(
     // macro-cells per frame from the transfer function's prefix table (no pass over the data).
     let skip = params.empty_space_skipping.then(|| {
         ranges.fill(h, fld, &needed, vertices.as_ref());
-        FrameSkip::new(ranges, fld, &needed, tables.opacity(), max_level)
+        FrameSkip::new(h, ranges, fld, &needed, tables.opacity(), max_level)
     });
     let cls = Classifier::new(
         h,

@@ -28,10 +28,12 @@ pub(crate) struct RangeCache {
 }
 
 impl RangeCache {
-    /// The key a (patch, depth) pair of `field` is kept under.
-    fn key(field: &Field, (p, d): (usize, usize)) -> (usize, usize) {
+    /// The key a (patch, depth) pair of `field` is kept under: vertex data by depth (its
+    /// canonical values depend on it), cell data by whether the depth reaches below the
+    /// patch's level (then its covered cells are drawn by the finer levels, never by it).
+    fn key(h: &Hierarchy, field: &Field, (p, d): (usize, usize)) -> (usize, usize) {
         match field.centering {
-            Centering::Cell => (p, 0),
+            Centering::Cell => (p, usize::from(d > h.patch(p).level)),
             Centering::Vertex => (p, d),
         }
     }
@@ -53,26 +55,65 @@ impl RangeCache {
         let have = self.fields.entry(field.name.clone()).or_default();
         let mut missing: Vec<(usize, usize)> = needed
             .iter()
-            .map(|&k| Self::key(field, k))
+            .map(|&k| Self::key(h, field, k))
             .filter(|k| !have.contains_key(k))
             .collect();
         missing.sort_unstable();
         missing.dedup();
         let made: Vec<MacroRanges> = missing
             .par_iter()
-            .map(|&(p, d)| match (field.centering, vertices) {
-                (Centering::Vertex, Some(t)) => {
-                    MacroRanges::of_vertices(h.patch(p).cells.shape(), t.values(p, d))
+            .map(|&(p, d)| {
+                // Rendered below its own level, a patch is sampled only in its leaf cells:
+                // covered cells (cell data) and the vertices of covered cells alone (vertex
+                // data) are left out of the ranges, so that a coarse block next to a refined
+                // region is not kept visible by the samples the finer level draws.
+                let level = h.patch(p).level;
+                let leaf_only = match field.centering {
+                    Centering::Cell => d == 1,
+                    Centering::Vertex => d > level,
+                };
+                let covered = leaf_only
+                    .then(|| h.covered_mask(p))
+                    .filter(|m| m.iter().any(|c| *c));
+                let cells = h.patch(p).cells.shape();
+                match (field.centering, vertices) {
+                    (Centering::Vertex, Some(t)) => {
+                        let vals = t.values(p, d);
+                        match covered.map(|m| leaf_vertices(cells, &m)) {
+                            Some(read) => {
+                                MacroRanges::new(cells, Centering::Vertex, vals.len(), |i| {
+                                    if read[i] {
+                                        vals[i]
+                                    } else {
+                                        f64::NAN
+                                    }
+                                })
+                            }
+                            None => MacroRanges::of_vertices(cells, vals),
+                        }
+                    }
+                    _ => match covered {
+                        Some(m) => {
+                            let data = &field.data[p];
+                            MacroRanges::new(cells, field.centering, data.len(), |i| {
+                                if m[i] {
+                                    f64::NAN
+                                } else {
+                                    data.get(i)
+                                }
+                            })
+                        }
+                        None => MacroRanges::of_samples(h, field, p),
+                    },
                 }
-                _ => MacroRanges::of_samples(h, field, p),
             })
             .collect();
         have.extend(missing.into_iter().zip(made));
     }
 
     /// The ranges of (patch, depth) of `field`, if filled.
-    pub fn get(&self, field: &Field, k: (usize, usize)) -> Option<&MacroRanges> {
-        self.fields.get(&field.name)?.get(&Self::key(field, k))
+    pub fn get(&self, h: &Hierarchy, field: &Field, k: (usize, usize)) -> Option<&MacroRanges> {
+        self.fields.get(&field.name)?.get(&Self::key(h, field, k))
     }
 
     /// Bytes of the ranges held.
@@ -83,4 +124,26 @@ impl RangeCache {
             .map(|r| std::mem::size_of_val(r.ranges.as_slice()))
             .sum()
     }
+}
+
+/// Per vertex of a patch of `cells` cells (x fastest), whether a cell around it in the patch
+/// is not `covered`: the vertices a leaf cell's trilinear interpolation reads.
+fn leaf_vertices(cells: [i64; 3], covered: &[bool]) -> Vec<bool> {
+    let [nx, ny, nz] = cells;
+    let (vx, vy) = (nx + 1, ny + 1);
+    let mut read = vec![false; (vx * vy * (nz + 1)) as usize];
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                if covered[(x + nx * (y + ny * z)) as usize] {
+                    continue;
+                }
+                for o in 0..8 {
+                    let v = [x + (o & 1), y + ((o >> 1) & 1), z + ((o >> 2) & 1)];
+                    read[(v[0] + vx * (v[1] + vy * v[2])) as usize] = true;
+                }
+            }
+        }
+    }
+    read
 }

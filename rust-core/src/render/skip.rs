@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::ranges::RangeCache;
 use crate::model::ranges::{MacroRanges, Range, MACRO};
-use crate::model::Field;
+use crate::model::{Field, Hierarchy};
 
 /// Whether value intervals are transparent, as a prefix count of the visible ones over `n`
 /// equal intervals of [vmin, vmax], and whether the values below vmin and above vmax are
@@ -201,6 +201,7 @@ impl FrameSkip {
     /// function's opacity prefix `op`; patches in parallel, each a function of its ranges
     /// alone.
     pub fn new(
+        h: &Hierarchy,
         ranges: &RangeCache,
         field: &Field,
         needed: &[(usize, usize)],
@@ -210,7 +211,7 @@ impl FrameSkip {
         let made: Vec<Option<PatchSkip>> = needed
             .par_iter()
             .map(|&k| {
-                let s = PatchSkip::new(ranges.get(field, k)?, op);
+                let s = PatchSkip::new(ranges.get(h, field, k)?, op);
                 s.empty.iter().any(|&e| e).then_some(s)
             })
             .collect();
