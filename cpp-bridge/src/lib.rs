@@ -685,7 +685,6 @@ impl SamrHierarchy {
     ) -> Result<ffi::RenderResult, String> {
         use samr::render::{
             AdaptiveParams, Camera, Classification, Integration, RenderParams, RenderRequest,
-            TransferFunction,
         };
         guarded("render", || {
             let camera = if r.perspective {
@@ -707,21 +706,8 @@ impl SamrHierarchy {
                     r.height,
                 )
             };
-            if !r.table.len().is_multiple_of(4) {
-                return Err(format!(
-                    "transfer table length {} is not a multiple of 4",
-                    r.table.len()
-                ));
-            }
-            let table = r
-                .table
-                .chunks_exact(4)
-                .map(|c| [c[0], c[1], c[2], c[3]])
-                .collect();
             let err = |e: samr::Error| e.to_string();
-            let tf = TransferFunction::new(r.vmin, r.vmax, table)
-                .and_then(|t| t.with_unit_distance(r.unit_distance))
-                .map_err(err)?;
+            let tf = transfer_function(r.vmin, r.vmax, &r.table, r.unit_distance)?;
             let params = RenderParams {
                 max_level: self.max_level(r.max_level),
                 lod_pixels: r.lod_pixels,

@@ -15,7 +15,7 @@ use samr::synthetic::{generate, SynthParams};
 use samr::Error;
 
 mod common;
-use common::{cross, ramp_tf, sub};
+use common::{cross, psnr, ramp_tf, sub};
 
 /// A hierarchy with the boxes of `like` (or one level-0 box of `cells` over [0,1]·scale) and a
 /// cell field "c" and vertex field "v" sampling `f` at cell centres and vertices.
@@ -112,17 +112,6 @@ fn assert_same(a: &Image, b: &Image, what: &str) {
         "{what}: {n} channels differ, by up to {}",
         max_diff(a, b)
     );
-}
-
-fn psnr(a: &Image, b: &Image) -> f64 {
-    let mse = a
-        .rgba
-        .iter()
-        .zip(&b.rgba)
-        .map(|(x, y)| ((x - y) as f64).powi(2))
-        .sum::<f64>()
-        / a.rgba.len() as f64;
-    10.0 * (1.0 / mse).log10()
 }
 
 /// Ray parameters inside the box (independent slab test for the reference chord lengths).

@@ -13,6 +13,9 @@ use samr::sparse::{
 use samr::synthetic::vessel_tree;
 use samr::Error;
 
+mod common;
+use common::psnr;
+
 /// Opacity 0 below 0.25, then a ramp to 0.6 at 1 (per 1/64 of the unit cube).
 fn vessel_tf() -> TransferFunction {
     TransferFunction::new(
@@ -86,17 +89,6 @@ fn image(h: &Arc<Hierarchy>, field: &str, tf: &TransferFunction) -> Image {
     // cells: the same steps at the original resolution for any number of levels.
     let p = RenderParams::default();
     render(&KdTree::build(h).unwrap(), field, &camera(64), tf, &p).unwrap()
-}
-
-fn psnr(a: &Image, b: &Image) -> f64 {
-    let mse = a
-        .rgba
-        .iter()
-        .zip(&b.rgba)
-        .map(|(x, y)| ((x - y) as f64).powi(2))
-        .sum::<f64>()
-        / a.rgba.len() as f64;
-    10.0 * (1.0 / mse).log10()
 }
 
 /// The properties every cover must have: relevant cells all inside bricks, bricks at the

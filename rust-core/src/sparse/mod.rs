@@ -297,9 +297,10 @@ impl SparseVolume {
         let vol = &self.volume;
         let n = vol.cells();
         let map = |v: f64| criterion.map(v);
+        let domain = IndexBox::new([0; 3], n.map(|x| x - 1));
         // Relevant cells of a box (clipped to the volume), a row at a time.
         let relevant_in = |b: &IndexBox| -> u64 {
-            let Some(b) = b.intersect(&IndexBox::new([0; 3], n.map(|x| x - 1))) else {
+            let Some(b) = b.intersect(&domain) else {
                 return 0;
             };
             let mut row = Vec::new();
@@ -318,10 +319,7 @@ impl SparseVolume {
             .map(|z| relevant_in(&slab(z)))
             .sum();
         let enclosed_relevant = bricks.par_iter().map(relevant_in).sum();
-        let inside = |b: &IndexBox| {
-            b.intersect(&IndexBox::new([0; 3], n.map(|x| x - 1)))
-                .map_or(0, |b| b.num_cells())
-        };
+        let inside = |b: &IndexBox| b.intersect(&domain).map_or(0, |b| b.num_cells());
         Cover {
             bricks: bricks.len(),
             levels: h.num_levels(),

@@ -1,7 +1,7 @@
 //! Helpers the integration tests share (each test crate uses only some of them).
 #![allow(dead_code)]
 
-use samr::render::TransferFunction;
+use samr::render::{Image, TransferFunction};
 
 pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -43,4 +43,16 @@ pub fn ramp_tf(vmin: f64, vmax: f64) -> TransferFunction {
     .unwrap()
     .with_unit_distance(0.1)
     .unwrap()
+}
+
+/// PSNR of two images over their premultiplied RGBA channels (peak 1).
+pub fn psnr(a: &Image, b: &Image) -> f64 {
+    let mse = a
+        .rgba
+        .iter()
+        .zip(&b.rgba)
+        .map(|(x, y)| ((x - y) as f64).powi(2))
+        .sum::<f64>()
+        / a.rgba.len() as f64;
+    10.0 * (1.0 / mse).log10()
 }
