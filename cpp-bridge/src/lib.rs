@@ -9,6 +9,7 @@ use std::pin::Pin;
 use std::sync::Arc;
 
 use samr::decompose::{KdTree, NodeKind};
+use samr::distribute::{Distribution, HALO_WIDTH};
 use samr::iso::{IsoMode, IsoRequest};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
 
@@ -110,6 +111,14 @@ mod ffi {
         on_gpu: bool,
     }
 
+    /// Sizes of one process' halo exchange, in cells.
+    struct ExchangeCounts {
+        cells_sent: u64,
+        cells_received: u64,
+        /// Cells of the patches this process outputs.
+        local_cells: u64,
+    }
+
     /// Bytes held for one field of a hierarchy (for benchmarks).
     struct MemoryUse {
         /// The field's samples over all patches.
@@ -177,6 +186,30 @@ mod ffi {
         ) -> Result<()>;
         /// Validates and freezes the hierarchy; the builder is left empty.
         fn build(self: &mut Builder) -> Result<Box<SamrHierarchy>>;
+
+        type SamrDistribution;
+        /// The halo exchange of process `rank` of `ranks` for the builder's levels and patches
+        /// (samr::distribute): patch `p` (level order) has its samples on process `holder[p]`;
+        /// with `balance` the output owners are balanced by cells, else each patch's holder.
+        fn distribution(
+            self: &Builder,
+            holder: &[u32],
+            rank: u32,
+            ranks: u32,
+            balance: bool,
+        ) -> Result<Box<SamrDistribution>>;
+        /// The samples to send to process `dest`.
+        fn outgoing(self: &SamrDistribution, builder: &Builder, dest: u32) -> Result<Vec<f64>>;
+        /// Takes in what process `src` sent.
+        fn incoming(
+            self: &mut SamrDistribution,
+            builder: &Builder,
+            src: u32,
+            data: &[f64],
+        ) -> Result<()>;
+        fn exchange_counts(self: &SamrDistribution) -> Result<ExchangeCounts>;
+        /// This process' part of the hierarchy (once; the builder is left empty).
+        fn build_part(self: &mut Builder, d: &mut SamrDistribution) -> Result<Box<SamrHierarchy>>;
 
         /// Human-readable summary: levels, patches, ratios, fields, kd leaf blocks per patch.
         fn summary(self: &SamrHierarchy) -> Result<String>;
@@ -254,6 +287,9 @@ mod ffi {
         patches_per_level: Vec<u32>,
         /// lo x, y, z, hi x, y, z per patch, in level order.
         boxes: Vec<i64>,
+        /// Per patch, in level order: whether this process outputs it (false for the other
+        /// processes' patches of a distributed hierarchy).
+        local: Vec<bool>,
     }
 
     /// Key frames for temporal interpolation (thesis 5.6): what to project.
@@ -505,6 +541,73 @@ impl Builder {
                 .take()
                 .ok_or_else(|| "builder was already used by build()".to_string())?;
             let hierarchy = b.build().map_err(|e| e.to_string())?;
+            let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrHierarchy::new(hierarchy, kd)))
+        })
+    }
+}
+
+pub struct SamrDistribution(Option<Distribution>);
+
+impl SamrDistribution {
+    fn inner(&self) -> Result<&Distribution, String> {
+        self.0
+            .as_ref()
+            .ok_or_else(|| "the distribution was already used by build_part()".to_string())
+    }
+
+    fn outgoing(&self, builder: &Builder, dest: u32) -> Result<Vec<f64>, String> {
+        guarded("outgoing", || {
+            let b = builder.0.as_ref().ok_or("builder was already used by build()")?;
+            self.inner()?.outgoing(b, dest).map_err(|e| e.to_string())
+        })
+    }
+
+    fn incoming(&mut self, builder: &Builder, src: u32, data: &[f64]) -> Result<(), String> {
+        guarded("incoming", || {
+            let b = builder.0.as_ref().ok_or("builder was already used by build()")?;
+            let d = self.0.as_mut().ok_or("the distribution was already used")?;
+            d.incoming(b, src, data).map_err(|e| e.to_string())
+        })
+    }
+
+    fn exchange_counts(&self) -> Result<ffi::ExchangeCounts, String> {
+        let c = self.inner()?.counts();
+        Ok(ffi::ExchangeCounts {
+            cells_sent: c.cells_sent,
+            cells_received: c.cells_received,
+            local_cells: c.local_cells,
+        })
+    }
+}
+
+impl Builder {
+    fn distribution(
+        &self,
+        holder: &[u32],
+        rank: u32,
+        ranks: u32,
+        balance: bool,
+    ) -> Result<Box<SamrDistribution>, String> {
+        guarded("distribution", || {
+            let b = self.0.as_ref().ok_or("builder was already used by build()")?;
+            let structure = b.structure().map_err(|e| e.to_string())?;
+            let owner = if balance {
+                samr::distribute::balanced(&structure, ranks)
+            } else {
+                holder.to_vec()
+            };
+            let d = Distribution::new(structure, holder.to_vec(), owner, rank, ranks, HALO_WIDTH)
+                .map_err(|e| e.to_string())?;
+            Ok(Box::new(SamrDistribution(Some(d))))
+        })
+    }
+
+    fn build_part(&mut self, d: &mut SamrDistribution) -> Result<Box<SamrHierarchy>, String> {
+        guarded("build_part", || {
+            let b = self.0.take().ok_or("builder was already used by build()")?;
+            let d = d.0.take().ok_or("the distribution was already used")?;
+            let hierarchy = d.finish(b).map_err(|e| e.to_string())?;
             let kd = KdTree::build(&hierarchy).map_err(|e| e.to_string())?;
             Ok(Box::new(SamrHierarchy::new(hierarchy, kd)))
         })
@@ -839,6 +942,7 @@ impl SamrHierarchy {
                 .iter()
                 .flat_map(|p| p.cells.lo.into_iter().chain(p.cells.hi))
                 .collect(),
+            local: (0..h.num_patches()).map(|p| h.is_local(p)).collect(),
         }
     }
 }

@@ -15,6 +15,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod decompose;
+pub mod distribute;
 pub mod heightfield;
 pub mod interp;
 pub mod iso;

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use super::{CellFn, HeightMesh};
 use crate::decompose::{FinestLattice, KdTree};
 use crate::slice::cut::sample_near;
-use crate::slice::{slice_with, PointFn};
+use crate::slice::{slice_of, PointFn};
 use crate::weld::WeldMap;
 use crate::Error;
 
@@ -34,6 +34,9 @@ pub(super) struct SliceCells {
     /// its corners plus the corners of neighbours lying inside its edges (5.4.2: "the
     /// triangle nodes from the adjacent cells that lie on the coarse cell faces").
     boundary: Vec<Vec<[i64; 2]>>,
+    /// Per cell: whether it is a local patch's (crate::distribute). Remote cells are kept as
+    /// neighbours (their corners and heights) but make no output.
+    local: Vec<bool>,
 }
 
 impl SliceCells {
@@ -76,7 +79,8 @@ pub(super) fn slice_cells(
     o[axis] = position;
     let mut n = [0.0; 3];
     n[axis] = 1.0;
-    let m = slice_with(kd, o, n, max_level, None)?;
+    // Remote cells too: a local cell's boundary takes its neighbours' corners.
+    let m = slice_of(kd, o, n, max_level, None, true)?;
     let (p, q) = ((axis + 1) % 3, (axis + 2) % 3);
     let cells: Vec<Cell2> = (0..m.num_polygons())
         .map(|i| {
@@ -148,6 +152,8 @@ pub(super) fn slice_cells(
             b
         })
         .collect();
+    let h = kd.hierarchy();
+    let local = cells.iter().map(|c| h.is_local(c.patch)).collect();
     Ok(SliceCells {
         axis,
         p,
@@ -155,6 +161,7 @@ pub(super) fn slice_cells(
         lat: FinestLattice::of(kd),
         cells,
         boundary,
+        local,
     })
 }
 
@@ -197,6 +204,17 @@ pub(super) fn surface(
     let mut keys: Vec<Key> = Vec::new();
     let mut owner: Vec<usize> = Vec::new();
     let mut triangles = Vec::new();
+    // The cell a point is nudged towards where the interpolant is undefined: the first one
+    // around it, remote cells included, so that every process picks the serial one.
+    let mut first: WeldMap<Key, usize> = WeldMap::default();
+    if sc.local.iter().any(|l| !l) {
+        for (ci, b) in sc.boundary.iter().enumerate() {
+            for &p in b {
+                first.entry(doubled(p)).or_insert(ci);
+            }
+            first.entry(sc.centre_key(ci)).or_insert(ci);
+        }
+    }
     let mut id = |k: Key, cell: usize| -> Result<u32, Error> {
         if let Some(&i) = weld.get(&k) {
             return Ok(i);
@@ -204,10 +222,13 @@ pub(super) fn surface(
         let i = u32::try_from(keys.len()).map_err(|_| too_big())?;
         weld.insert(k, i);
         keys.push(k);
-        owner.push(cell);
+        owner.push(first.get(&k).copied().unwrap_or(cell));
         Ok(i)
     };
     for (ci, b) in sc.boundary.iter().enumerate() {
+        if !sc.local[ci] {
+            continue;
+        }
         let ids = b
             .iter()
             .map(|&p| id(doubled(p), ci))
@@ -293,10 +314,15 @@ pub(super) fn bars(
     let mut tris = Vec::new();
     for (ci, b) in sc.boundary.iter().enumerate() {
         let (z, v) = (zs[ci], vals[ci]);
+        for &p in b {
+            around.entry(doubled(p)).or_default().push((z, v));
+        }
+        if !sc.local[ci] {
+            continue;
+        }
         let mut ids = Vec::with_capacity(b.len());
         for &p in b {
             ids.push(id(&mut m, doubled(p), z, v)?);
-            around.entry(doubled(p)).or_default().push((z, v));
         }
         let ck = sc.centre_key(ci);
         top(&ids, || id(&mut m, ck, z, v), &mut tris)?;
@@ -317,7 +343,8 @@ pub(super) fn bars(
                 continue;
             };
             let (za, zb) = (zs[ca], zs[cb]);
-            if za == zb {
+            // The wall faces the lower cell and is its process' output.
+            if za == zb || !sc.local[if za < zb { ca } else { cb }] {
                 continue;
             }
             // `cb` runs p → q counter-clockwise, so `ca` lies to the right. Orient the wall

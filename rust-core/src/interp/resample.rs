@@ -69,7 +69,15 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         let level: Vec<Vec<f64>> = lv
             .patches
             .par_iter()
-            .map(|&pid| rs.patch_values(pid, done))
+            .map(|&pid| {
+                if h.has_samples(pid) {
+                    rs.patch_values(pid, done)
+                } else {
+                    // A remote patch outside this process' halo (crate::distribute): no
+                    // output of this process reads it.
+                    vec![0.0; h.patch(pid).cells.num_vertices() as usize]
+                }
+            })
             .collect();
         for (&pid, v) in lv.patches.iter().zip(level) {
             values[pid] = v;
@@ -84,6 +92,7 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
             index_in_level[pid] = b.add_patch(l, h.patch(pid).cells)?;
         }
     }
+    b.remote_as(h);
     let fid = b.add_field(&f.name, Centering::Vertex);
     b.mark_canonical(fid);
     for (pid, v) in values.into_iter().enumerate() {

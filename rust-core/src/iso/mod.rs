@@ -442,8 +442,9 @@ where
     ranges.skipped_units = 0;
     for (bi, (&b, &(lo, hi))) in ranges.leaves.blocks.iter().zip(&ranges.near).enumerate() {
         // Every value the block's cells use lies in [lo, hi]: nothing crosses an isovalue
-        // outside it (v ≥ iso for all, or v < iso for all).
-        if !crosses(lo, hi) {
+        // outside it (v ≥ iso for all, or v < iso for all). A remote block's surface is
+        // another process' output (crate::distribute).
+        if !crosses(lo, hi) || !kd.hierarchy().is_local(b.patch) {
             continue;
         }
         let mut stack = vec![b.cells];

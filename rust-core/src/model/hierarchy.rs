@@ -43,9 +43,27 @@ pub struct Hierarchy {
     /// one bad array does not make the others unusable, and named by [`Hierarchy::field`].
     rejected: Vec<(String, Error)>,
     nesting: Nesting,
+    /// Per global patch id, for a distributed hierarchy (crate::distribute): whether the
+    /// patch lives on another process, and whether any of its samples were copied in.
+    remote: Vec<Remote>,
 }
 
 impl Hierarchy {
+    /// Whether patch `id` belongs to this process. A remote patch (crate::distribute) holds
+    /// another process' samples only where this process' patches need them (zeros elsewhere):
+    /// algorithms read it as a neighbour but make no output from its leaf cells.
+    pub fn is_local(&self, id: usize) -> bool {
+        self.remote.get(id).is_none_or(|r| *r == Remote::Local)
+    }
+    /// Whether patch `id` holds samples: false for a remote patch of which nothing was copied
+    /// in (it lies outside this process' halo, so no local output reads it).
+    pub fn has_samples(&self, id: usize) -> bool {
+        self.remote.get(id).is_none_or(|r| *r != Remote::Empty)
+    }
+    /// Whether some patch is remote: the hierarchy is one process' part of a distributed one.
+    pub fn is_distributed(&self) -> bool {
+        self.remote.iter().any(|r| *r != Remote::Local)
+    }
     pub fn origin(&self) -> [f64; 3] {
         self.origin
     }
@@ -159,12 +177,24 @@ impl Hierarchy {
     }
 }
 
+/// Whose a patch is, in one process' part of a distributed hierarchy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Remote {
+    Local,
+    /// Another process', with the samples of this process' halo copied in.
+    Halo,
+    /// Another process', nothing copied in (zeros).
+    Empty,
+}
+
 /// Collects levels, patches and fields and validates them into a [`Hierarchy`].
 #[derive(Default)]
 pub struct HierarchyBuilder {
     origin: [f64; 3],
     levels: Vec<(IndexSpacing, Vec<IndexBox>)>,
     fields: Vec<FieldInput>,
+    /// (level, index in level, samples copied in) of the patches marked remote.
+    remote: Vec<(usize, usize, bool)>,
 }
 
 type IndexSpacing = ([f64; 3], [i64; 3]);
@@ -208,6 +238,70 @@ impl HierarchyBuilder {
         })?;
         lv.1.push(cells);
         Ok(lv.1.len() - 1)
+    }
+
+    /// Marks patch `index` of `level` as remote ([`Hierarchy::is_local`]): its samples are
+    /// another process' copy, complete only near this process' patches, and `with_samples`
+    /// says whether any were copied in ([`Hierarchy::has_samples`]).
+    pub fn set_remote(&mut self, level: usize, index: usize, with_samples: bool) {
+        self.remote.push((level, index, with_samples));
+    }
+
+    /// Marks patches as [`Hierarchy`] `h` has them (for a hierarchy derived from `h` with
+    /// the same levels and patches).
+    pub(crate) fn remote_as(&mut self, h: &Hierarchy) {
+        for (id, p) in h.patches().iter().enumerate() {
+            if !h.is_local(id) {
+                self.set_remote(p.level, p.index_in_level, h.has_samples(id));
+            }
+        }
+    }
+
+    /// The levels and patches alone, validated (no fields): what every process of a
+    /// distributed hierarchy knows.
+    pub fn structure(&self) -> Result<Arc<Hierarchy>, Error> {
+        HierarchyBuilder {
+            origin: self.origin,
+            levels: self.levels.clone(),
+            fields: Vec::new(),
+            remote: Vec::new(),
+        }
+        .build()
+    }
+
+    /// Declared fields: (name, centering), in declaration order.
+    pub fn declared_fields(&self) -> Vec<(String, Centering)> {
+        self.fields
+            .iter()
+            .map(|f| (f.name.clone(), f.centering))
+            .collect()
+    }
+
+    /// The samples of `field` on the cells `sub` (or their vertices, for vertex data) of patch
+    /// `index` of `level`, widened to f64, x fastest; `None` when no samples were set there or
+    /// they do not span `sub`.
+    pub(crate) fn samples_of(
+        &self,
+        field: usize,
+        level: usize,
+        index: usize,
+        sub: &IndexBox,
+    ) -> Option<Vec<f64>> {
+        let f = self.fields.get(field)?;
+        let (from, samples) = f.data.get(level)?.get(index)?.as_ref()?;
+        let grow = |b: &IndexBox| match f.centering {
+            Centering::Cell => *b,
+            Centering::Vertex => IndexBox::new(b.lo, b.hi.map(|h| h + 1)),
+        };
+        let (from, keep) = (grow(from), grow(sub));
+        if !from.contains_box(&keep) || samples.len() as u64 != from.num_cells() {
+            return None;
+        }
+        Some(
+            keep.cells()
+                .map(|c| samples.get(from.linear_index(c)))
+                .collect(),
+        )
     }
 
     /// Declares a field; samples are set per patch with [`HierarchyBuilder::set_samples`].
@@ -264,6 +358,7 @@ impl HierarchyBuilder {
             origin,
             levels: level_inputs,
             fields: field_inputs,
+            remote: remote_inputs,
         } = self;
         let bad = |m: String| Err(Error::InvalidHierarchy(m));
         if level_inputs.is_empty() {
@@ -332,6 +427,19 @@ impl HierarchyBuilder {
             });
         }
         let nesting = Nesting::derive(&levels, &patches)?;
+        let mut remote = vec![Remote::Local; patches.len()];
+        for (l, m, with_samples) in remote_inputs {
+            match levels.get(l).and_then(|lv| lv.patches.get(m)) {
+                Some(&id) => {
+                    remote[id] = if with_samples {
+                        Remote::Halo
+                    } else {
+                        Remote::Empty
+                    }
+                }
+                None => return bad(format!("remote patch {m} of level {l} does not exist")),
+            }
+        }
         let (mut fields, mut rejected) = (Vec::new(), Vec::new());
         for f in field_inputs {
             let name = f.name.clone();
@@ -347,6 +455,7 @@ impl HierarchyBuilder {
             fields,
             rejected,
             nesting,
+            remote,
         }))
     }
 }

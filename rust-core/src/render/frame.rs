@@ -84,6 +84,15 @@ pub(super) fn render_frame(
         params,
         stops,
     } = req;
+    if kd.hierarchy().is_distributed() {
+        // Each process would render its own blocks and the images be composited in kd
+        // order; that compositing is not built yet, and a partial image must not pass for
+        // the whole one.
+        return Err(Error::InvalidArgument(
+            "volume rendering of a hierarchy distributed over processes is not supported yet"
+                .into(),
+        ));
+    }
     let frame = camera.frame()?;
     if let Some(s) = stops {
         if s.len() != frame.width * frame.height {

@@ -127,6 +127,20 @@ pub fn slice_with(
     max_level: usize,
     values: Option<&PointFn>,
 ) -> Result<SliceMesh, Error> {
+    slice_of(kd, origin, normal, max_level, values, false)
+}
+
+/// [`slice_with`]; `remote` also slices the remote patches' leaf cells of a distributed
+/// hierarchy (crate::distribute), which a caller needs as neighbours (the height field's
+/// transition fans).
+pub(crate) fn slice_of(
+    kd: &KdTree,
+    origin: [f64; 3],
+    normal: [f64; 3],
+    max_level: usize,
+    values: Option<&PointFn>,
+    remote: bool,
+) -> Result<SliceMesh, Error> {
     let pl = Plane::new(origin, normal)?;
     let h = kd.hierarchy();
     let max_level = max_level.min(h.finest_level());
@@ -137,6 +151,7 @@ pub fn slice_with(
         .into_iter()
         .filter(|(_, kind, b)| *kind == NodeKind::Leaf || b.level >= max_level)
         .map(|(_, _, b)| b)
+        .filter(|b| remote || h.is_local(b.patch))
         .filter(|b| {
             let s = kd.scale(b.level);
             let lo = [0, 1, 2].map(|a| b.cells.lo[a] * s[a]);
