@@ -17,6 +17,7 @@ use super::mesh::{LatticeWeld, LocalMesh};
 use crate::decompose::{Block, FinestLattice, KdNode, KdTree};
 use crate::interp::canonical::vertex_box;
 use crate::model::{Field, Hierarchy, IndexBox, Samples};
+use glam::DVec3;
 
 /// Per work unit: reusable buffers.
 #[derive(Default)]
@@ -381,7 +382,7 @@ impl Faces<'_> {
                 continue;
             }
             let mesh = &mut out[ii];
-            let mut n = [0.0; 3];
+            let mut n = DVec3::ZERO;
             n[r.a] = if plus_above { 1.0 } else { -1.0 };
             let (order, tris) = if plus_above {
                 ([0, 1, 2, 3], [[0, 1, 2], [0, 2, 3]])
@@ -432,7 +433,7 @@ impl Faces<'_> {
         let s = self.kd.scale(level);
         let c00 = sc.lp.pts[sc.lp.corners[0]];
         let c11 = sc.lp.pts[sc.lp.corners[2]];
-        let mut n = [0.0; 3];
+        let mut n = DVec3::ZERO;
         n[r.a] = if plus_above { 1.0 } else { -1.0 };
         // A face's points recur in its triangles: their ids are looked up in the unit's weld
         // once per face, in the order the triangles first use them.

@@ -1,25 +1,23 @@
 //! Geometry of the trilinear path's cells and surface pieces: point–triangle distance,
 //! triangle area, the gradients a triangle's normal is taken from, normalisation.
 
-use super::mesh::{cross, dot, sub};
 use super::polyhedra::TV;
+use glam::DVec3;
 
 /// The squared distance from `p` to the triangle `t` (closest point by Voronoi regions,
 /// Ericson, Real-Time Collision Detection 5.1.5).
 pub(super) fn dist2_point_triangle(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
-    let [a, b, c] = t;
-    let d2 = |q: [f64; 3]| {
-        let d = sub(p, q);
-        dot(d, d)
-    };
-    let along = |o: [f64; 3], e: [f64; 3], s: f64| [0, 1, 2].map(|k| o[k] + s * e[k]);
-    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
-    let (d1, d2_) = (dot(ab, ap), dot(ac, ap));
+    let p = DVec3::from(p);
+    let [a, b, c] = t.map(DVec3::from);
+    let d2 = |q: DVec3| p.distance_squared(q);
+    let along = |o: DVec3, e: DVec3, s: f64| o + e * s;
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2_) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2_ <= 0.0 {
         return d2(a);
     }
-    let bp = sub(p, b);
-    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
     if d3 >= 0.0 && d4 <= d3 {
         return d2(b);
     }
@@ -27,8 +25,8 @@ pub(super) fn dist2_point_triangle(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         return d2(along(a, ab, d1 / (d1 - d3)));
     }
-    let cp = sub(p, c);
-    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
     if d6 >= 0.0 && d5 <= d6 {
         return d2(c);
     }
@@ -39,7 +37,7 @@ pub(super) fn dist2_point_triangle(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return d2(along(b, sub(c, b), w));
+        return d2(along(b, c - b, w));
     }
     let den = va + vb + vc;
     if den == 0.0 || !den.is_finite() {
@@ -47,13 +45,13 @@ pub(super) fn dist2_point_triangle(p: [f64; 3], t: [[f64; 3]; 3]) -> f64 {
         return d2(a).min(d2(b)).min(d2(c));
     }
     let (v, w) = (vb / den, vc / den);
-    d2([0, 1, 2].map(|k| a[k] + v * ab[k] + w * ac[k]))
+    d2(a + ab * v + ac * w)
 }
 
 /// Whether a triangle has an area (its edges are not parallel in floating point).
 pub(super) fn has_area(p: [[f64; 3]; 3]) -> bool {
-    let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-    dot(n, n) > 0.0
+    let [a, b, c] = p.map(DVec3::from);
+    (b - a).cross(c - a).length_squared() > 0.0
 }
 
 /// The gradient of the trilinear interpolant of cube `c` (corners as in
@@ -86,12 +84,12 @@ pub(super) fn fitted_gradient(v: &[TV]) -> [f64; 3] {
     let n = v.len() as f64;
     let xm = v
         .iter()
-        .fold([0.0; 3], |a, t| [0, 1, 2].map(|k| a[k] + t.pos[k] / n));
+        .fold(DVec3::ZERO, |a, t| a + DVec3::from(t.pos) / n);
     let vm = v.iter().map(|t| t.val).sum::<f64>() / n;
-    let mut m = [[0.0; 3]; 3];
-    let mut b = [0.0; 3];
+    let mut m = [DVec3::ZERO; 3];
+    let mut b = DVec3::ZERO;
     for t in v {
-        let d = sub(t.pos, xm);
+        let d = DVec3::from(t.pos) - xm;
         for r in 0..3 {
             b[r] += (t.val - vm) * d[r];
             for c in 0..3 {
@@ -99,7 +97,7 @@ pub(super) fn fitted_gradient(v: &[TV]) -> [f64; 3] {
             }
         }
     }
-    let det = dot(m[0], cross(m[1], m[2]));
+    let det = m[0].dot(m[1].cross(m[2]));
     if det == 0.0 {
         return [0.0; 3];
     }
@@ -109,16 +107,18 @@ pub(super) fn fitted_gradient(v: &[TV]) -> [f64; 3] {
         for r in 0..3 {
             x[r][k] = b[r];
         }
-        dot(x[0], cross(x[1], x[2])) / det
+        x[0].dot(x[1].cross(x[2])) / det
     })
 }
 
-pub(super) fn unit(v: [f64; 3]) -> [f64; 3] {
-    let l = dot(v, v).sqrt();
+/// `v` divided by its length (not multiplied by the reciprocal, as glam's normalisations
+/// do), or zero where that is not finite and non-zero.
+pub(super) fn unit(v: DVec3) -> DVec3 {
+    let l = v.length();
     if l > 0.0 && l.is_finite() {
-        v.map(|x| x / l)
+        v / l
     } else {
-        [0.0; 3]
+        DVec3::ZERO
     }
 }
 
@@ -146,8 +146,7 @@ mod tests {
                     let (u, v) = (i as f64 / m as f64, j as f64 / m as f64);
                     let q = [0, 1, 2]
                         .map(|k| t[0][k] + u * (t[1][k] - t[0][k]) + v * (t[2][k] - t[0][k]));
-                    let d = sub(p, q);
-                    best = best.min(dot(d, d));
+                    best = best.min(DVec3::from(p).distance_squared(DVec3::from(q)));
                 }
             }
             let d = dist2_point_triangle(p, t);

@@ -9,6 +9,7 @@ use super::lattice::Key;
 use super::IsoMesh;
 use crate::model::IndexBox;
 use crate::weld::{WeldHasher, WeldMap};
+use glam::DVec3;
 use hashbrown::HashTable;
 use std::hash::BuildHasher;
 
@@ -28,7 +29,7 @@ pub(super) struct LocalMesh {
     keys: Vec<Key>,
     pos: Vec<[f64; 3]>,
     /// Sum of the field-derived unit normals (gradient or face normal) of incident triangles.
-    nrm: Vec<[f64; 3]>,
+    nrm: Vec<DVec3>,
     tris: Vec<[u32; 3]>,
     level: Vec<u32>,
 }
@@ -123,7 +124,7 @@ impl LocalMesh {
         }
         self.keys.push(k);
         self.pos.push(p);
-        self.nrm.push([0.0; 3]);
+        self.nrm.push(DVec3::ZERO);
         next
     }
 
@@ -131,18 +132,18 @@ impl LocalMesh {
     /// triangle two of whose points weld (an edge crossing exactly at a sample equal to the
     /// isovalue) is dropped: it has no area, and dropping it removes one use of its remaining
     /// edge in each direction, which keeps the mesh's edge balance.
-    pub fn triangle(&mut self, pts: [(Key, [f64; 3]); 3], n: [f64; 3], level: usize) {
+    pub fn triangle(&mut self, pts: [(Key, [f64; 3]); 3], n: DVec3, level: usize) {
         let ids = pts.map(|(k, p)| self.point(k, p));
         self.triangle_of(ids, n, level);
     }
 
     /// [`Self::triangle`] of points already added ([`Self::point`]).
-    pub fn triangle_of(&mut self, ids: [u32; 3], n: [f64; 3], level: usize) {
+    pub fn triangle_of(&mut self, ids: [u32; 3], n: DVec3, level: usize) {
         if ids[0] == ids[1] || ids[1] == ids[2] || ids[0] == ids[2] {
             return;
         }
         for &i in &ids {
-            add(&mut self.nrm[i as usize], n);
+            self.nrm[i as usize] += n;
         }
         self.tris.push(ids);
         self.level.push(level as u32);
@@ -154,7 +155,7 @@ impl LocalMesh {
 pub(super) struct GlobalMesh {
     map: WeldMap<Key, u32>,
     pos: Vec<[f64; 3]>,
-    nrm: Vec<[f64; 3]>,
+    nrm: Vec<DVec3>,
     tris: Vec<[u32; 3]>,
     level: Vec<u32>,
 }
@@ -174,9 +175,9 @@ impl GlobalMesh {
             };
             if g == next {
                 self.pos.push(m.pos[i]);
-                self.nrm.push([0.0; 3]);
+                self.nrm.push(DVec3::ZERO);
             }
-            add(&mut self.nrm[g as usize], m.nrm[i]);
+            self.nrm[g as usize] += m.nrm[i];
             remap.push(g);
         }
         self.tris
@@ -207,15 +208,15 @@ impl GlobalMesh {
             .map(|n| *n == [0.0; 3])
             .collect();
         if cancelled.contains(&true) {
-            let mut geo = vec![[0.0f64; 3]; self.pos.len()];
+            let mut geo = vec![DVec3::ZERO; self.pos.len()];
             for t in &self.tris {
                 if !t.iter().any(|&i| cancelled[i as usize]) {
                     continue;
                 }
-                let [a, b, c] = t.map(|i| self.pos[i as usize]);
-                let n = cross(sub(b, a), sub(c, a));
+                let [a, b, c] = t.map(|i| DVec3::from(self.pos[i as usize]));
+                let n = (b - a).cross(c - a);
                 for &i in t {
-                    add(&mut geo[i as usize], n);
+                    geo[i as usize] += n;
                 }
             }
             for (i, g) in geo.iter().enumerate() {
@@ -232,33 +233,9 @@ impl GlobalMesh {
     }
 }
 
-#[inline]
-fn add(a: &mut [f64; 3], b: [f64; 3]) {
-    for (x, y) in a.iter_mut().zip(b) {
-        *x += y;
-    }
-}
-
-fn unit(v: [f64; 3]) -> Option<[f32; 3]> {
-    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    (l > 0.0 && l.is_finite()).then(|| v.map(|x| (x / l) as f32))
-}
-
-#[inline]
-pub(super) fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-pub(super) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-pub(super) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+/// `v` normalised (divided by its length, not multiplied by the reciprocal), if it has a
+/// finite non-zero length.
+fn unit(v: DVec3) -> Option<[f32; 3]> {
+    let l = v.length();
+    (l > 0.0 && l.is_finite()).then(|| (v / l).to_array().map(|x| x as f32))
 }

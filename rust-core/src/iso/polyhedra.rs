@@ -22,9 +22,9 @@
 
 use super::geometry::{has_area, unit};
 use super::lattice::Key;
-use super::mesh::{cross, dot, sub};
 use super::reduce::MergeScratch;
 use super::triangulator::Triangulator;
+use glam::DVec3;
 
 /// A cell vertex: doubled finest-lattice key, position, value.
 #[derive(Clone, Copy, Debug)]
@@ -42,7 +42,7 @@ pub(super) type SP = (Key, [f64; 3]);
 pub(super) struct Tri {
     pub ii: usize,
     pub p: [SP; 3],
-    pub g: [f64; 3],
+    pub g: DVec3,
 }
 
 /// The faces of a cube (corner `k` has bit `a` set on the upper side of axis `a`),
@@ -228,9 +228,9 @@ pub(super) fn polyhedron(
                 [0, 1, 2].map(|k| (pts[t[0]].1[k] + pts[t[1]].1[k] + pts[t[2]].1[k]) / 3.0)
             };
             let facing = |t: [usize; 3]| {
-                let p = t.map(|i| pts[i].1);
-                let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-                dot(n, n) > 0.0 && dot(n, grad(centroid(t))) > 0.0
+                let [a, b, c] = t.map(|i| DVec3::from(pts[i].1));
+                let n = (b - a).cross(c - a);
+                n.length_squared() > 0.0 && n.dot(grad(centroid(t)).into()) > 0.0
             };
             let area = |t: [usize; 3]| has_area(t.map(|i| pts[i].1));
             // A chord with both ends on one quad face lies in that face, where the cell on
@@ -245,7 +245,7 @@ pub(super) fn polyhedron(
             out.extend(tris.iter().map(|&t| Tri {
                 ii,
                 p: t.map(|i| pts[i]),
-                g: unit(grad(centroid(t))),
+                g: unit(grad(centroid(t)).into()),
             }));
             sc.tri.out = tris;
             sc.loop_pts = pts;
@@ -300,10 +300,10 @@ mod tests {
     fn cube_faces_point_outwards_and_close() {
         let c = cube([0; 3], [0.0; 8]);
         for f in CUBE_FACES {
-            let p = f.iter().map(|&i| c[i].pos).collect::<Vec<_>>();
-            let n = cross(sub(p[1], p[0]), sub(p[2], p[1]));
-            let out = sub(p[0], [1.0; 3]);
-            assert!(dot(n, out) > 0.0, "face {f:?}");
+            let p = f.iter().map(|&i| DVec3::from(c[i].pos)).collect::<Vec<_>>();
+            let n = (p[1] - p[0]).cross(p[2] - p[1]);
+            let out = p[0] - DVec3::ONE;
+            assert!(n.dot(out) > 0.0, "face {f:?}");
         }
         // Every edge is walked once in each direction.
         let mut e: HashMap<(usize, usize), i32> = HashMap::new();
@@ -347,12 +347,12 @@ mod tests {
             }
             let mut agree = 0.0;
             for t in &tris {
-                let p = t.p.map(|q| q.1);
-                let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-                assert!(dot(n, n) > 0.0);
-                agree += dot(n, t.g);
+                let [a, b, c] = t.p.map(|q| DVec3::from(q.1));
+                let n = (b - a).cross(c - a);
+                assert!(n.length_squared() > 0.0);
+                agree += n.dot(t.g);
                 total += 1;
-                folded += (dot(n, t.g) <= 0.0) as usize;
+                folded += (n.dot(t.g) <= 0.0) as usize;
             }
             // Along the trilinear gradient (towards the corners above), area-weighted.
             assert!(agree > 0.0, "case {case}: orientation");

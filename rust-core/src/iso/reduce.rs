@@ -6,9 +6,9 @@
 
 use super::geometry::{dist2_point_triangle, unit};
 use super::lattice::Key;
-use super::mesh::{cross, dot, sub};
 use super::polyhedra::{PolyScratch, Tri, SP};
 use crate::weld::WeldMap;
+use glam::DVec3;
 
 /// Triangle reduction in a split cell, in the spirit of the compact cubes of 5.4.3.3: the
 /// points on the edges to the apex lie inside the cell and are used by this cell's triangles
@@ -279,9 +279,9 @@ fn reduce_pieces(
         let cycle_planes = &ms.planes;
         let chord_ok = |i: usize, j: usize| cycle_planes[i] & cycle_planes[j] == 0;
         let tri_ok = |t: [usize; 3]| {
-            let p = t.map(|i| cycle[i].1);
-            let n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-            dot(n, n) > 0.0 && dot(n, gsum) > 0.0
+            let [a, b, c] = t.map(|i| DVec3::from(cycle[i].1));
+            let n = (b - a).cross(c - a);
+            n.length_squared() > 0.0 && n.dot(gsum) > 0.0
         };
         let mut out = std::mem::take(&mut sc.tri.out);
         let mut ok = sc.tri.run(cycle, &chord_ok, &tri_ok, &mut out);
@@ -345,11 +345,8 @@ fn reduce_pieces(
 }
 
 /// The sum of the gradients of the triangles `ids` (in their order).
-fn summed_gradient(tris: &[Tri], ids: impl Iterator<Item = usize>) -> [f64; 3] {
-    ids.fold([0.0; 3], |a, i| {
-        let g = tris[i].g;
-        [a[0] + g[0], a[1] + g[1], a[2] + g[2]]
-    })
+fn summed_gradient(tris: &[Tri], ids: impl Iterator<Item = usize>) -> DVec3 {
+    ids.fold(DVec3::ZERO, |a, i| a + tris[i].g)
 }
 
 /// A necessary condition of [`reduce_group`]'s distance bound, checked before the sorts and
@@ -361,14 +358,14 @@ fn summed_gradient(tris: &[Tri], ids: impl Iterator<Item = usize>) -> [f64; 3] {
 /// distance test; a rejection only keeps a group's triangles, never breaks the surface.
 fn within_slab(tris: &[Tri], idx: &[usize], interior: &impl Fn(&Key) -> bool, tol: f64) -> bool {
     let g = summed_gradient(tris, idx.iter().copied());
-    if dot(g, g) == 0.0 {
+    if g.length_squared() == 0.0 {
         return true;
     }
     let d = unit(g);
     // Heights above the first point: the differences are exact for nearby points, so the
     // rounding stays that of the group's size, not of the coordinates.
-    let o = tris[idx[0]].p[0].1;
-    let height = |q: &SP| dot(d, sub(q.1, o));
+    let o = DVec3::from(tris[idx[0]].p[0].1);
+    let height = |q: &SP| d.dot(DVec3::from(q.1) - o);
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for &i in idx {
         for t in tris[i].p.iter().filter(|q| !interior(&q.0)).map(height) {
@@ -513,9 +510,10 @@ mod group_tests {
                 );
                 assert!(merged && tris.len() < n_before);
                 for t in &tris {
-                    let p = t.p.map(|q| q.1);
-                    let nrm = cross(sub(p[1], p[0]), sub(p[2], p[0]));
-                    let cosine = dot(nrm, g) / (dot(nrm, nrm) * dot(g, g)).sqrt();
+                    let [a, b, c] = t.p.map(|q| DVec3::from(q.1));
+                    let g = DVec3::from(g);
+                    let nrm = (b - a).cross(c - a);
+                    let cosine = nrm.dot(g) / (nrm.length_squared() * g.length_squared()).sqrt();
                     assert!(cosine > 1.0 - 1e-9, "n {n} c {c}: {cosine}");
                 }
             }

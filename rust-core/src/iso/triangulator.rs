@@ -1,8 +1,8 @@
 //! The minimum-weight triangulation of a surface loop, shared by the marching polyhedra
 //! (a cell's isoline loops) and the triangle reductions (a piece's boundary).
 
-use super::mesh::{dot, sub};
 use super::polyhedra::SP;
+use glam::DVec3;
 
 /// The minimum-weight triangulation of a closed polygon of surface points (dynamic
 /// programming over its chords, O(n³), for the small loops of one cell), restricted to
@@ -80,10 +80,7 @@ impl Triangulator {
             }
             return false;
         }
-        let d2 = |i: usize, j: usize| {
-            let d = sub(pts[s[i]].1, pts[s[j]].1);
-            dot(d, d)
-        };
+        let d2 = |i: usize, j: usize| DVec3::from(pts[s[i]].1).distance_squared(pts[s[j]].1.into());
         let ok_chord =
             |i: usize, j: usize| j == i + 1 || (i == 0 && j == n - 1) || chord_ok(s[i], s[j]);
         self.cost.clear();

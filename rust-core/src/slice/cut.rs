@@ -3,6 +3,7 @@
 use crate::decompose::{Block, FinestLattice, KdTree};
 use crate::weld::WeldMap;
 use crate::Error;
+use glam::DVec3;
 
 /// A value function on physical points (`None` where it is undefined, e.g. outside the domain).
 pub type PointFn<'a> = dyn Fn([f64; 3]) -> Option<f64> + Sync + 'a;
@@ -11,22 +12,10 @@ pub type PointFn<'a> = dyn Fn([f64; 3]) -> Option<f64> + Sync + 'a;
 /// `u × v = n` (so increasing angle in `(u, v)` is counter-clockwise seen from `+n`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Plane {
-    pub n: [f64; 3],
-    pub p0: [f64; 3],
-    pub u: [f64; 3],
-    pub v: [f64; 3],
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    pub n: DVec3,
+    pub p0: DVec3,
+    pub u: DVec3,
+    pub v: DVec3,
 }
 
 impl Plane {
@@ -43,23 +32,22 @@ impl Plane {
                 "slice plane: the normal is the zero vector".into(),
             ));
         }
-        let s = normal.map(|x| x / m);
-        let len = dot(s, s).sqrt();
+        let s = DVec3::from(normal) / m;
+        let len = s.length();
         // An axis normal stays exactly e_a, so its plane contains lattice faces exactly.
-        let n = s.map(|x| x / len);
+        let n = s / len;
         // u ⟂ n from the axis least aligned with n; v = n × u completes (u, v, n).
         let k = (0..3)
             .min_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
             .unwrap_or(0);
-        let mut e = [0.0; 3];
+        let mut e = DVec3::ZERO;
         e[k] = 1.0;
-        let u0 = cross(n, e);
-        let ul = dot(u0, u0).sqrt();
-        let u = u0.map(|x| x / ul);
-        let v = cross(n, u);
+        let u0 = n.cross(e);
+        let u = u0 / u0.length();
+        let v = n.cross(u);
         Ok(Plane {
             n,
-            p0: origin,
+            p0: origin.into(),
             u,
             v,
         })
@@ -68,8 +56,8 @@ impl Plane {
     /// In-plane coordinates of `p`.
     #[inline]
     pub fn uv(&self, p: [f64; 3]) -> [f64; 2] {
-        let d = [0, 1, 2].map(|a| p[a] - self.p0[a]);
-        [dot(d, self.u), dot(d, self.v)]
+        let d = DVec3::from(p) - self.p0;
+        [d.dot(self.u), d.dot(self.v)]
     }
 }
 

@@ -16,6 +16,7 @@
 
 pub(crate) mod cut;
 
+use glam::DVec3;
 use rayon::prelude::*;
 
 pub(crate) use cut::Plane;
@@ -59,20 +60,13 @@ impl SliceMesh {
     /// Area of polygon `i` (its vertices are coplanar, so the vector area is exact).
     pub fn polygon_area(&self, i: usize) -> f64 {
         let poly = self.polygon(i);
-        let p0 = self.points[poly[0] as usize];
-        let mut s = [0.0; 3];
+        let p = |w: usize| DVec3::from(self.points[poly[w] as usize]);
+        let p0 = p(0);
+        let mut s = DVec3::ZERO;
         for w in 1..poly.len().saturating_sub(1) {
-            let a = self.points[poly[w] as usize];
-            let b = self.points[poly[w + 1] as usize];
-            let c = cut::cross(
-                [0, 1, 2].map(|k| a[k] - p0[k]),
-                [0, 1, 2].map(|k| b[k] - p0[k]),
-            );
-            for k in 0..3 {
-                s[k] += c[k];
-            }
+            s += (p(w) - p0).cross(p(w + 1) - p0);
         }
-        0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt()
+        0.5 * s.length()
     }
     /// Total area of the slice.
     pub fn area(&self) -> f64 {

@@ -1,8 +1,8 @@
 //! Marching tetrahedra on the tetrahedra of a split cell (thesis 5.4.3.2, Fig. 5.14).
 
 use super::Trilinear;
-use crate::iso::mesh::{cross, dot, sub};
 use crate::iso::polyhedra::{crossing, Tri, SP, TV};
+use glam::DVec3;
 
 impl Trilinear<'_> {
     /// Marching tetrahedra on one tetrahedron for every isovalue: `val ≥ iso` is inside.
@@ -10,7 +10,7 @@ impl Trilinear<'_> {
         if t.iter().any(|v| !v.val.is_finite()) {
             return;
         }
-        let mut grad: Option<[f64; 3]> = None;
+        let mut grad: Option<DVec3> = None;
         for (ii, &iso) in self.isos.iter().enumerate() {
             let mask = (0..4).fold(0u8, |m, i| m | (((t[i].val >= iso) as u8) << i));
             if mask == 0 || mask == 15 {
@@ -39,8 +39,8 @@ impl Trilinear<'_> {
                     crossing(&t[b], &t[d], iso),
                     crossing(&t[b], &t[c], iso),
                 ];
-                let d02 = len2(sub(q[0].1, q[2].1));
-                let d13 = len2(sub(q[1].1, q[3].1));
+                let d2 = |i: usize, j: usize| DVec3::from(q[i].1).distance_squared(q[j].1.into());
+                let (d02, d13) = (d2(0, 2), d2(1, 3));
                 let use02 = d02 < d13 || (d02 == d13 && q[0].0.min(q[2].0) < q[1].0.min(q[3].0));
                 if use02 {
                     self.oriented(ii, [q[0], q[1], q[2]], g, &t, mask, out);
@@ -60,24 +60,17 @@ impl Trilinear<'_> {
     /// lies on the inside of it: a test that holds for the clamped crossings too, and for
     /// triangles far smaller than the tetrahedron. (The tetrahedron's gradient `g`, which
     /// agrees with it for unclamped crossings, is kept for the point normals.)
-    fn oriented(
-        &self,
-        ii: usize,
-        p: [SP; 3],
-        g: [f64; 3],
-        t: &[TV; 4],
-        mask: u8,
-        out: &mut Vec<Tri>,
-    ) {
-        let n = cross(sub(p[1].1, p[0].1), sub(p[2].1, p[0].1));
-        let gl = len2(g).sqrt();
-        let gu = if gl > 0.0 { g.map(|x| x / gl) } else { g };
-        let towards_inside = (0..4).fold([0.0; 3], |acc, i| {
-            let d = sub(t[i].pos, p[0].1);
+    fn oriented(&self, ii: usize, p: [SP; 3], g: DVec3, t: &[TV; 4], mask: u8, out: &mut Vec<Tri>) {
+        let [a, b, c] = p.map(|q| DVec3::from(q.1));
+        let n = (b - a).cross(c - a);
+        let gl = g.length();
+        let gu = if gl > 0.0 { g / gl } else { g };
+        let towards_inside = (0..4).fold(DVec3::ZERO, |acc, i| {
+            let d = DVec3::from(t[i].pos) - a;
             let s = if (mask >> i) & 1 == 1 { 1.0 } else { -1.0 };
-            [0, 1, 2].map(|k| acc[k] + s * d[k])
+            acc + d * s
         });
-        let p = if dot(n, towards_inside) < 0.0 {
+        let p = if n.dot(towards_inside) < 0.0 {
             [p[0], p[2], p[1]]
         } else {
             p
@@ -86,25 +79,19 @@ impl Trilinear<'_> {
     }
 }
 
-#[inline]
-fn len2(a: [f64; 3]) -> f64 {
-    dot(a, a)
-}
-
 /// Gradient of the linear interpolant on a tetrahedron (Cramer's rule). Negating the values
 /// negates it exactly, which the sign-inversion invariance relies on.
-fn gradient(t: &[TV; 4]) -> [f64; 3] {
-    let e1 = sub(t[1].pos, t[0].pos);
-    let e2 = sub(t[2].pos, t[0].pos);
-    let e3 = sub(t[3].pos, t[0].pos);
+fn gradient(t: &[TV; 4]) -> DVec3 {
+    let [p0, p1, p2, p3] = t.map(|v| DVec3::from(v.pos));
+    let (e1, e2, e3) = (p1 - p0, p2 - p0, p3 - p0);
     let d = [
         t[1].val - t[0].val,
         t[2].val - t[0].val,
         t[3].val - t[0].val,
     ];
-    let (c23, c31, c12) = (cross(e2, e3), cross(e3, e1), cross(e1, e2));
-    let det = dot(e1, c23);
-    [0, 1, 2].map(|k| (d[0] * c23[k] + d[1] * c31[k] + d[2] * c12[k]) / det)
+    let (c23, c31, c12) = (e2.cross(e3), e3.cross(e1), e1.cross(e2));
+    let det = e1.dot(c23);
+    (c23 * d[0] + c31 * d[1] + c12 * d[2]) / det
 }
 
 #[cfg(test)]
