@@ -23,6 +23,18 @@ foreach (name IN LISTS samrvis_python_tests)
     LABELS "python")
 endforeach ()
 
+# The filters on hierarchies spread over MPI processes (tests/mpi, issue 21): mpirun with 1,
+# 2, 3 and 4 processes, the gathered output against the serial one.
+add_test(
+  NAME    "samrvis-mpi"
+  COMMAND "${Python3_EXECUTABLE}" -m pytest -v -p no:cacheprovider
+          "${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi.py")
+set_tests_properties("samrvis-mpi" PROPERTIES
+  ENVIRONMENT
+    "PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 1200
+  LABELS "python;mpi")
+
 # The `samrvis` command (tests/cli), through the launcher in the build tree.
 add_test(
   NAME    "samrvis-cli"

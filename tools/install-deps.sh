@@ -7,10 +7,12 @@
 # paraview + paraview-dev (5.11, its own VTK as libvtk*-pv5.11.so) build and test the ParaView
 # plugin (SAMRVIS_PARAVIEW_PLUGIN). --no-install-recommends matters: the recommended
 # python3-paraview conflicts with python3-vtk9 and would remove it (and libvtk9-dev).
+# openmpi-bin (mpirun) and python3-mpi4py run the MPI tests (tests/mpi); Debian's VTK is
+# built with OpenMPI.
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
 pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
-      libvulkan1 mesa-vulkan-drivers valgrind paraview paraview-dev)
+      libvulkan1 mesa-vulkan-drivers valgrind paraview paraview-dev openmpi-bin python3-mpi4py)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

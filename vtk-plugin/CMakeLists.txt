@@ -15,12 +15,13 @@ set(private_classes
   vtkSAMRArraySelection
   vtkSAMRHierarchyCache
   vtkSAMRHierarchyConverter
-  vtkSAMROutputBuilder)
+  vtkSAMROutputBuilder
+  vtkSAMRParallel)
 
 vtk_module_add_module(samrvis::SAMR
   CLASSES         ${classes}
   PRIVATE_CLASSES ${private_classes}
-  PRIVATE_HEADERS vtkSAMRExecution.h vtkSAMRProgress.h)
+  PRIVATE_HEADERS vtkSAMRBridge.h vtkSAMRExecution.h vtkSAMRProgress.h)
 
 # The Rust staticlib stays private, and its symbols stay out of the module's exports.
 vtk_module_link(samrvis::SAMR PRIVATE samrvis::rust)

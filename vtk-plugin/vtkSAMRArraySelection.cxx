@@ -1,5 +1,7 @@
 #include "vtkSAMRArraySelection.h"
 
+#include "vtkSAMRParallel.h"
+
 #include "vtkSAMRHierarchyConverter.h" // FlatAxes
 
 #include "vtkCellData.h"
@@ -12,6 +14,7 @@
 #include "vtkUniformGrid.h"
 
 #include <array>
+#include <sstream>
 #include <stdexcept>
 
 //------------------------------------------------------------------------------
@@ -79,6 +82,60 @@ vtkSAMRArraySelection::Census vtkSAMRArraySelection::TakeCensus(vtkOverlappingAM
         }
       }
     }
+  }
+  if (vtkMultiProcessController* mp = vtkSAMRParallel::Controller())
+  {
+    // Distributed: every process' blocks, so that all of them pick and convert the same
+    // arrays (a process without blocks has none of its own).
+    std::ostringstream mine;
+    mine << "B\t" << c.NumBlocks << "\n";
+    for (const auto& e : c.Cell)
+    {
+      mine << "C\t" << e.second << "\t" << e.first << "\n";
+    }
+    for (const auto& e : c.Point)
+    {
+      mine << "P\t" << e.second << "\t" << e.first << "\n";
+    }
+    for (const auto& e : c.NotScalar)
+    {
+      mine << "N\t" << e.second << "\t" << e.first << "\n";
+    }
+    Census all;
+    for (const std::string& theirs : vtkSAMRParallel::AllGather(mp, mine.str()))
+    {
+      std::istringstream in(theirs);
+      std::string line;
+      while (std::getline(in, line))
+      {
+        const std::size_t t1 = line.find('\t');
+        const std::size_t t2 = line.find('\t', t1 + 1);
+        if (line.size() < 3 || t1 != 1)
+        {
+          continue;
+        }
+        const std::size_t n = std::stoul(line.substr(2, t2 - 2));
+        const std::string name = t2 == std::string::npos ? std::string() : line.substr(t2 + 1);
+        switch (line[0])
+        {
+          case 'B':
+            all.NumBlocks += n;
+            break;
+          case 'C':
+            all.Cell[name] += n;
+            break;
+          case 'P':
+            all.Point[name] += n;
+            break;
+          case 'N':
+            all.NotScalar[name] = static_cast<int>(n);
+            break;
+          default:
+            break;
+        }
+      }
+    }
+    return all;
   }
   return c;
 }

@@ -18,14 +18,7 @@
 #ifndef vtkSAMRArraySelection_h
 #define vtkSAMRArraySelection_h
 
-// Keep the bridge's inline code (rust::*, samrcxx::*) out of the module's exports.
-#if defined(__GNUC__)
-#pragma GCC visibility push(hidden)
-#endif
-#include "samr-cxx/src/lib.rs.h" // samrcxx::SamrHierarchy
-#if defined(__GNUC__)
-#pragma GCC visibility pop
-#endif
+#include "vtkSAMRBridge.h" // samrcxx::SamrHierarchy
 
 #include <cstddef>
 #include <map>

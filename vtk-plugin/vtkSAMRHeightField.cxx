@@ -1,6 +1,7 @@
 #include "vtkSAMRHeightField.h"
 
 #include "vtkSAMRArraySelection.h"
+#include "vtkSAMRHierarchyConverter.h"
 #include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 #include "vtkSAMROutputBuilder.h"
@@ -75,7 +76,7 @@ int vtkSAMRHeightField::RequestData(vtkInformation* vtkNotUsed(request),
       if (this->UseDomainCentre)
       {
         double b[6];
-        input->GetBounds(b);
+        vtkSAMRHierarchyConverter::DomainBounds(input, b);
         position = 0.5 * (b[2 * this->Axis] + b[2 * this->Axis + 1]);
       }
 

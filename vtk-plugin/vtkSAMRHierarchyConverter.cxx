@@ -1,6 +1,7 @@
 #include "vtkSAMRHierarchyConverter.h"
 
 #include "vtkSAMRArraySelection.h" // the array census
+#include "vtkSAMRParallel.h"
 
 #include "vtkAMRBox.h"
 #include "vtkAMRInformation.h"
@@ -8,14 +9,18 @@
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObject.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -115,6 +120,51 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   {
     Fail("no input: expected a vtkOverlappingAMR");
   }
+  // Under MPI the other processes' blocks are null; the census (collective) comes first, so
+  // that a failure below cannot leave the others waiting in it.
+  vtkMultiProcessController* mp = vtkSAMRParallel::Controller();
+  const vtkSAMRArraySelection::Census census = vtkSAMRArraySelection::TakeCensus(amr);
+  if (!mp)
+  {
+    rust::Box<samrcxx::Builder> builder = Build(amr, census, nullptr, warn, note, only);
+    return Finish(builder->build(), warn);
+  }
+  std::string error;
+  std::vector<bool> held;
+  std::optional<rust::Box<samrcxx::Builder>> builder;
+  try
+  {
+    builder = Build(amr, census, &held, warn, note, only);
+  }
+  catch (const std::exception& e)
+  {
+    error = e.what();
+  }
+  vtkSAMRParallel::Agree(mp, error);
+  std::vector<std::string> names;
+  for (unsigned int l = 0; l < amr->GetNumberOfLevels(); ++l)
+  {
+    for (unsigned int i = 0; i < amr->GetNumberOfDataSets(l); ++i)
+    {
+      names.push_back(BlockName(l, i));
+    }
+  }
+  const std::vector<std::uint32_t> holder = vtkSAMRParallel::Holders(mp, held, names);
+  const char* balance = std::getenv("SAMRVIS_MPI_BALANCE");
+  rust::Box<samrcxx::SamrDistribution> d = (*builder)->distribution(
+    rust::Slice<const std::uint32_t>(holder.data(), holder.size()),
+    static_cast<std::uint32_t>(mp->GetLocalProcessId()),
+    static_cast<std::uint32_t>(mp->GetNumberOfProcesses()), balance && std::string(balance) == "1");
+  vtkSAMRParallel::Exchange(mp, *d, **builder);
+  return Finish((*builder)->build_part(*d), warn);
+}
+
+//------------------------------------------------------------------------------
+rust::Box<samrcxx::Builder> vtkSAMRHierarchyConverter::Build(vtkOverlappingAMR* amr,
+  const vtkSAMRArraySelection::Census& census, std::vector<bool>* held,
+  const std::function<void(const std::string&)>& warn,
+  const std::function<void(const std::string&)>& note, const std::string& only)
+{
   const unsigned int numLevels = amr->GetNumberOfLevels();
   if (numLevels == 0 || amr->GetTotalNumberOfBlocks() == 0)
   {
@@ -128,7 +178,8 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   }
 
   // Every block must carry its grid: the geometry of a block comes from its AMR box, but
-  // the ghost layers and the arrays come from the vtkUniformGrid.
+  // the ghost layers and the arrays come from the vtkUniformGrid. Distributed (`held`), a
+  // block is null where another process holds it.
   std::vector<std::vector<vtkUniformGrid*>> grids(numLevels);
   for (unsigned int l = 0; l < numLevels; ++l)
   {
@@ -143,7 +194,11 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     for (unsigned int i = 0; i < n; ++i)
     {
       vtkUniformGrid* g = amr->GetDataSet(l, i);
-      if (!g)
+      if (held)
+      {
+        held->push_back(g != nullptr);
+      }
+      if (!g && !held)
       {
         Fail(BlockName(l, i) +
           " has no data set (did the reader load all levels? SetMaxLevel / "
@@ -157,13 +212,20 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   std::vector<std::array<double, 3>> spacing(numLevels);
   for (unsigned int l = 0; l < numLevels; ++l)
   {
+    const auto grid = std::find_if(
+      grids[l].begin(), grids[l].end(), [](vtkUniformGrid* g) { return g != nullptr; });
     if (info->HasSpacing(l))
     {
       amr->GetSpacing(l, spacing[l].data());
     }
+    else if (grid != grids[l].end())
+    {
+      (*grid)->GetSpacing(spacing[l].data());
+    }
     else
     {
-      grids[l][0]->GetSpacing(spacing[l].data());
+      Fail("level " + std::to_string(l) +
+        " has no spacing in the AMR meta data and no block on this process to take it from");
     }
   }
 
@@ -250,8 +312,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
 
   // Fields: the scalar arrays present on every block (cell data = cell-centred, point
   // data = vertex-centred); only the requested one where it can be used, else all (so that
-  // SelectField's error lists what there is).
-  const vtkSAMRArraySelection::Census census = vtkSAMRArraySelection::TakeCensus(amr);
+  // SelectField's error lists what there is). The census counts every process' blocks.
   const bool flat = flatAxes[0] || flatAxes[1] || flatAxes[2];
   const bool onlyOne = !only.empty() &&
     (census.OnEveryBlock(census.Cell, only) ||
@@ -303,6 +364,10 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     for (unsigned int i = 0; i < static_cast<unsigned int>(grids[l].size()); ++i)
     {
       vtkUniformGrid* g = grids[l][i];
+      if (!g)
+      {
+        continue; // another process'
+      }
       double go[3];
       int dims[3];
       g->GetOrigin(go);
@@ -341,7 +406,13 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     }
   }
 
-  rust::Box<samrcxx::SamrHierarchy> hierarchy = builder->build();
+  return builder;
+}
+
+//------------------------------------------------------------------------------
+rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Finish(
+  rust::Box<samrcxx::SamrHierarchy> hierarchy, const std::function<void(const std::string&)>& warn)
+{
   // A bad array does not stop the others from being used; it is named here, and an
   // algorithm that asks for it fails with the reason (SelectField).
   for (const samrcxx::RejectedField& r : hierarchy->rejected_fields())
@@ -376,3 +447,33 @@ std::array<bool, 3> vtkSAMRHierarchyConverter::FlatAxes(vtkOverlappingAMR* amr)
   return flat;
 }
 
+
+//------------------------------------------------------------------------------
+void vtkSAMRHierarchyConverter::DomainBounds(vtkOverlappingAMR* amr, double bounds[6])
+{
+  vtkAMRInformation* info = amr->GetAMRInfo();
+  if (!info || !info->HasSpacing(0) || amr->GetNumberOfLevels() == 0)
+  {
+    amr->GetBounds(bounds); // no meta data to do better with
+    return;
+  }
+  const double* origin = amr->GetOrigin();
+  double h[3];
+  amr->GetSpacing(0, h);
+  for (int a = 0; a < 3; ++a)
+  {
+    bounds[2 * a] = VTK_DOUBLE_MAX;
+    bounds[2 * a + 1] = -VTK_DOUBLE_MAX;
+  }
+  for (unsigned int i = 0; i < amr->GetNumberOfDataSets(0); ++i)
+  {
+    const vtkAMRBox& box = amr->GetAMRBox(0, i);
+    for (int a = 0; a < 3; ++a)
+    {
+      const int lo = box.GetLoCorner()[a];
+      const int hi = std::max(box.GetHiCorner()[a] + 1, lo); // flat: lo = hi + 1
+      bounds[2 * a] = std::min(bounds[2 * a], origin[a] + h[a] * lo);
+      bounds[2 * a + 1] = std::max(bounds[2 * a + 1], origin[a] + h[a] * hi);
+    }
+  }
+}

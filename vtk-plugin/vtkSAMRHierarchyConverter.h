@@ -26,16 +26,12 @@
 #ifndef vtkSAMRHierarchyConverter_h
 #define vtkSAMRHierarchyConverter_h
 
-// Keep the bridge's inline code (rust::*, samrcxx::*) out of the module's exports.
-#if defined(__GNUC__)
-#pragma GCC visibility push(hidden)
-#endif
-#include "samr-cxx/src/lib.rs.h" // rust::Box, samrcxx::SamrHierarchy
-#if defined(__GNUC__)
-#pragma GCC visibility pop
-#endif
+#include "vtkSAMRBridge.h" // rust::Box, samrcxx::SamrHierarchy
+
+#include "vtkSAMRArraySelection.h" // Census
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -72,7 +68,25 @@ public:
    */
   static std::array<bool, 3> FlatAxes(vtkOverlappingAMR* amr);
 
+  /**
+   * The bounds (xmin, xmax, …) of `amr`'s level-0 boxes, from the AMR meta data alone: the
+   * same on every process of a distributed hierarchy (vtkOverlappingAMR::GetBounds counts the
+   * blocks a process has). A flat (2-D) axis has zero thickness, as in VTK's bounds.
+   */
+  static void DomainBounds(vtkOverlappingAMR* amr, double bounds[6]);
+
   vtkSAMRHierarchyConverter() = delete;
+
+private:
+  // The builder of `amr`'s levels, patches and the samples of its non-null blocks, from the
+  // census of every process; `held`, when given (distributed), receives per block (level
+  // order) whether this process holds it, and null blocks are no error then.
+  static rust::Box<samrcxx::Builder> Build(vtkOverlappingAMR* amr,
+    const vtkSAMRArraySelection::Census& census, std::vector<bool>* held,
+    const std::function<void(const std::string&)>& warn,
+    const std::function<void(const std::string&)>& note, const std::string& only);
+  static rust::Box<samrcxx::SamrHierarchy> Finish(rust::Box<samrcxx::SamrHierarchy> hierarchy,
+    const std::function<void(const std::string&)>& warn);
 };
 
 #endif

@@ -214,12 +214,19 @@ void vtkSAMROutputBuilder::BuildAMR(vtkOverlappingAMR* output, vtkOverlappingAMR
     InitializeFromLayout(output, hierarchy.layout());
   }
   const double* origin = output->GetOrigin();
+  // Distributed (vtkSAMRParallel): the other processes' blocks stay null, as in the input.
+  const rust::Vec<bool> local = hierarchy.layout().local;
+  std::size_t patch = 0;
   for (unsigned int l = 0; l < output->GetNumberOfLevels(); ++l)
   {
     double h[3];
     output->GetSpacing(l, h);
-    for (unsigned int i = 0; i < output->GetNumberOfDataSets(l); ++i)
+    for (unsigned int i = 0; i < output->GetNumberOfDataSets(l); ++i, ++patch)
     {
+      if (patch < local.size() && !local[patch])
+      {
+        continue;
+      }
       const vtkAMRBox& box = output->GetAMRBox(l, i);
       int dims[3];
       double o[3];

@@ -14,14 +14,7 @@
 #ifndef vtkSAMROutputBuilder_h
 #define vtkSAMROutputBuilder_h
 
-// Keep the bridge's inline code (rust::*, samrcxx::*) out of the module's exports.
-#if defined(__GNUC__)
-#pragma GCC visibility push(hidden)
-#endif
-#include "samr-cxx/src/lib.rs.h" // rust::Vec, samrcxx::SamrHierarchy
-#if defined(__GNUC__)
-#pragma GCC visibility pop
-#endif
+#include "vtkSAMRBridge.h" // rust::Vec, samrcxx::SamrHierarchy
 
 #include "vtkSmartPointer.h"
 

@@ -1,6 +1,7 @@
 #include "vtkSAMRSlice.h"
 
 #include "vtkSAMRArraySelection.h"
+#include "vtkSAMRHierarchyConverter.h"
 #include "vtkSAMRExecution.h"
 #include "vtkSAMRHierarchyCache.h" // includes the cxx bridge header
 #include "vtkSAMROutputBuilder.h"
@@ -78,7 +79,7 @@ int vtkSAMRSlice::RequestData(vtkInformation* vtkNotUsed(request),
       if (this->UseDomainCentre)
       {
         double b[6];
-        input->GetBounds(b);
+        vtkSAMRHierarchyConverter::DomainBounds(input, b);
         for (int a = 0; a < 3; ++a)
         {
           origin[a] = 0.5 * (b[2 * a] + b[2 * a + 1]);

@@ -558,14 +558,20 @@ impl SamrDistribution {
 
     fn outgoing(&self, builder: &Builder, dest: u32) -> Result<Vec<f64>, String> {
         guarded("outgoing", || {
-            let b = builder.0.as_ref().ok_or("builder was already used by build()")?;
+            let b = builder
+                .0
+                .as_ref()
+                .ok_or("builder was already used by build()")?;
             self.inner()?.outgoing(b, dest).map_err(|e| e.to_string())
         })
     }
 
     fn incoming(&mut self, builder: &Builder, src: u32, data: &[f64]) -> Result<(), String> {
         guarded("incoming", || {
-            let b = builder.0.as_ref().ok_or("builder was already used by build()")?;
+            let b = builder
+                .0
+                .as_ref()
+                .ok_or("builder was already used by build()")?;
             let d = self.0.as_mut().ok_or("the distribution was already used")?;
             d.incoming(b, src, data).map_err(|e| e.to_string())
         })
@@ -590,7 +596,10 @@ impl Builder {
         balance: bool,
     ) -> Result<Box<SamrDistribution>, String> {
         guarded("distribution", || {
-            let b = self.0.as_ref().ok_or("builder was already used by build()")?;
+            let b = self
+                .0
+                .as_ref()
+                .ok_or("builder was already used by build()")?;
             let structure = b.structure().map_err(|e| e.to_string())?;
             let owner = if balance {
                 samr::distribute::balanced(&structure, ranks)
@@ -663,7 +672,8 @@ impl SamrHierarchy {
             };
             for (id, kind, block) in self.kd.blocks(max_level) {
                 let refined = kind == NodeKind::Refined;
-                if leaves_only && refined && block.level < max_level {
+                // A distributed part lists its own blocks (the others' are theirs).
+                if (leaves_only && refined && block.level < max_level) || !h.is_local(block.patch) {
                     continue;
                 }
                 let (lo, hi) = h.box_bounds(block.level, &block.cells);
