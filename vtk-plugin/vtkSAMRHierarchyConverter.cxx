@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <iostream>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -156,6 +157,14 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     static_cast<std::uint32_t>(mp->GetLocalProcessId()),
     static_cast<std::uint32_t>(mp->GetNumberOfProcesses()), balance && std::string(balance) == "1");
   vtkSAMRParallel::Exchange(mp, *d, **builder);
+  if (std::getenv("SAMRVIS_MPI_REPORT"))
+  {
+    // For benchmarks (tools/bench_mpi.py): what the halo exchange moved.
+    const samrcxx::ExchangeCounts n = d->exchange_counts();
+    std::cerr << "samrvis: process " << mp->GetLocalProcessId() << " of "
+              << mp->GetNumberOfProcesses() << ": " << n.local_cells << " cells output, "
+              << n.cells_sent << " sent, " << n.cells_received << " received\n";
+  }
   return Finish((*builder)->build_part(*d), warn);
 }
 
