@@ -48,6 +48,76 @@ class CliError(precheck.InputError):
     pass
 
 
+_MPI = []  # [controller] once mpi() has set it up under mpirun
+
+
+def mpi_size():
+    """The number of processes mpirun (Open MPI or MPICH) started, from its environment."""
+    for var in ("OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"):
+        if os.environ.get(var, "").isdigit():
+            return int(os.environ[var])
+    return 1
+
+
+def mpi():
+    """VTK's MPI controller, set as the global one, when the command runs under mpirun with
+    more than one process (every samrvis filter then works on this process' blocks); else
+    None."""
+    if mpi_size() <= 1:
+        return None
+    if not _MPI:
+        try:
+            from mpi4py import MPI  # noqa: F401  (first: it initialises MPI for VTK's controller)
+        except ImportError as e:
+            raise CliError(f"running under mpirun needs mpi4py (python3-mpi4py): {e}") from None
+        from vtkmodules.vtkParallelCore import vtkMultiProcessController
+        from vtkmodules.vtkParallelMPI import vtkMPIController
+
+        controller = vtkMPIController()
+        controller.Initialize()
+        vtkMultiProcessController.SetGlobalController(controller)
+        _MPI.append(controller)
+    return _MPI[0]
+
+
+def gather_polydata(poly, welded):
+    """Under mpirun: every process' part of an output, appended on process 0; None elsewhere.
+    For a `welded` output (contours, height fields: one point per position) the points that
+    coincide exactly, on the faces between the processes' blocks, are merged as the serial
+    output has them. Without mpirun: `poly`."""
+    controller = mpi()
+    if controller is None:
+        return poly
+    vtk = _vtk()
+    rank, size = controller.GetLocalProcessId(), controller.GetNumberOfProcesses()
+    tag = 48031
+    if rank != 0:
+        controller.Send(poly, 0, tag)
+        return None
+    append = vtk.vtkAppendPolyData()
+    append.AddInputData(poly)
+    for other in range(1, size):
+        part = vtk.vtkPolyData()
+        controller.Receive(part, other, tag)
+        append.AddInputData(part)
+    if not welded:
+        append.Update()
+        out = vtk.vtkPolyData()
+        out.ShallowCopy(append.GetOutput())
+        return out
+    merge = vtk.vtkStaticCleanPolyData()
+    merge.SetInputConnection(append.GetOutputPort())
+    merge.ToleranceIsAbsoluteOn()
+    merge.SetAbsoluteTolerance(0.0)  # exactly coincident points only
+    merge.ConvertPolysToLinesOff()  # and no cell changed
+    merge.ConvertLinesToPointsOff()
+    merge.ConvertStripsToPolysOff()
+    merge.Update()
+    out = vtk.vtkPolyData()
+    out.ShallowCopy(merge.GetOutput())
+    return out
+
+
 def check_path(path):
     """Fails with a CliError unless `path` exists and is of a format the readers take."""
     if not os.path.exists(path):
@@ -83,13 +153,19 @@ def _read(vtk, path):
         reader.SetFileName(path)
         reader.SetMaximumLevelsToReadByDefault(0)
     errors = ErrorCatcher().watch(reader)
+    controller = mpi()
+    if controller is not None and hasattr(reader, "SetController"):
+        reader.SetController(controller)  # each process reads its blocks
     reader.UpdateInformation()
     if hasattr(reader, "SetMaxLevel"):
         reader.SetMaxLevel(1 << 20)
     for sel in ("GetCellDataArraySelection", "GetPointDataArraySelection"):
         if hasattr(reader, sel):
             getattr(reader, sel)().EnableAllArrays()
-    reader.Update()
+    if controller is not None and not hasattr(reader, "SetController"):
+        reader.UpdatePiece(controller.GetLocalProcessId(), controller.GetNumberOfProcesses(), 0)
+    else:
+        reader.Update()
     out = reader.GetOutputDataObject(0)
     if errors.messages or out is None or out.GetNumberOfLevels() == 0:
         raise CliError(f"{path}: the VTK reader could not read an AMR hierarchy from it")
@@ -372,14 +448,17 @@ def _shown_array(poly, requested):
     return "level"
 
 
-def run_polydata_command(args, flt, label, noun, picture):
+def run_polydata_command(args, flt, label, noun, picture, welded=True):
     """What the commands writing a vtkPolyData share: read the file, pick the array and the
-    deepest level, run `flt`, write the .vtp and, with --png, `picture(poly, path)`."""
+    deepest level, run `flt`, write the .vtp and, with --png, `picture(poly, path)`. Under
+    mpirun, process 0 gathers the parts (`welded`: as gather_polydata) and writes."""
     reader = open_reader(args.file)
     flt.SetMaxLevel(args.max_level)
     _select_array(_vtk(), flt, reader.GetOutputDataObject(0), args.array)
-    run_filter(flt, reader, label, args.quiet)
-    poly = flt.GetOutput()
+    run_filter(flt, reader, label, args.quiet or mpi_size() > 1)
+    poly = gather_polydata(flt.GetOutput(), welded)
+    if poly is None:
+        return 0  # under mpirun, process 0 writes
     write_polydata(poly, args.output)
     if args.png:
         picture(poly, args.png)
@@ -401,6 +480,7 @@ def cmd_slice(args):
         args, flt, "slice", "polygons",
         lambda poly, png: render_coloured(poly, png, _shown_array(poly, args.array), view_normal=args.normal,
                                           log=scale_choice(args), bar=not args.no_scalar_bar),
+        welded=False,  # every block's polygons have their own points
     )
 
 
@@ -1204,6 +1284,9 @@ def main(argv=None):
     def command():
         try:
             precheck.check_args(args)  # limits and finite numbers, before any work
+            if mpi_size() > 1 and args.run not in (cmd_slice, cmd_height, cmd_contour):
+                raise CliError(f"'{args.command}' does not run under mpirun yet (slice, height "
+                               "and contour do); run it without mpirun")
             return args.run(args)
         except precheck.InputError as e:  # CliError too
             print(f"samrvis: error: {e}", file=sys.stderr)
@@ -1212,7 +1295,9 @@ def main(argv=None):
     # As the command: in a supervised child (guard.py), so that Ctrl-C, crashes and hangs of
     # VTK's readers come out as one line and an exit status.
     outputs = [getattr(args, "output", None), getattr(args, "png", None)]
-    return guard.run(command, outputs, supervise=__name__ == "__main__")
+    # Under mpirun each process is an MPI process itself: no forked child (MPI and fork do
+    # not mix), mpirun stops the others when one fails.
+    return guard.run(command, outputs, supervise=__name__ == "__main__" and mpi_size() <= 1)
 
 
 def add_temporal_options(p):
