@@ -35,6 +35,25 @@ set_tests_properties("samrvis-mpi" PROPERTIES
   TIMEOUT 1200
   LABELS "python;mpi")
 
+# Memory checks of the Python route (issue 19): the Python tests of the filters that draw
+# nothing, under valgrind's memcheck (Python's own allocator off, so that valgrind sees every
+# block); an invalid read or write, or a use of uninitialised memory, fails the test.
+find_program(SAMRVIS_VALGRIND valgrind)
+if (SAMRVIS_VALGRIND)
+  foreach (name IN ITEMS decomposition slice cell_to_point height_field contour)
+    add_test(
+      NAME    "samrvis-memcheck-python-${name}"
+      COMMAND "${SAMRVIS_VALGRIND}" --error-exitcode=3 --leak-check=no --track-origins=no -q
+              "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+              "${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py")
+    set_tests_properties("samrvis-memcheck-python-${name}" PROPERTIES
+      ENVIRONMENT
+        "PYTHONMALLOC=malloc;PYTHONPATH=${SAMRVIS_PYTHON_SITE_DIR};SAMRVIS_DATA_DIR=${SAMRVIS_DATA_DIR};PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 900
+      LABELS "python;memcheck")
+  endforeach ()
+endif ()
+
 # The `samrvis` command (tests/cli), through the launcher in the build tree.
 add_test(
   NAME    "samrvis-cli"
