@@ -4,11 +4,12 @@
 //! The algorithms are local stencils (5.3, 5.4): an output made in a leaf cell reads the
 //! samples of the cells around its vertices, the corners of a coarser cell a dangling vertex
 //! hangs on (and, for cell data resampled to the vertices, the cells around those corners),
-//! and the finer cells tiling its faces. All of that lies within two cells of the coarsest
-//! level met, and no level is coarser than level 0. The halo of a process is therefore its
-//! patches' footprint on level 0 grown by `width` level-0 cells (2 for one stencil; the
-//! Smooth contour of cell data chains two, resampling and contouring, and needs 4), at every
-//! level: a region made of whole level-0 cells, so that it is nested like the levels are.
+//! and the finer cells tiling its faces. Each reaches one cell of the coarsest level it meets,
+//! two when chained (the Smooth contour of cell data: resampling, then contouring), and no
+//! level is coarser than level 0. The halo of a process is therefore its patches' footprint on
+//! level 0 grown by `width` level-0 cells ([`HALO_WIDTH`](super::HALO_WIDTH) = 2; the tests
+//! of `tests/distribute.rs` fail with 0 and pass with 1), at every level: a region of whole
+//! level-0 cells, so that it is nested like the levels are.
 
 use crate::model::{BoxTree, Hierarchy, IndexBox};
 
