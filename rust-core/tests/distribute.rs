@@ -16,6 +16,15 @@ use samr::iso::{contour_with_progress, IsoMode};
 use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox};
 use samr::slice::slice;
 
+/// The halo width the parts use: [`HALO_WIDTH`], or `SAMR_HALO` to see which widths the
+/// tests tell apart (0 fails them).
+fn halo_width() -> i64 {
+    std::env::var("SAMR_HALO")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(HALO_WIDTH)
+}
+
 /// The builder of process `rank`: every level and patch, the samples of its own patches only.
 fn part_builder(h: &Hierarchy, owner: &[u32], rank: u32) -> HierarchyBuilder {
     let mut b = HierarchyBuilder::new(h.origin());
@@ -54,10 +63,7 @@ fn distribute(
                 owner.to_vec(),
                 r,
                 ranks,
-                std::env::var("SAMR_HALO")
-                    .ok()
-                    .and_then(|v| v.parse().ok())
-                    .unwrap_or(HALO_WIDTH),
+                halo_width(),
             )
             .unwrap()
         })
