@@ -220,3 +220,42 @@ fn ghost_layers_are_stripped() {
         .unwrap();
     assert!(field_err_of(b, "c").contains("does not contain the patch box"));
 }
+
+/// Found by the fuzz targets (tools/fuzz.sh): a box whose extent does not fit in 64 bits
+/// (`hi − lo + 1` wrapped to a negative extent in release builds, so that the box counted 0
+/// cells without being empty, and the macro-cell ranges of its samples indexed out of
+/// bounds), and ratios whose product overflows, are refused by the build.
+#[test]
+fn boxes_and_ratios_beyond_the_index_range() {
+    for (lo, hi) in [
+        ([0, 0, -(1 << 62)], [3, 3, i64::MAX]),
+        ([0, 0, i64::MIN], [3, 3, 0]),
+        ([0, 0, 0], [3, 3, 1 << 53]),
+    ] {
+        let mut b = HierarchyBuilder::new([0.0; 3]);
+        b.add_level([1.0; 3], [1; 3]);
+        b.add_patch(0, bx(lo, hi)).unwrap();
+        let f = b.add_field("v", Centering::Vertex);
+        b.set_samples(f, 0, 0, bx(lo, hi), Samples::F64(vec![0.0; 4]))
+            .unwrap();
+        assert!(err_of(b).contains("index range"));
+    }
+    // 2⁴⁰ × 2⁴⁰ overflows; each ratio alone is fine.
+    let mut b = HierarchyBuilder::new([0.0; 3]);
+    let mut h = 1.0;
+    for l in 0..3 {
+        b.add_level([h; 3], [1 << 40; 3]);
+        b.add_patch(l, bx([0; 3], [1; 3])).unwrap();
+        h /= (1u64 << 40) as f64;
+    }
+    assert!(err_of(b).contains("index range"));
+    // A ghost box beyond the index range fails its field only.
+    let mut b = two_levels(bx([0; 3], [3; 3]));
+    let f = b.add_field("c", Centering::Cell);
+    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
+        .unwrap();
+    let ghost = bx([i64::MIN, 0, 0], [i64::MAX, 3, 3]);
+    b.set_samples(f, 1, 0, ghost, Samples::F64(vec![0.0; 64]))
+        .unwrap();
+    assert!(field_err_of(b, "c").contains("does not fit in 64 bits"));
+}

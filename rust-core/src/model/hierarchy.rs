@@ -331,6 +331,7 @@ impl HierarchyBuilder {
                 patches: ids,
             });
         }
+        check_lattice(&levels, &patches)?;
         let nesting = Nesting::derive(&levels, &patches)?;
         let (mut fields, mut rejected) = (Vec::new(), Vec::new());
         for f in field_inputs {
@@ -349,6 +350,47 @@ impl HierarchyBuilder {
             nesting,
         }))
     }
+}
+
+/// Largest magnitude of a vertex coordinate on the finest level's lattice: the index
+/// arithmetic (refining, scaling to the finest level, extents, cell counts of a patch) stays
+/// far from `i64` overflow, and lattice coordinates are exact as `f64`.
+pub const MAX_LATTICE_COORD: i64 = 1 << 52;
+
+/// Checks that every patch, refined to the finest level, has its vertex coordinates within
+/// ±[`MAX_LATTICE_COORD`] (so that the ratios' products fit as well), and that its cells and
+/// vertices can be counted in 64 bits: hostile boxes and ratios fail here instead of
+/// overflowing later.
+fn check_lattice(levels: &[Level], patches: &[Patch]) -> Result<(), Error> {
+    let finest = levels.len() - 1;
+    for p in patches {
+        let mut scale = [1i64; 3];
+        let mut fits = true;
+        for lv in &levels[p.level + 1..=finest] {
+            for (s, r) in scale.iter_mut().zip(lv.ratio) {
+                match s.checked_mul(r) {
+                    Some(v) if v <= MAX_LATTICE_COORD => *s = v,
+                    _ => fits = false,
+                }
+            }
+        }
+        let b = p.cells;
+        fits =
+            fits && (0..3).all(|a| {
+                let lo = b.lo[a].checked_mul(scale[a]);
+                let hi = b.hi[a].checked_add(1).and_then(|h| h.checked_mul(scale[a]));
+                matches!((lo, hi), (Some(lo), Some(hi))
+                    if lo.abs() <= MAX_LATTICE_COORD && hi.abs() <= MAX_LATTICE_COORD)
+            }) && b.checked_count(true).is_some_and(|n| n <= i64::MAX as u64);
+        if !fits {
+            return Err(Error::InvalidHierarchy(format!(
+                "level {}, patch {}: box {b} scaled by the refinement ratios to the finest \
+                 level {finest} leaves the index range ±2^52 (or has too many cells)",
+                p.level, p.index_in_level
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Checks a field's arrays against the patch boxes and crops ghost layers away.
@@ -378,9 +420,12 @@ fn strip_field(f: FieldInput, levels: &[Level], patches: &[Patch]) -> Result<Fie
                      not contain the patch box {cells}"
                 )));
             }
-            let (want, keep_box) = match centering {
-                Centering::Cell => (data_box.num_cells(), cells),
-                Centering::Vertex => (data_box.num_vertices(), cells),
+            let keep_box = cells;
+            let Some(want) = data_box.checked_count(centering == Centering::Vertex) else {
+                return Err(Error::InvalidField(format!(
+                    "field '{name}': level {l}, patch {m}: samples span {data_box}, whose \
+                     size does not fit in 64 bits"
+                )));
             };
             if samples.len() as u64 != want {
                 return Err(Error::InvalidField(format!(

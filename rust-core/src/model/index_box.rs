@@ -36,6 +36,20 @@ impl IndexBox {
         }
     }
 
+    /// Number of cells, or vertices (`(n+1)` per axis) with `vertices`; `None` where the
+    /// count or an extent does not fit in 64 bits (hostile input; `num_cells` would overflow).
+    pub fn checked_count(&self, vertices: bool) -> Option<u64> {
+        if self.is_empty() {
+            return Some(0);
+        }
+        (0..3).try_fold(1u64, |n, a| {
+            let e = self.hi[a]
+                .checked_sub(self.lo[a])?
+                .checked_add(1 + i64::from(vertices))?;
+            n.checked_mul(e as u64)
+        })
+    }
+
     /// Number of vertices of the box's cells, `(n+1)` per axis.
     pub fn num_vertices(&self) -> u64 {
         if self.is_empty() {
