@@ -7,6 +7,8 @@
 # paraview + paraview-dev (5.11, its own VTK as libvtk*-pv5.11.so) build and test the ParaView
 # plugin (SAMRVIS_PARAVIEW_PLUGIN). --no-install-recommends matters: the recommended
 # python3-paraview conflicts with python3-vtk9 and would remove it (and libvtk9-dev).
+# The fuzzing smoke (tools/fuzz.sh) needs nothing more: libfuzzer-sys (fetched by cargo)
+# compiles libFuzzer with g++.
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
 pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
