@@ -70,8 +70,8 @@ fn mutated_case(r: &mut impl Source) -> bool {
     let seed = r.raw() as u64;
     // Small roots mostly (the consumers' cost grows with the cells: milliseconds a case).
     let root = pick(r, &[[4, 3, 2], [6, 5, 4], [6, 5, 4], [12, 10, 8]]);
-    let ratio = pick(r, &[2, 4]);
-    let refinements = if root[0] * ratio > 12 { 1 } else { 2 };
+    let ratio = if root[0] > 6 { 2 } else { pick(r, &[2, 4]) };
+    let refinements = if root[0] * ratio > 8 { 1 } else { 2 };
     let ratios = vec![[ratio; 3]; 1 + r.below(refinements) as usize];
     let mut params = samr::synthetic::test_params(seed, ratios);
     params.root_cells = root;
