@@ -9,6 +9,8 @@
 # python3-paraview conflicts with python3-vtk9 and would remove it (and libvtk9-dev).
 # openmpi-bin (mpirun) and python3-mpi4py run the MPI tests (tests/mpi); Debian's VTK is
 # built with OpenMPI.
+# The fuzzing smoke (tools/fuzz.sh) needs nothing more: libfuzzer-sys (fetched by cargo)
+# compiles libFuzzer with g++.
 # Installs only what is missing, so repeated runs are quick.
 set -euo pipefail
 pkgs=(cmake g++ libvtk9-dev python3-vtk9 python3-pytest xvfb xauth libgl1-mesa-dri
