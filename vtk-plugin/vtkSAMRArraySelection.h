@@ -50,7 +50,7 @@ public:
     std::string FirstOnEveryBlock(const std::map<std::string, std::size_t>& count) const;
   };
 
-  /// The census of `amr`'s blocks.
+  /// The census of `amr`'s blocks: every process' under MPI (vtkSAMRParallel; collective).
   static Census TakeCensus(vtkOverlappingAMR* amr);
 
   /// A scalar array usable as a field: 1 component, numeric, named, not the ghost array.

@@ -19,6 +19,11 @@
  * Each call converts one vtkOverlappingAMR into its own, independent hierarchy: an
  * algorithm with several AMR inputs (time steps, say) calls Convert once per input.
  *
+ * Under a global vtkMultiProcessController of more than one process (vtkSAMRParallel), the
+ * conversion is collective: the blocks of the other processes may be null, the processes
+ * exchange the samples of their halos (samr::distribute), and the result is this process'
+ * part, whose algorithms output only what its own blocks make.
+ *
  * Errors are thrown: std::runtime_error for what the converter detects itself,
  * rust::Error (also a std::exception) for what the Rust builder rejects.
  */
