@@ -149,14 +149,15 @@ impl Distribution {
     /// `b` (declared in the same order on every process).
     pub fn incoming(&mut self, b: &HierarchyBuilder, src: u32, data: &[f64]) -> Result<(), Error> {
         let fields: Vec<Centering> = b.declared_fields().into_iter().map(|f| f.1).collect();
-        let grow = |c: Centering, b: &IndexBox| match c {
-            Centering::Cell => *b,
-            Centering::Vertex => IndexBox::new(b.lo, b.hi.map(|h| h + 1)),
-        };
         let plan = self.recv.get(src as usize).map_or(&[][..], |v| v);
         let expect: u64 = plan
             .iter()
-            .map(|(_, b)| fields.iter().map(|&c| grow(c, b).num_cells()).sum::<u64>())
+            .map(|(_, b)| {
+                fields
+                    .iter()
+                    .map(|c| c.sample_box(b).num_cells())
+                    .sum::<u64>()
+            })
             .sum();
         if data.len() as u64 != expect {
             return Err(Error::InvalidArgument(format!(
@@ -168,12 +169,12 @@ impl Distribution {
         for &(p, piece) in plan {
             let cells = self.structure.patch(p).cells;
             for (f, &c) in fields.iter().enumerate() {
-                let whole = grow(c, &cells);
+                let whole = c.sample_box(&cells);
                 let dst = self
                     .received
                     .entry((p, f))
                     .or_insert_with(|| vec![0.0; whole.num_cells() as usize]);
-                for q in grow(c, &piece).cells() {
+                for q in c.sample_box(&piece).cells() {
                     dst[whole.linear_index(q)] = data[at];
                     at += 1;
                 }
@@ -198,10 +199,7 @@ impl Distribution {
                 continue;
             }
             for (f, (_, c)) in fields.iter().enumerate() {
-                let n = match c {
-                    Centering::Cell => patch.cells.num_cells(),
-                    Centering::Vertex => patch.cells.num_vertices(),
-                } as usize;
+                let n = c.sample_box(&patch.cells).num_cells() as usize;
                 let v = self
                     .received
                     .remove(&(p, f))

@@ -11,6 +11,17 @@ pub enum Centering {
     Vertex,
 }
 
+impl Centering {
+    /// The box the samples of cell box `b` span, x fastest: `b` itself for cell data, for
+    /// vertex data its vertices, the cells of `b` grown by one on the high side.
+    pub fn sample_box(self, b: &IndexBox) -> IndexBox {
+        match self {
+            Centering::Cell => *b,
+            Centering::Vertex => IndexBox::new(b.lo, b.hi.map(|h| h + 1)),
+        }
+    }
+}
+
 /// The samples of one field on one patch, x fastest, in the input's precision.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Samples {
@@ -51,12 +62,7 @@ impl Samples {
     }
     /// The samples of `keep` (⊆ `from`), dropping ghost layers.
     pub(crate) fn crop(&self, centering: Centering, from: &IndexBox, keep: &IndexBox) -> Samples {
-        // Vertex samples of a cell box are the cells of the box grown by one on the high side.
-        let grow = |b: &IndexBox| match centering {
-            Centering::Cell => *b,
-            Centering::Vertex => IndexBox::new(b.lo, b.hi.map(|h| h + 1)),
-        };
-        let (from, keep) = (grow(from), grow(keep));
+        let (from, keep) = (centering.sample_box(from), centering.sample_box(keep));
         let idx: Vec<usize> = keep.cells().map(|c| from.linear_index(c)).collect();
         match self {
             Samples::F32(v) => Samples::F32(idx.iter().map(|&i| v[i]).collect()),

@@ -289,11 +289,7 @@ impl HierarchyBuilder {
     ) -> Option<Vec<f64>> {
         let f = self.fields.get(field)?;
         let (from, samples) = f.data.get(level)?.get(index)?.as_ref()?;
-        let grow = |b: &IndexBox| match f.centering {
-            Centering::Cell => *b,
-            Centering::Vertex => IndexBox::new(b.lo, b.hi.map(|h| h + 1)),
-        };
-        let (from, keep) = (grow(from), grow(sub));
+        let (from, keep) = (f.centering.sample_box(from), f.centering.sample_box(sub));
         if !from.contains_box(&keep) || samples.len() as u64 != from.num_cells() {
             return None;
         }
