@@ -60,10 +60,12 @@ if (NOT EXISTS "${CMAKE_SOURCE_DIR}/Cargo.lock")
 endif ()
 file(MAKE_DIRECTORY "${SAMRVIS_CXXBRIDGE_DIR}")
 # Hand-written bridge headers, found by the generated header as "samr-cxx/include/...".
-configure_file(
-  "${CMAKE_SOURCE_DIR}/cpp-bridge/include/samr_progress.h"
-  "${SAMRVIS_CXXBRIDGE_DIR}/samr-cxx/include/samr_progress.h"
-  COPYONLY)
+foreach (header IN ITEMS samr_progress.h samr_shared.h)
+  configure_file(
+    "${CMAKE_SOURCE_DIR}/cpp-bridge/include/${header}"
+    "${SAMRVIS_CXXBRIDGE_DIR}/samr-cxx/include/${header}"
+    COPYONLY)
+endforeach ()
 
 add_custom_target(samrvis_cargo
   COMMAND "${CMAKE_COMMAND}" -E env

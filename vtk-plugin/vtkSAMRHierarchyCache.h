@@ -8,7 +8,11 @@
  * an algorithm's other settings: a mapper rendering frame after frame, or a contour filter
  * whose isovalues change, reuses them while the input stays the same object and unmodified
  * and the array stays the same. Only the array asked for is converted (the default one,
- * vtkSAMRArraySelection::ArrayToConvert, when none is named). Not wrapped, not installed
+ * vtkSAMRArraySelection::ArrayToConvert, when none is named), and read in place, not
+ * copied (vtkSAMRHierarchyConverter::Convert's `inPlace`): every use first checks that no
+ * block's array was replaced, resized or modified since (the fingerprint: each array's
+ * address, buffer, size and modification time), and converts again if one was. Not wrapped,
+ * not installed
  * (it includes the cxx bridge header through vtkSAMRHierarchyConverter.h).
  */
 
@@ -20,6 +24,8 @@
 
 #include <optional>
 #include <string>
+#include <tuple>
+#include <vector>
 
 class vtkInformation;
 class vtkObject;
@@ -51,7 +57,12 @@ public:
   const samrcxx::SamrHierarchy& Resampled(const std::string& field);
 
 private:
+  // Per array of every block, in block order: the array, its buffer, values, MTime.
+  using Fingerprint = std::vector<std::tuple<const void*, const void*, long long, vtkMTimeType>>;
+  static Fingerprint Take(vtkOverlappingAMR* amr);
+
   std::optional<rust::Box<samrcxx::SamrHierarchy>> Converted;
+  Fingerprint Arrays;
   vtkOverlappingAMR* BuiltFrom = nullptr;
   vtkMTimeType BuiltTime = 0;
   std::string BuiltArray;

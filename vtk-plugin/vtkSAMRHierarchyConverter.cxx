@@ -13,6 +13,7 @@
 #include "vtkObject.h"
 #include "vtkOverlappingAMR.h"
 #include "vtkPointData.h"
+#include "vtkSmartPointer.h"
 #include "vtkType.h"
 #include "vtkUniformGrid.h"
 
@@ -21,6 +22,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -47,11 +49,39 @@ std::string BlockName(unsigned int level, unsigned int index)
   return s.str();
 }
 
-// Hands one array to Rust without loss: float and double as they are, other numeric
-// types widened to double.
+// What keeps an array read in place (set_samples_shared_*) alive: a reference to it.
+class SharedArray final : public samrcxx::SharedArray
+{
+public:
+  explicit SharedArray(vtkDataArray* a)
+    : Array(a)
+  {
+  }
+
+private:
+  vtkSmartPointer<vtkDataArray> Array;
+};
+
+samrcxx::SampleTarget Target(std::size_t field, unsigned int level, unsigned int index,
+  const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi)
+{
+  samrcxx::SampleTarget t;
+  t.field = field;
+  t.level = level;
+  t.index = index;
+  for (int a = 0; a < 3; ++a)
+  {
+    t.data_lo[a] = lo[a];
+    t.data_hi[a] = hi[a];
+  }
+  return t;
+}
+
+// Hands one array to Rust without loss: float and double as they are (read in place with
+// `inPlace`, else copied), other numeric types widened to double.
 void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level,
   unsigned int index, const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi,
-  vtkDataArray* a)
+  vtkDataArray* a, bool inPlace)
 {
   const rust::Slice<const std::int64_t> slo(lo.data(), 3);
   const rust::Slice<const std::int64_t> shi(hi.data(), 3);
@@ -62,8 +92,16 @@ void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level
     {
       if (auto* f = vtkAOSDataArrayTemplate<float>::FastDownCast(a))
       {
-        builder.set_samples_f32(
-          field, level, index, slo, shi, rust::Slice<const float>(f->GetPointer(0), n));
+        if (inPlace)
+        {
+          builder.set_samples_shared_f32(Target(field, level, index, lo, hi),
+            f->GetPointer(0), n, std::make_unique<SharedArray>(a));
+        }
+        else
+        {
+          builder.set_samples_f32(
+            field, level, index, slo, shi, rust::Slice<const float>(f->GetPointer(0), n));
+        }
       }
       else
       {
@@ -79,8 +117,16 @@ void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level
     case VTK_DOUBLE:
       if (auto* d = vtkAOSDataArrayTemplate<double>::FastDownCast(a))
       {
-        builder.set_samples_f64(
-          field, level, index, slo, shi, rust::Slice<const double>(d->GetPointer(0), n));
+        if (inPlace)
+        {
+          builder.set_samples_shared_f64(Target(field, level, index, lo, hi),
+            d->GetPointer(0), n, std::make_unique<SharedArray>(a));
+        }
+        else
+        {
+          builder.set_samples_f64(
+            field, level, index, slo, shi, rust::Slice<const double>(d->GetPointer(0), n));
+        }
         return;
       }
       VTK_FALLTHROUGH;
@@ -102,7 +148,8 @@ void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level
 
 //------------------------------------------------------------------------------
 rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlappingAMR* amr,
-  std::vector<std::string>* warnings, std::vector<std::string>* notes, const std::string& only)
+  std::vector<std::string>* warnings, std::vector<std::string>* notes, const std::string& only,
+  bool inPlace)
 {
   auto warn = [warnings](const std::string& w) {
     if (warnings)
@@ -127,7 +174,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   const vtkSAMRArraySelection::Census census = vtkSAMRArraySelection::TakeCensus(amr);
   if (!mp)
   {
-    rust::Box<samrcxx::Builder> builder = Build(amr, census, nullptr, warn, note, only);
+    rust::Box<samrcxx::Builder> builder = Build(amr, census, nullptr, warn, note, only, inPlace);
     return Finish(builder->build(), warn);
   }
   std::string error;
@@ -135,7 +182,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   std::optional<rust::Box<samrcxx::Builder>> builder;
   try
   {
-    builder = Build(amr, census, &held, warn, note, only);
+    builder = Build(amr, census, &held, warn, note, only, inPlace);
   }
   catch (const std::exception& e)
   {
@@ -172,7 +219,7 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
 rust::Box<samrcxx::Builder> vtkSAMRHierarchyConverter::Build(vtkOverlappingAMR* amr,
   const vtkSAMRArraySelection::Census& census, std::vector<bool>* held,
   const std::function<void(const std::string&)>& warn,
-  const std::function<void(const std::string&)>& note, const std::string& only)
+  const std::function<void(const std::string&)>& note, const std::string& only, bool inPlace)
 {
   const unsigned int numLevels = amr->GetNumberOfLevels();
   if (numLevels == 0 || amr->GetTotalNumberOfBlocks() == 0)
@@ -410,7 +457,7 @@ rust::Box<samrcxx::Builder> vtkSAMRHierarchyConverter::Build(vtkOverlappingAMR* 
           ? static_cast<vtkDataSetAttributes*>(g->GetPointData())
           : static_cast<vtkDataSetAttributes*>(g->GetCellData());
         vtkDataArray* a = attrs->GetArray(f.Name.c_str());
-        SetSamples(*builder, f.Id, l, i, lo, hi, a);
+        SetSamples(*builder, f.Id, l, i, lo, hi, a, inPlace);
       }
     }
   }
@@ -433,10 +480,10 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Finish(
 
 //------------------------------------------------------------------------------
 rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(
-  vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only)
+  vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only, bool inPlace)
 {
   std::vector<std::string> warnings;
-  rust::Box<samrcxx::SamrHierarchy> hierarchy = Convert(amr, &warnings, nullptr, only);
+  rust::Box<samrcxx::SamrHierarchy> hierarchy = Convert(amr, &warnings, nullptr, only, inPlace);
   for (const std::string& w : warnings)
   {
     vtkWarningWithObjectMacro(reporter, << w);

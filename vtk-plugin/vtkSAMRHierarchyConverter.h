@@ -56,16 +56,22 @@ public:
    * the others (nor warns about them). Any other `only` converts every array, so that
    * vtkSAMRArraySelection::SelectField can list what is available. Algorithms pass
    * vtkSAMRArraySelection::ArrayToConvert(...) here.
+   *
+   * With `inPlace`, float and double arrays without ghost layers are not copied: the
+   * hierarchy reads them where they are and holds a reference to each (issue 18: one copy
+   * of a 10⁸-cell array, VTK's). It is then valid while no such array is resized, freed or
+   * written; a caller that keeps it across executions checks that with
+   * vtkSAMRHierarchyCache's fingerprint of the arrays.
    */
   static rust::Box<samrcxx::SamrHierarchy> Convert(vtkOverlappingAMR* amr,
     std::vector<std::string>* warnings = nullptr, std::vector<std::string>* notes = nullptr,
-    const std::string& only = std::string());
+    const std::string& only = std::string(), bool inPlace = false);
 
   /**
    * Convert(), with the warnings reported as VTK warnings of `reporter`.
    */
-  static rust::Box<samrcxx::SamrHierarchy> Convert(
-    vtkObject* reporter, vtkOverlappingAMR* amr, const std::string& only = std::string());
+  static rust::Box<samrcxx::SamrHierarchy> Convert(vtkObject* reporter, vtkOverlappingAMR* amr,
+    const std::string& only = std::string(), bool inPlace = false);
 
   /**
    * The degenerate axes of 2-D data: VTK stores hi = lo - 1 there in level 0 block 0's box;
@@ -89,7 +95,7 @@ private:
   static rust::Box<samrcxx::Builder> Build(vtkOverlappingAMR* amr,
     const vtkSAMRArraySelection::Census& census, std::vector<bool>* held,
     const std::function<void(const std::string&)>& warn,
-    const std::function<void(const std::string&)>& note, const std::string& only);
+    const std::function<void(const std::string&)>& note, const std::string& only, bool inPlace);
   static rust::Box<samrcxx::SamrHierarchy> Finish(rust::Box<samrcxx::SamrHierarchy> hierarchy,
     const std::function<void(const std::string&)>& warn);
 };

@@ -8,10 +8,19 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::pin::Pin;
 use std::sync::Arc;
 
+use cxx::UniquePtr;
 use samr::decompose::{KdTree, NodeKind};
 use samr::distribute::{Distribution, HALO_WIDTH};
 use samr::iso::{IsoMode, IsoRequest};
-use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use samr::model::{Centering, Hierarchy, HierarchyBuilder, IndexBox, SampleBuf, Samples};
+
+/// A VTK array's ownership handle, held by the samples that read it in place.
+struct Kept(#[allow(dead_code)] UniquePtr<ffi::SharedArray>);
+
+// SAFETY: the handle is only destroyed, never used: its destructor releases a reference to
+// a vtkDataArray, which VTK counts atomically, so any thread may do it (samr_shared.h).
+unsafe impl Send for Kept {}
+unsafe impl Sync for Kept {}
 
 #[cxx::bridge(namespace = "samrcxx")]
 mod ffi {
@@ -153,6 +162,10 @@ mod ffi {
         /// Implemented by the VTK classes: forwards to UpdateProgress / GetAbortExecute.
         type ProgressHandle;
         fn report(self: Pin<&mut ProgressHandle>, fraction: f64) -> bool;
+
+        include!("samr-cxx/include/samr_shared.h");
+        /// Implemented by the VTK classes: keeps a data array alive while Rust reads it.
+        type SharedArray;
     }
 
     extern "Rust" {
@@ -183,6 +196,25 @@ mod ffi {
             data_lo: &[i64],
             data_hi: &[i64],
             values: &[f64],
+        ) -> Result<()>;
+        /// The same, reading the `len` values at `values` in place instead of copying them.
+        ///
+        /// # Safety
+        /// The values must stay allocated and unchanged until `keep` is destroyed (by the
+        /// last hierarchy holding them, on any thread).
+        unsafe fn set_samples_shared_f32(
+            self: &mut Builder,
+            target: &SampleTarget,
+            values: *const f32,
+            len: usize,
+            keep: UniquePtr<SharedArray>,
+        ) -> Result<()>;
+        unsafe fn set_samples_shared_f64(
+            self: &mut Builder,
+            target: &SampleTarget,
+            values: *const f64,
+            len: usize,
+            keep: UniquePtr<SharedArray>,
         ) -> Result<()>;
         /// Validates and freezes the hierarchy; the builder is left empty.
         fn build(self: &mut Builder) -> Result<Box<SamrHierarchy>>;
@@ -266,6 +298,19 @@ mod ffi {
         /// Cell field `field` resampled to the vertices: same levels and patches, one vertex
         /// field of the same name.
         fn cell_to_vertex(self: &SamrHierarchy, field: &str) -> Result<Box<SamrHierarchy>>;
+        /// The same values written into the caller's arrays, one per patch in level order:
+        /// `buffers[p]` the address of `lengths[p]` doubles (the patch's vertices, x fastest),
+        /// 0 for none (a block this process does not output).
+        ///
+        /// # Safety
+        /// Every non-zero address points to `lengths[p]` writable doubles that nothing else
+        /// reads or writes during the call, and no two of them overlap.
+        unsafe fn cell_to_vertex_into(
+            self: &SamrHierarchy,
+            field: &str,
+            buffers: &[usize],
+            lengths: &[usize],
+        ) -> Result<()>;
         /// The samples of `field` on patch `index` of `level` (ghosts stripped), x fastest:
         /// (nx+1)(ny+1)(nz+1) values for vertex data, nx·ny·nz for cell data.
         fn patch_values(
@@ -274,6 +319,16 @@ mod ffi {
             level: usize,
             index: usize,
         ) -> Result<Vec<f64>>;
+    }
+
+    /// Where samples set in place go: field, level and patch index in the level, and the
+    /// inclusive cell box the samples span (⊇ the patch box; ghosts are stripped).
+    struct SampleTarget {
+        field: usize,
+        level: usize,
+        index: usize,
+        data_lo: [i64; 3],
+        data_hi: [i64; 3],
     }
 
     /// Levels and patch boxes of a hierarchy, for building a vtkOverlappingAMR from it.
@@ -511,7 +566,7 @@ impl Builder {
             index,
             data_lo,
             data_hi,
-            Samples::F32(values.to_vec()),
+            Samples::from_f32(values.to_vec()),
         )
     }
 
@@ -530,8 +585,34 @@ impl Builder {
             index,
             data_lo,
             data_hi,
-            Samples::F64(values.to_vec()),
+            Samples::from_f64(values.to_vec()),
         )
+    }
+
+    unsafe fn set_samples_shared_f32(
+        &mut self,
+        t: &ffi::SampleTarget,
+        values: *const f32,
+        len: usize,
+        keep: UniquePtr<ffi::SharedArray>,
+    ) -> Result<(), String> {
+        // SAFETY: the caller's contract (set_samples_shared_f32 in the bridge).
+        let buf = unsafe { SampleBuf::external(values, len, Arc::new(Kept(keep))) };
+        let s = Samples::F32(buf);
+        self.set_samples(t.field, t.level, t.index, &t.data_lo, &t.data_hi, s)
+    }
+
+    unsafe fn set_samples_shared_f64(
+        &mut self,
+        t: &ffi::SampleTarget,
+        values: *const f64,
+        len: usize,
+        keep: UniquePtr<ffi::SharedArray>,
+    ) -> Result<(), String> {
+        // SAFETY: the caller's contract (set_samples_shared_f64 in the bridge).
+        let buf = unsafe { SampleBuf::external(values, len, Arc::new(Kept(keep))) };
+        let s = Samples::F64(buf);
+        self.set_samples(t.field, t.level, t.index, &t.data_lo, &t.data_hi, s)
     }
 
     fn build(&mut self) -> Result<Box<SamrHierarchy>, String> {
@@ -922,6 +1003,33 @@ impl SamrHierarchy {
         })
     }
 
+    unsafe fn cell_to_vertex_into(
+        &self,
+        field: &str,
+        buffers: &[usize],
+        lengths: &[usize],
+    ) -> Result<(), String> {
+        if buffers.len() != lengths.len() {
+            return Err(format!(
+                "cell_to_vertex_into: {} buffers, {} lengths",
+                buffers.len(),
+                lengths.len()
+            ));
+        }
+        let mut out: Vec<Option<&mut [f64]>> = buffers
+            .iter()
+            .zip(lengths)
+            .map(|(&addr, &len)| {
+                // SAFETY: the caller's contract (cell_to_vertex_into in the bridge).
+                (addr != 0)
+                    .then(|| unsafe { std::slice::from_raw_parts_mut(addr as *mut f64, len) })
+            })
+            .collect();
+        guarded("cell_to_vertex_into", || {
+            samr::interp::cell_to_vertex_into(&self.kd, field, &mut out).map_err(|e| e.to_string())
+        })
+    }
+
     fn patch_values(&self, field: &str, level: usize, index: usize) -> Result<Vec<f64>, String> {
         guarded("patch_values", || {
             let h = &self.hierarchy;
@@ -1102,7 +1210,7 @@ fn new_sparse_volume_f32(
     samples: &[f32],
 ) -> Result<Box<SamrSparseVolume>, String> {
     guarded("new_sparse_volume", || {
-        new_sparse_volume(d, Samples::F32(samples.to_vec()))
+        new_sparse_volume(d, Samples::from_f32(samples.to_vec()))
     })
 }
 
@@ -1111,7 +1219,7 @@ fn new_sparse_volume_f64(
     samples: &[f64],
 ) -> Result<Box<SamrSparseVolume>, String> {
     guarded("new_sparse_volume", || {
-        new_sparse_volume(d, Samples::F64(samples.to_vec()))
+        new_sparse_volume(d, Samples::from_f64(samples.to_vec()))
     })
 }
 

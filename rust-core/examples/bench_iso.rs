@@ -103,7 +103,7 @@ fn plain_mc_triangles(
         let l0 = one.add_level(h.level(b.level).spacing, [1; 3]);
         one.add_patch(l0, b.cells)?;
         let f = one.add_field(field, Centering::Vertex);
-        one.set_samples(f, l0, 0, b.cells, Samples::F64(vals))?;
+        one.set_samples(f, l0, 0, b.cells, Samples::from_f64(vals))?;
         let one: std::sync::Arc<Hierarchy> = one.build()?;
         let m = contour_with_progress(
             &KdTree::build(&one)?,

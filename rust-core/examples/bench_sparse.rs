@@ -28,7 +28,7 @@ fn main() {
         [1.0 / c as f64; 3],
         [c; 3],
         Centering::Vertex,
-        Samples::F32(samples),
+        Samples::from_f32(samples),
     )
     .unwrap();
     let sv = SparseVolume::new(vol, &PyramidParams::default()).unwrap();

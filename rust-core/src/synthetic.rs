@@ -139,13 +139,13 @@ pub fn generate_builder(p: &SynthParams) -> Result<HierarchyBuilder, Error> {
                 .cells()
                 .map(|c| analytic([0, 1, 2].map(|a| c[a] as f64 * h[a])))
                 .collect();
-            b.set_samples(cell, l, m, *bx, Samples::F64(cv))?;
+            b.set_samples(cell, l, m, *bx, Samples::from_f64(cv))?;
             b.set_samples(
                 vertex,
                 l,
                 m,
                 *bx,
-                Samples::F32(vv.iter().map(|v| *v as f32).collect()),
+                Samples::from_f32(vv.iter().map(|v| *v as f32).collect()),
             )?;
         }
     }
@@ -271,18 +271,18 @@ impl WavePacket {
                 let m = b.add_patch(l, *bx)?;
                 let centre = |c: [i64; 3]| [0, 1, 2].map(|a| (c[a] as f64 + 0.5) * h[a]);
                 let rho: Vec<f64> = bx.cells().map(|c| self.value(centre(c), t)).collect();
-                b.set_samples(density, l, m, *bx, Samples::F64(rho))?;
+                b.set_samples(density, l, m, *bx, Samples::from_f64(rho))?;
                 let n = bx.num_cells() as usize;
                 for (a, id) in vel.iter().enumerate() {
                     let v = if a == 0 { self.speed } else { 0.0 };
-                    b.set_samples(*id, l, m, *bx, Samples::F64(vec![v; n]))?;
+                    b.set_samples(*id, l, m, *bx, Samples::from_f64(vec![v; n]))?;
                 }
                 let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
                 let pv: Vec<f32> = vb
                     .cells()
                     .map(|c| self.value([0, 1, 2].map(|a| c[a] as f64 * h[a]), t) as f32)
                     .collect();
-                b.set_samples(phi, l, m, *bx, Samples::F32(pv))?;
+                b.set_samples(phi, l, m, *bx, Samples::from_f32(pv))?;
             }
         }
         b.build()
@@ -306,8 +306,8 @@ fn with_analytic_fields(
             let cv: Vec<f64> = bx.cells().map(|c| at(c, 0.5)).collect();
             let vb = IndexBox::new(bx.lo, bx.hi.map(|v| v + 1));
             let vv: Vec<f64> = vb.cells().map(|c| at(c, 0.0)).collect();
-            b.set_samples(cell, l, m, *bx, Samples::F64(cv))?;
-            b.set_samples(vertex, l, m, *bx, Samples::F64(vv))?;
+            b.set_samples(cell, l, m, *bx, Samples::from_f64(cv))?;
+            b.set_samples(vertex, l, m, *bx, Samples::from_f64(vv))?;
         }
     }
     Ok(b)

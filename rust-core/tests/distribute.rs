@@ -338,7 +338,7 @@ fn chop(h: &Hierarchy, max: i64) -> Arc<Hierarchy> {
                     .cells()
                     .map(|q| f.data[id].get(from.linear_index(q)))
                     .collect();
-                b.set_samples(fid, p.level, i, piece, samr::model::Samples::F64(v))
+                b.set_samples(fid, p.level, i, piece, samr::model::Samples::from_f64(v))
                     .unwrap();
             }
         }

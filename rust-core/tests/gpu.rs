@@ -140,9 +140,9 @@ fn constant(like: &Hierarchy, v: f64) -> Arc<Hierarchy> {
             let nc = bx.num_cells() as usize;
             let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
             let nv = vb.num_cells() as usize;
-            b.set_samples(c, l, m, bx, Samples::F64(vec![v; nc]))
+            b.set_samples(c, l, m, bx, Samples::from_f64(vec![v; nc]))
                 .unwrap();
-            b.set_samples(vf, l, m, bx, Samples::F64(vec![v; nv]))
+            b.set_samples(vf, l, m, bx, Samples::from_f64(vec![v; nv]))
                 .unwrap();
         }
     }

@@ -195,7 +195,7 @@ fn tagged_vertex_hierarchy(h: &Hierarchy) -> Arc<Hierarchy> {
                 .cells()
                 .map(|c| tag(c, l, pid))
                 .collect();
-            b.set_samples(vf, l, m, bx, Samples::F64(vv)).unwrap();
+            b.set_samples(vf, l, m, bx, Samples::from_f64(vv)).unwrap();
         }
     }
     b.build().unwrap()
@@ -302,8 +302,8 @@ fn linear_hierarchy(h: &Hierarchy) -> Arc<Hierarchy> {
                 .cells()
                 .map(|c| linear([0, 1, 2].map(|a| o[a] + c[a] as f64 * sp[a])))
                 .collect();
-            b.set_samples(cf, l, m, bx, Samples::F64(cv)).unwrap();
-            b.set_samples(vf, l, m, bx, Samples::F64(vv)).unwrap();
+            b.set_samples(cf, l, m, bx, Samples::from_f64(cv)).unwrap();
+            b.set_samples(vf, l, m, bx, Samples::from_f64(vv)).unwrap();
         }
     }
     b.build().unwrap()

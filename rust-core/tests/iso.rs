@@ -50,11 +50,11 @@ fn with_field(h: &Hierarchy, f: &dyn Fn([f64; 3]) -> f64) -> Arc<Hierarchy> {
                 .cells()
                 .map(|c| f([0, 1, 2].map(|a| o[a] + (c[a] as f64 + 0.5) * sp[a])))
                 .collect();
-            let neg = |v: &Vec<f64>| Samples::F64(v.iter().map(|x| -x).collect());
+            let neg = |v: &Vec<f64>| Samples::from_f64(v.iter().map(|x| -x).collect());
             b.set_samples(fnv, l, m, bx, neg(&vv)).unwrap();
             b.set_samples(fnc, l, m, bx, neg(&cv)).unwrap();
-            b.set_samples(fv, l, m, bx, Samples::F64(vv)).unwrap();
-            b.set_samples(fc, l, m, bx, Samples::F64(cv)).unwrap();
+            b.set_samples(fv, l, m, bx, Samples::from_f64(vv)).unwrap();
+            b.set_samples(fc, l, m, bx, Samples::from_f64(cv)).unwrap();
         }
     }
     b.build().unwrap()
@@ -700,8 +700,8 @@ fn vtk_test_x() -> Arc<Hierarchy> {
             let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
             let vv = vb.cells().map(|c| local(c, 0.0)).collect();
             let cv = bx.cells().map(|c| local(c, 0.5)).collect();
-            b.set_samples(fv, l, m, bx, Samples::F64(vv)).unwrap();
-            b.set_samples(fc, l, m, bx, Samples::F64(cv)).unwrap();
+            b.set_samples(fv, l, m, bx, Samples::from_f64(vv)).unwrap();
+            b.set_samples(fc, l, m, bx, Samples::from_f64(cv)).unwrap();
         }
         h = h.map(|x| x / 2.0);
     }

@@ -44,8 +44,8 @@ fn with_level_field(like: &Hierarchy, f: &dyn Fn([f64; 3], usize) -> f64) -> Arc
                 .cells()
                 .map(|q| f([0, 1, 2].map(|a| o[a] + q[a] as f64 * h[a]), l))
                 .collect();
-            b.set_samples(c, l, m, bx, Samples::F64(cv)).unwrap();
-            b.set_samples(v, l, m, bx, Samples::F64(vv)).unwrap();
+            b.set_samples(c, l, m, bx, Samples::from_f64(cv)).unwrap();
+            b.set_samples(v, l, m, bx, Samples::from_f64(vv)).unwrap();
         }
     }
     b.build().unwrap()

@@ -49,7 +49,7 @@ fn vessels(n: usize, seed: u64) -> UniformVolume {
         [1.0 / c as f64; 3],
         [c; 3],
         Centering::Vertex,
-        Samples::F32(vessel_tree(n, 120, seed)),
+        Samples::from_f32(vessel_tree(n, 120, seed)),
     )
     .unwrap()
 }
@@ -198,7 +198,7 @@ fn cell_data_with_padding_and_factors_4_and_mixed() {
             [0, 1, 2].map(|a| 1.0 / cells[a] as f64),
             cells,
             Centering::Cell,
-            Samples::F64(values.clone()),
+            Samples::from_f64(values.clone()),
         )
         .unwrap()
     };
@@ -282,7 +282,7 @@ fn label_sets_select_their_voxels() {
         [1.0; 3],
         [n; 3],
         Centering::Cell,
-        Samples::F32(values),
+        Samples::from_f32(values),
     )
     .unwrap();
     let p = PyramidParams {
@@ -417,7 +417,7 @@ fn bad_input_is_a_named_error() {
             [1.0; 3],
             cells,
             c,
-            Samples::F32(vec![0.5; n]),
+            Samples::from_f32(vec![0.5; n]),
         )
     };
     // A 2-D image: one sample along z.
@@ -433,7 +433,7 @@ fn bad_input_is_a_named_error() {
         [1.0; 3],
         [8; 3],
         Centering::Cell,
-        Samples::F32(nan),
+        Samples::from_f32(nan),
     )
     .unwrap_err();
     assert!(msg(e).contains("sample 77 at (5, 1, 1)"));
@@ -443,7 +443,7 @@ fn bad_input_is_a_named_error() {
         [0.0, 1.0, 1.0],
         [8; 3],
         Centering::Cell,
-        Samples::F32(vec![0.5; 512]),
+        Samples::from_f32(vec![0.5; 512]),
     )
     .unwrap_err();
     assert!(msg(e).contains("spacing"));

@@ -123,10 +123,22 @@ fn bad_ratio_and_spacing() {
 fn array_length_and_values() {
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("rho", Centering::Cell);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F32(vec![1.0; 512]))
-        .unwrap();
-    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F32(vec![1.0; 63]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f32(vec![1.0; 512]),
+    )
+    .unwrap();
+    b.set_samples(
+        f,
+        1,
+        0,
+        bx([0; 3], [3; 3]),
+        Samples::from_f32(vec![1.0; 63]),
+    )
+    .unwrap();
     let e = field_err_of(b, "rho");
     assert!(
         e.contains("'rho'") && e.contains("level 1, patch 0") && e.contains("63"),
@@ -135,19 +147,31 @@ fn array_length_and_values() {
 
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![1.0; 729]),
+    )
+    .unwrap();
     let mut vals = vec![1.0; 125];
     vals[17] = f64::NAN;
-    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vals))
+    b.set_samples(f, 1, 0, bx([0; 3], [3; 3]), Samples::from_f64(vals))
         .unwrap();
     let e = field_err_of(b, "v");
     assert!(e.contains("sample 17 is not finite"), "{e}");
 
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![1.0; 729]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![1.0; 729]),
+    )
+    .unwrap();
     assert!(field_err_of(b, "v").contains("level 1, patch 0 has no samples"));
 }
 
@@ -158,14 +182,32 @@ fn a_bad_field_leaves_the_others_usable() {
     let good = b.add_field("good", Centering::Cell);
     let mut vals = vec![1.0; 512];
     vals[3] = f64::INFINITY;
-    b.set_samples(bad, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vals))
+    b.set_samples(bad, 0, 0, bx([0; 3], [7; 3]), Samples::from_f64(vals))
         .unwrap();
-    b.set_samples(bad, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vec![1.0; 64]))
-        .unwrap();
-    b.set_samples(good, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![2.0; 512]))
-        .unwrap();
-    b.set_samples(good, 1, 0, bx([0; 3], [3; 3]), Samples::F64(vec![3.0; 64]))
-        .unwrap();
+    b.set_samples(
+        bad,
+        1,
+        0,
+        bx([0; 3], [3; 3]),
+        Samples::from_f64(vec![1.0; 64]),
+    )
+    .unwrap();
+    b.set_samples(
+        good,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![2.0; 512]),
+    )
+    .unwrap();
+    b.set_samples(
+        good,
+        1,
+        0,
+        bx([0; 3], [3; 3]),
+        Samples::from_f64(vec![3.0; 64]),
+    )
+    .unwrap();
     let h = b.build().unwrap();
     assert_eq!(h.fields().len(), 1);
     assert_eq!(h.field("good").unwrap().range(), (2.0, 3.0));
@@ -185,10 +227,22 @@ fn ghost_layers_are_stripped() {
     let mut b = two_levels(bx([2; 3], [5; 3]));
     let f = b.add_field("c", Centering::Cell);
     let g = b.add_field("v", Centering::Vertex);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
-        .unwrap();
-    b.set_samples(g, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 729]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![0.0; 512]),
+    )
+    .unwrap();
+    b.set_samples(
+        g,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![0.0; 729]),
+    )
+    .unwrap();
     let ghost = bx([1; 3], [6; 3]);
     let cells: Vec<f64> = ghost
         .cells()
@@ -199,8 +253,10 @@ fn ghost_layers_are_stripped() {
         .cells()
         .map(|c| (c[0] + 10 * c[1] + 100 * c[2]) as f64)
         .collect();
-    b.set_samples(f, 1, 0, ghost, Samples::F64(cells)).unwrap();
-    b.set_samples(g, 1, 0, ghost, Samples::F64(verts)).unwrap();
+    b.set_samples(f, 1, 0, ghost, Samples::from_f64(cells))
+        .unwrap();
+    b.set_samples(g, 1, 0, ghost, Samples::from_f64(verts))
+        .unwrap();
     let h = b.build().unwrap();
     let c = &h.field("c").unwrap().data[1];
     assert_eq!(c.len(), 64);
@@ -214,10 +270,22 @@ fn ghost_layers_are_stripped() {
     // Samples that do not contain the patch box are an error, not a silent crop.
     let mut b = two_levels(bx([2; 3], [5; 3]));
     let f = b.add_field("c", Centering::Cell);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
-        .unwrap();
-    b.set_samples(f, 1, 0, bx([3; 3], [5; 3]), Samples::F64(vec![0.0; 27]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![0.0; 512]),
+    )
+    .unwrap();
+    b.set_samples(
+        f,
+        1,
+        0,
+        bx([3; 3], [5; 3]),
+        Samples::from_f64(vec![0.0; 27]),
+    )
+    .unwrap();
     assert!(field_err_of(b, "c").contains("does not contain the patch box"));
 }
 
@@ -236,7 +304,7 @@ fn boxes_and_ratios_beyond_the_index_range() {
         b.add_level([1.0; 3], [1; 3]);
         b.add_patch(0, bx(lo, hi)).unwrap();
         let f = b.add_field("v", Centering::Vertex);
-        b.set_samples(f, 0, 0, bx(lo, hi), Samples::F64(vec![0.0; 4]))
+        b.set_samples(f, 0, 0, bx(lo, hi), Samples::from_f64(vec![0.0; 4]))
             .unwrap();
         assert!(err_of(b).contains("index range"));
     }
@@ -252,10 +320,16 @@ fn boxes_and_ratios_beyond_the_index_range() {
     // A ghost box beyond the index range fails its field only.
     let mut b = two_levels(bx([0; 3], [3; 3]));
     let f = b.add_field("c", Centering::Cell);
-    b.set_samples(f, 0, 0, bx([0; 3], [7; 3]), Samples::F64(vec![0.0; 512]))
-        .unwrap();
+    b.set_samples(
+        f,
+        0,
+        0,
+        bx([0; 3], [7; 3]),
+        Samples::from_f64(vec![0.0; 512]),
+    )
+    .unwrap();
     let ghost = bx([i64::MIN, 0, 0], [i64::MAX, 3, 3]);
-    b.set_samples(f, 1, 0, ghost, Samples::F64(vec![0.0; 64]))
+    b.set_samples(f, 1, 0, ghost, Samples::from_f64(vec![0.0; 64]))
         .unwrap();
     assert!(field_err_of(b, "c").contains("does not fit in 64 bits"));
 }

@@ -272,3 +272,49 @@ def test_a_modified_input_is_sliced_again(datasets):
     assert values() == before and moved != before
     scale_in_place(amr, name, 2.0)
     assert values() == [2.0 * v for v in before]
+
+
+def test_arrays_read_in_place_are_checked_before_every_use(datasets):
+    # The cached conversion reads the input's arrays where they are (issue 18, no second
+    # copy). An array written and marked modified, or whose buffer VTK reallocated, with
+    # neither the data set nor the AMR marked modified, must be converted again, not read
+    # stale or freed (valgrind runs this file too); a dropped input must stay readable.
+    _, amr = datasets["chombo"].read()
+    name = datasets["chombo"].arrays[0]
+    f = samrvis.vtkSAMRSlice()
+    f.SetInputData(amr)
+    f.SetInputArrayToProcess(0, 0, 0, vtkDataObject.FIELD_ASSOCIATION_CELLS, name)
+
+    def values():
+        f.Modified()  # the filter runs again; its input does not say it changed
+        ok, err = run(f)
+        assert ok, err
+        a = f.GetOutput().GetCellData().GetArray(name)
+        return [a.GetValue(i) for i in range(a.GetNumberOfTuples())]
+
+    def arrays():
+        for l in range(amr.GetNumberOfLevels()):
+            for i in range(amr.GetNumberOfDataSets(l)):
+                yield amr.GetDataSet(l, i).GetCellData().GetArray(name)
+
+    before = values()
+    assert any(v != 0.0 for v in before)
+    for a in arrays():  # values written, the array marked modified
+        for k in range(a.GetNumberOfTuples()):
+            a.SetValue(k, 3.0 * a.GetValue(k))
+        a.Modified()
+    assert values() == [3.0 * v for v in before]
+    for a in arrays():  # a new buffer (the old one freed), nothing marked modified
+        n = a.GetNumberOfTuples()
+        old = [a.GetValue(k) for k in range(n)]
+        a.Resize(4 * n)
+        a.SetNumberOfTuples(n)
+        for k in range(n):
+            a.SetValue(k, -old[k])
+    assert values() == [-3.0 * v for v in before]
+    # The input dropped while the cache holds its arrays, then another one.
+    f.SetInputData(None)
+    del amr
+    _, fresh = datasets["chombo"].read()
+    f.SetInputData(fresh)
+    assert values() == before

@@ -67,8 +67,8 @@ pub fn enzo_like() -> Result<Arc<Hierarchy>, Error> {
                 .cells()
                 .map(|q| f(q.map(|x| x as f64 * h)))
                 .collect();
-            b.set_samples(cell, l, m, bx, Samples::F64(cv))?;
-            b.set_samples(vertex, l, m, bx, Samples::F64(vv))?;
+            b.set_samples(cell, l, m, bx, Samples::from_f64(cv))?;
+            b.set_samples(vertex, l, m, bx, Samples::from_f64(vv))?;
         }
     }
     b.build()
@@ -201,8 +201,8 @@ fn layout(section: &str) -> Option<(Arc<Hierarchy>, u64)> {
             let cv: Vec<f64> = bx.cells().map(|c| at(c, 0.5)).collect();
             let vb = IndexBox::new(bx.lo, bx.hi.map(|x| x + 1));
             let vv: Vec<f64> = vb.cells().map(|c| at(c, 0.0)).collect();
-            b.set_samples(cf, l, m, *bx, Samples::F64(cv)).ok()?;
-            b.set_samples(vf, l, m, *bx, Samples::F64(vv)).ok()?;
+            b.set_samples(cf, l, m, *bx, Samples::from_f64(cv)).ok()?;
+            b.set_samples(vf, l, m, *bx, Samples::from_f64(vv)).ok()?;
         }
     }
     match b.build() {

@@ -117,7 +117,7 @@ fn mutated_case(r: &mut impl Source) -> bool {
                     _ => {}
                 }
             }
-            let _ = b.set_samples(k, p.level, index[id], p.cells, Samples::F64(v));
+            let _ = b.set_samples(k, p.level, index[id], p.cells, Samples::from_f64(v));
         }
     }
     consumers(b, r)
@@ -216,9 +216,9 @@ fn random_case(r: &mut impl Source) -> bool {
                     v[i] = number(r, -1.0, 1.0);
                 }
                 let s = if r.below(2) == 0 {
-                    Samples::F64(v)
+                    Samples::from_f64(v)
                 } else {
-                    Samples::F32(v.into_iter().map(|x| x as f32).collect())
+                    Samples::from_f32(v.into_iter().map(|x| x as f32).collect())
                 };
                 let _ = b.set_samples(f, l, m, data_box, s);
             }
@@ -289,7 +289,7 @@ pub fn sparse_case(r: &mut impl Source) -> bool {
     }
     let spacing = [number(r, 0.01, 1.0), 0.1, 0.1];
     let origin = [number(r, -1.0, 1.0), 0.0, 0.0];
-    let Ok(vol) = UniformVolume::new("f", origin, spacing, cells, centering, Samples::F32(v))
+    let Ok(vol) = UniformVolume::new("f", origin, spacing, cells, centering, Samples::from_f32(v))
     else {
         return false;
     };

@@ -209,7 +209,7 @@ impl Distribution {
                     patch.level,
                     patch.index_in_level,
                     patch.cells,
-                    Samples::F64(v),
+                    Samples::from_f64(v),
                 )?;
             }
         }

@@ -4,11 +4,12 @@
 //!
 //! * `canonical`: the one value per lattice vertex that every cell around it uses.
 //! * `sampler`: [`Sampler`], evaluation at points, single or in parallel batches.
-//! * `resample`: [`cell_to_vertex`], eq. 5.1 with the level-boundary rules of 5.3.0.2.
+//! * `resample`: [`cell_to_vertex`] (or [`cell_to_vertex_into`] the caller's buffers), eq. 5.1
+//!   with the level-boundary rules of 5.3.0.2.
 
 pub(crate) mod canonical;
 mod resample;
 mod sampler;
 
-pub use resample::cell_to_vertex;
+pub use resample::{cell_to_vertex, cell_to_vertex_into};
 pub use sampler::Sampler;

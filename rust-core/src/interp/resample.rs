@@ -53,36 +53,16 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
             "field '{field}' is vertex-centred; cell_to_vertex resamples cell-centred data"
         )));
     }
-    let finest = h.finest_level();
-    let rs = Resampler {
-        kd,
-        field: f,
-        finest,
-    };
-    // Level by level, coarse first: the dependent value of a dangling vertex (5.3.0.1) is
-    // interpolated from the corners of a strictly coarser leaf cell, whose resampled values are
-    // then complete and are read instead of being classified again for every vertex on that
-    // cell's faces and edges.
-    let mut values: Vec<Vec<f64>> = vec![Vec::new(); h.num_patches()];
-    for lv in h.levels() {
-        let done = &values;
-        let level: Vec<Vec<f64>> = lv
-            .patches
-            .par_iter()
-            .map(|&pid| {
-                if h.has_samples(pid) {
-                    rs.patch_values(pid, done)
-                } else {
-                    // A remote patch outside this process' halo (crate::distribute): no
-                    // output of this process reads it.
-                    vec![0.0; h.patch(pid).cells.num_vertices() as usize]
-                }
-            })
-            .collect();
-        for (&pid, v) in lv.patches.iter().zip(level) {
-            values[pid] = v;
-        }
-    }
+    // Remote patches outside this process' halo (crate::distribute) stay zero: no output of
+    // this process reads them.
+    let mut values: Vec<Vec<f64>> = h
+        .patches()
+        .iter()
+        .map(|p| vec![0.0; p.cells.num_vertices() as usize])
+        .collect();
+    let mut out: Vec<Option<&mut [f64]>> = values.iter_mut().map(|v| Some(&mut v[..])).collect();
+    cell_to_vertex_into(kd, field, &mut out)?;
+    drop(out);
 
     let mut b = HierarchyBuilder::new(h.origin());
     let mut index_in_level = vec![0usize; h.num_patches()];
@@ -97,9 +77,92 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
     b.mark_canonical(fid);
     for (pid, v) in values.into_iter().enumerate() {
         let p = h.patch(pid);
-        b.set_samples(fid, p.level, index_in_level[pid], p.cells, Samples::F64(v))?;
+        b.set_samples(
+            fid,
+            p.level,
+            index_in_level[pid],
+            p.cells,
+            Samples::from_f64(v),
+        )?;
     }
     b.build()
+}
+
+/// [`cell_to_vertex`]'s values written into `out[p]` (patch p's vertices, x fastest), so that
+/// a caller with its own arrays (the VTK filter's output) holds no second copy (issue 18).
+/// `out` has one entry per patch; a patch with samples but no buffer (another process'
+/// patch in this one's halo) is computed into scratch, as its values feed its finer
+/// neighbours'; a buffer of a patch without samples is left as it is. Fails as
+/// [`cell_to_vertex`] does, or if `out` or a buffer has the wrong length.
+pub fn cell_to_vertex_into(
+    kd: &KdTree,
+    field: &str,
+    out: &mut [Option<&mut [f64]>],
+) -> Result<(), Error> {
+    let h = kd.hierarchy();
+    let f = h.field(field)?;
+    if f.centering != Centering::Cell {
+        return Err(Error::InvalidArgument(format!(
+            "field '{field}' is vertex-centred; cell_to_vertex resamples cell-centred data"
+        )));
+    }
+    if out.len() != h.num_patches() {
+        return Err(Error::InvalidArgument(format!(
+            "{} output buffers for {} patches",
+            out.len(),
+            h.num_patches()
+        )));
+    }
+    for (pid, buf) in out.iter().enumerate() {
+        let n = h.patch(pid).cells.num_vertices() as usize;
+        if let Some(b) = buf.as_deref().filter(|b| b.len() != n) {
+            return Err(Error::InvalidArgument(format!(
+                "patch {pid}: an output buffer of {} values for {n} vertices",
+                b.len()
+            )));
+        }
+    }
+    let rs = Resampler {
+        kd,
+        field: f,
+        finest: h.finest_level(),
+    };
+    let mut scratch: Vec<Vec<f64>> = vec![Vec::new(); h.num_patches()];
+    // Level by level, coarse first: the dependent value of a dangling vertex (5.3.0.1) is
+    // interpolated from the corners of a strictly coarser leaf cell, whose resampled values are
+    // then complete and are read instead of being classified again for every vertex on that
+    // cell's faces and edges. Patch ids run in level order, so the coarser levels' values are
+    // the buffers before the level's first patch.
+    for lv in h.levels() {
+        let first = lv.patches.first().copied().unwrap_or(0);
+        let end = first + lv.patches.len();
+        let (coarser, rest) = out.split_at_mut(first);
+        let (coarser_scratch, rest_scratch) = scratch.split_at_mut(first);
+        let done: Vec<&[f64]> = coarser
+            .iter()
+            .zip(coarser_scratch.iter())
+            .map(|(o, s)| o.as_deref().unwrap_or(s))
+            .collect();
+        rest[..end - first]
+            .par_iter_mut()
+            .zip(rest_scratch[..end - first].par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (o, s))| {
+                let pid = first + k;
+                if !h.has_samples(pid) {
+                    return;
+                }
+                let target: &mut [f64] = match o {
+                    Some(b) => b,
+                    None => {
+                        *s = vec![0.0; h.patch(pid).cells.num_vertices() as usize];
+                        s
+                    }
+                };
+                rs.patch_values(pid, &done, target);
+            });
+    }
+    Ok(())
 }
 
 /// A cell of a patch or of the ring around it, as the vertices of the patch see it.
@@ -149,7 +212,7 @@ impl Resampler<'_> {
     /// sibling's (not dangling either, and that level is the finest around): the cells around
     /// the patch are located once per patch, not once per vertex and octant. `done` holds the
     /// values of all patches of coarser levels.
-    fn patch_values(&self, pid: usize, done: &[Vec<f64>]) -> Vec<f64> {
+    fn patch_values(&self, pid: usize, done: &[&[f64]], out: &mut [f64]) {
         let h = self.kd.hierarchy();
         let p = h.patch(pid);
         let (l, cells) = (p.level, p.cells);
@@ -233,7 +296,6 @@ impl Resampler<'_> {
         };
         let shape = vb.shape();
         let plane = (shape[0] * shape[1]) as usize;
-        let mut out = vec![0.0; vb.num_cells() as usize];
         out.par_chunks_mut(plane.max(1)).enumerate().for_each_init(
             || Scratch {
                 all: Locator::new(self.kd, self.finest),
@@ -261,11 +323,10 @@ impl Resampler<'_> {
                 }
             },
         );
-        out
     }
 
     /// The resampled value at vertex `v` of level `l` (see the module doc for the depth used).
-    fn vertex_value(&self, sc: &mut Scratch, done: &[Vec<f64>], l: usize, v: [i64; 3]) -> f64 {
+    fn vertex_value(&self, sc: &mut Scratch, done: &[&[f64]], l: usize, v: [i64; 3]) -> f64 {
         let s = self.kd.scale(l);
         let vf = [0, 1, 2].map(|a| v[a] * s[a]);
         let levels = &sc.levels;
@@ -285,7 +346,7 @@ impl Resampler<'_> {
     /// of a coarser level: the value of `b`'s patch there. That patch computed it with the
     /// maximal search depth, as the cell is a leaf of its level around `cv`, which is the
     /// canonical value the dependent-node rule needs. NaN only if the cell were not coarser.
-    fn resampled(&self, done: &[Vec<f64>], b: &Block, cv: [i64; 3]) -> f64 {
+    fn resampled(&self, done: &[&[f64]], b: &Block, cv: [i64; 3]) -> f64 {
         let s = self.kd.scale(b.level);
         let vb = vertex_box(&self.kd.hierarchy().patch(b.patch).cells);
         // A corner of a level-b.level cell lies on that level's lattice: the division is exact.

@@ -1,5 +1,7 @@
 //! Scalar fields on the patches: cell- or vertex-centred, kept as f32 or f64 without loss.
 
+use std::sync::Arc;
+
 use super::index_box::IndexBox;
 
 /// Where a field's samples sit (thesis 5.3: vertex-centred vs cell-centred data).
@@ -25,11 +27,114 @@ impl Centering {
 /// The samples of one field on one patch, x fastest, in the input's precision.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Samples {
-    F32(Vec<f32>),
-    F64(Vec<f64>),
+    F32(SampleBuf<f32>),
+    F64(SampleBuf<f64>),
+}
+
+/// Sample storage: a vector of its own, or an array another library owns (a VTK data array
+/// as the reader made it), read in place. Issue 18's memory bound: a filter on a 10⁸-cell
+/// hierarchy must not hold a second copy of the input's 0.8 GB beside VTK's.
+pub struct SampleBuf<T: 'static> {
+    store: Store<T>,
+}
+
+enum Store<T: 'static> {
+    Owned(Vec<T>),
+    /// `len` values at `ptr`, valid and unchanged while `keep` lives.
+    External {
+        ptr: *const T,
+        len: usize,
+        keep: Arc<dyn Send + Sync>,
+    },
+}
+
+// SAFETY: the buffer is only ever read (shared references to plain numbers), and `keep`,
+// the only other state, is Send + Sync itself.
+unsafe impl<T: Sync> Send for SampleBuf<T> {}
+unsafe impl<T: Sync> Sync for SampleBuf<T> {}
+
+impl<T> SampleBuf<T> {
+    /// Reads `len` values at `ptr` in place, without copying them.
+    ///
+    /// # Safety
+    /// `ptr` must point to `len` initialised values (or `len` be 0) that stay allocated and
+    /// are not written while `keep` (or a clone of the buffer) lives.
+    pub unsafe fn external(ptr: *const T, len: usize, keep: Arc<dyn Send + Sync>) -> Self {
+        let ptr = if len == 0 {
+            std::ptr::NonNull::dangling().as_ptr()
+        } else {
+            ptr
+        };
+        SampleBuf {
+            store: Store::External { ptr, len, keep },
+        }
+    }
+
+    /// Whether the values are another library's, read in place.
+    pub fn is_external(&self) -> bool {
+        matches!(self.store, Store::External { .. })
+    }
+
+    pub fn as_slice(&self) -> &[T] {
+        match &self.store {
+            Store::Owned(v) => v,
+            // SAFETY: the contract of `external`: valid and unchanged while `keep` lives,
+            // which it does as long as `self`.
+            Store::External { ptr, len, .. } => unsafe { std::slice::from_raw_parts(*ptr, *len) },
+        }
+    }
+}
+
+impl<T> std::ops::Deref for SampleBuf<T> {
+    type Target = [T];
+    #[inline]
+    fn deref(&self) -> &[T] {
+        self.as_slice()
+    }
+}
+
+impl<T> From<Vec<T>> for SampleBuf<T> {
+    fn from(v: Vec<T>) -> Self {
+        SampleBuf {
+            store: Store::Owned(v),
+        }
+    }
+}
+
+impl<T: Clone> Clone for SampleBuf<T> {
+    fn clone(&self) -> Self {
+        match &self.store {
+            Store::Owned(v) => v.clone().into(),
+            Store::External { ptr, len, keep } => SampleBuf {
+                store: Store::External {
+                    ptr: *ptr,
+                    len: *len,
+                    keep: Arc::clone(keep),
+                },
+            },
+        }
+    }
+}
+
+impl<T: PartialEq> PartialEq for SampleBuf<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+impl<T: std::fmt::Debug> std::fmt::Debug for SampleBuf<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.as_slice().fmt(f)
+    }
 }
 
 impl Samples {
+    pub fn from_f32(v: Vec<f32>) -> Samples {
+        Samples::F32(v.into())
+    }
+    pub fn from_f64(v: Vec<f64>) -> Samples {
+        Samples::F64(v.into())
+    }
     pub fn len(&self) -> usize {
         match self {
             Samples::F32(v) => v.len(),
@@ -65,8 +170,8 @@ impl Samples {
         let (from, keep) = (centering.sample_box(from), centering.sample_box(keep));
         let idx: Vec<usize> = keep.cells().map(|c| from.linear_index(c)).collect();
         match self {
-            Samples::F32(v) => Samples::F32(idx.iter().map(|&i| v[i]).collect()),
-            Samples::F64(v) => Samples::F64(idx.iter().map(|&i| v[i]).collect()),
+            Samples::F32(v) => Samples::from_f32(idx.iter().map(|&i| v[i]).collect()),
+            Samples::F64(v) => Samples::from_f64(idx.iter().map(|&i| v[i]).collect()),
         }
     }
 }
@@ -99,5 +204,35 @@ impl Field {
             }
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn external_samples_are_read_in_place_and_released_with_the_last_clone() {
+        let owner = Arc::new(vec![1.0f64, 2.0, 3.0]);
+        // SAFETY: `owner` is kept by the buffer and never written.
+        let b = unsafe { SampleBuf::external(owner.as_ptr(), 3, owner.clone()) };
+        let c = b.clone();
+        assert_eq!(Arc::strong_count(&owner), 3);
+        assert!(c.is_external() && !SampleBuf::from(vec![1.0]).is_external());
+        assert_eq!(
+            c.as_ptr(),
+            owner.as_ptr(),
+            "a clone shares, it does not copy"
+        );
+        assert_eq!(
+            Samples::F64(c.clone()),
+            Samples::from_f64(vec![1.0, 2.0, 3.0])
+        );
+        assert_eq!(Samples::F64(c).get(2), 3.0);
+        drop(b);
+        assert_eq!(Arc::strong_count(&owner), 1);
+        // SAFETY: no values to read.
+        let empty = unsafe { SampleBuf::<f32>::external(std::ptr::null(), 0, Arc::new(())) };
+        assert!(empty.is_empty());
     }
 }

@@ -9,7 +9,7 @@ mod nesting;
 pub(crate) mod ranges;
 
 pub(crate) use box_tree::BoxTree;
-pub use field::{Centering, Field, Samples};
+pub use field::{Centering, Field, SampleBuf, Samples};
 pub use hierarchy::{Hierarchy, HierarchyBuilder, Level, Patch, MAX_LATTICE_COORD};
 pub use index_box::{Cells, IndexBox};
 pub use nesting::{ChildPiece, Nesting};

@@ -703,7 +703,7 @@ mod tests {
                         x[0] - 0.5 * x[1] + x[2] * x[2] + 0.01 * p as f64 + 0.1 * l as f64
                     })
                     .collect();
-                b.set_samples(f, l, m, bx, Samples::F64(vals)).unwrap();
+                b.set_samples(f, l, m, bx, Samples::from_f64(vals)).unwrap();
             }
         }
         b.build().unwrap()

@@ -280,8 +280,8 @@ impl SparseVolume {
             }
         };
         match vol.samples() {
-            Samples::F32(_) => Samples::F32(values.into_iter().map(|v| v as f32).collect()),
-            Samples::F64(_) => Samples::F64(values),
+            Samples::F32(_) => Samples::from_f32(values.into_iter().map(|v| v as f32).collect()),
+            Samples::F64(_) => Samples::from_f64(values),
         }
     }
 

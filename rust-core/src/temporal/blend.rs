@@ -100,17 +100,17 @@ pub(crate) fn blend(sources: &[(&Samples, f64)]) -> Samples {
         })
         .collect();
     if let (true, Some(srcs)) = (single, &f32s) {
-        Samples::F32(blend_one_type(srcs, n, |x| x as f32))
+        Samples::from_f32(blend_one_type(srcs, n, |x| x as f32))
     } else if let Some(srcs) = &f64s {
-        Samples::F64(blend_one_type(srcs, n, |x| x))
+        Samples::from_f64(blend_one_type(srcs, n, |x| x))
     } else if single {
         let mut out = vec![0.0f32; n];
         blend_into(&used, &mut out, |x| x as f32);
-        Samples::F32(out)
+        Samples::from_f32(out)
     } else {
         let mut out = vec![0.0f64; n];
         blend_into(&used, &mut out, |x| x);
-        Samples::F64(out)
+        Samples::from_f64(out)
     }
 }
 
@@ -203,15 +203,15 @@ mod tests {
 
     #[test]
     fn blend_keeps_precision_and_key_frames_exactly() {
-        let a = Samples::F32(vec![1.1, 2.2, 3.3]);
-        let b = Samples::F32(vec![5.0, 6.0, 7.0]);
+        let a = Samples::from_f32(vec![1.1, 2.2, 3.3]);
+        let b = Samples::from_f32(vec![5.0, 6.0, 7.0]);
         assert_eq!(blend(&[(&a, 1.0), (&b, 0.0)]), a);
-        let c = Samples::F64(vec![0.0, 0.0, 0.0]);
+        let c = Samples::from_f64(vec![0.0, 0.0, 0.0]);
         assert!(matches!(blend(&[(&a, 0.5), (&c, 0.5)]), Samples::F64(_)));
         // One precision at every time: a zero-weight f64 source still makes the result f64.
         assert_eq!(
             blend(&[(&a, 1.0), (&c, 0.0)]),
-            Samples::F64(vec![1.1f32 as f64, 2.2f32 as f64, 3.3f32 as f64])
+            Samples::from_f64(vec![1.1f32 as f64, 2.2f32 as f64, 3.3f32 as f64])
         );
     }
 }

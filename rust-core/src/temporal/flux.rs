@@ -39,7 +39,7 @@ pub(crate) fn density_rate(
                     .collect::<Vec<f64>>()
             });
             for a in 0..3 {
-                b.set_samples(ids[a], l, m, *g, Samples::F64(q[a].clone()))?;
+                b.set_samples(ids[a], l, m, *g, Samples::from_f64(q[a].clone()))?;
             }
             currents.push(q);
             pid += 1;
@@ -65,7 +65,7 @@ pub(crate) fn density_rate(
     Ok(patches
         .par_iter()
         .zip(currents.par_iter())
-        .map(|((l, g), q)| Samples::F64(patch_rate(grid, *l, g, q, &samplers[*l])))
+        .map(|((l, g), q)| Samples::from_f64(patch_rate(grid, *l, g, q, &samplers[*l])))
         .collect())
 }
 

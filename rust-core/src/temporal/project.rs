@@ -56,9 +56,9 @@ pub(crate) fn is_f32(field: &Field) -> bool {
 
 pub(crate) fn from_f64(v: Vec<f64>, f32: bool) -> Samples {
     if f32 {
-        Samples::F32(v.into_iter().map(|x| x as f32).collect())
+        Samples::from_f32(v.into_iter().map(|x| x as f32).collect())
     } else {
-        Samples::F64(v)
+        Samples::from_f64(v)
     }
 }
 
