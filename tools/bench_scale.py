@@ -29,7 +29,8 @@ route on it, the best of --repeat runs on fresh filters after one run that is no
     vtk_resample  vtkAMRResampleFilter to 128³ (the first step of VTK's volume route)
 
 Reported per route: seconds, cells per second (hierarchy cells; the uniform grid's for
-flying edges), the output size, and memory: the array's bytes (f64), the process' resident
+flying edges), the output size, and memory: the array's bytes (f64 values: one per cell, or
+per block vertex for the vertex route and flying edges' grid), the process' resident
 set before the input was built (the interpreter with VTK and samrvis loaded), and its peak
 (VmHWM); the peak less the interpreter's, over the array's bytes, is the figure the issue
 bounds by 2.5 (the input hierarchy itself is 1×).
@@ -117,8 +118,9 @@ def hierarchy(case, vertex):
             amr.SetAMRBox(level, n, vtkAMRBox(lo, [x + BLOCK - 1 for x in lo]))
             amr.SetDataSet(level, n, g)
     amr.GenerateParentChildInformation()
-    cells = sum(len(b) for _, b in levels) * BLOCK ** 3
-    return amr, cells, sum(len(b) for _, b in levels)
+    blocks = sum(len(b) for _, b in levels)
+    values = blocks * (BLOCK + 1 if vertex else BLOCK) ** 3
+    return amr, blocks * BLOCK ** 3, blocks, values
 
 
 def uniform_grid(cells):
@@ -323,7 +325,7 @@ def child(args):
     vertex = args.child in ("vertex",)
     empty = status_kib("VmRSS")  # the interpreter with VTK and samrvis loaded
     t = time.perf_counter()
-    amr, cells, blocks = hierarchy(args.case, vertex)
+    amr, cells, blocks, values = hierarchy(args.case, vertex)
     build = time.perf_counter() - t
     run = route_function(args.child, amr, cells)
     base = status_kib("VmRSS")
@@ -338,10 +340,11 @@ def child(args):
         best = state["frame"]
     if args.child == "flying_edges":
         cells = round(cells ** (1 / 3)) ** 3
+        values = (round(cells ** (1 / 3)) + 1) ** 3
     print(json.dumps({
         "route": args.child, "case": args.case, "cells": cells, "blocks": blocks,
         "seconds": best, "build_s": build, "output": out,
-        "array_bytes": cells * 8, "rss_empty_kib": empty, "rss_base_kib": base, "peak_kib": status_kib("VmHWM"),
+        "array_bytes": values * 8, "rss_empty_kib": empty, "rss_base_kib": base, "peak_kib": status_kib("VmHWM"),
         "evaluations": state.get("evaluations"),
         "threads": os.environ.get("RAYON_NUM_THREADS", str(os.cpu_count())),
     }))

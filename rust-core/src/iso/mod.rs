@@ -174,8 +174,8 @@ fn sample_bytes(d: &Samples) -> usize {
 /// blocks no surface can cross (finding them reads every sample, about a tenth of a Faces
 /// contour), and for vertex data the vertex tables of the work units contoured so far (their
 /// values and the octants holding finer leaves, and the isovalue-independent parts of its
-/// split cells: together about a quarter of a trilinear unit's work), kept up to as many
-/// bytes as the field's samples plus 16 MiB. A caller contouring the same data
+/// split cells: together about a quarter of a trilinear unit's work), kept up to a quarter
+/// of the field's sample bytes plus 16 MiB. A caller contouring the same data
 /// repeatedly, as ParaView does while the isovalue moves, keeps a cache and contours through
 /// it. The surface is the same either way.
 /// A cache used with another hierarchy drops what it holds. Cell data in
@@ -325,10 +325,11 @@ impl ContourCache {
                     .into_par_iter()
                     .map(|p| MacroRanges::of_samples(h, f, p))
                     .collect();
-                // As many bytes as the field's samples, and a few MiB for small data (whose
-                // split cells' parts outweigh its samples).
+                // A quarter of the field's sample bytes (issue 18: acceleration structures
+                // within 0.3× the array; the units beyond it are contoured afresh), and a few
+                // MiB for small data (whose split cells' parts outweigh its samples).
                 let unit_budget = if keep_units {
-                    f.data.iter().map(sample_bytes).sum::<usize>() + (16 << 20)
+                    f.data.iter().map(sample_bytes).sum::<usize>() / 4 + (16 << 20)
                 } else {
                     0
                 };
