@@ -25,7 +25,8 @@ route on it, the best of --repeat runs on fresh filters after one run that is no
     flying_edges  vtkFlyingEdges3D on one uniform grid of about as many cells (the per-cell
                   reference of the vertex route)
     slice         vtkSAMRSlice through the centre, z normal
-    render        vtkSAMRVolumeMapper.RenderImage 512², fixed steps, empty-space skipping off
+    render        vtkSAMRVolumeMapper.RenderImage 512², fixed steps, empty-space skipping off:
+                  the best of BENCH_FRAMES (2) frames after the mapper's first
     vtk_resample  vtkAMRResampleFilter to 128³ (the first step of VTK's volume route)
 
 Reported per route: seconds, cells per second (hierarchy cells; the uniform grid's for
@@ -58,6 +59,8 @@ ROUTES = ["c2p", "vtk_c2p", "faces", "smooth", "vtk_smooth", "vertex", "flying_e
 PEERS = {"c2p": "vtk_c2p", "smooth": "vtk_smooth", "faces": "vtk_smooth",
          "vertex": "flying_edges"}
 ISO = 0.3
+# Frames of one mapper after its first, the best of which the render route reports.
+FRAMES = int(os.environ.get("BENCH_FRAMES", "2"))
 
 
 def field(x, y, z):
@@ -306,10 +309,13 @@ def render_function(src):
         # The first frame converts and builds the kd tree; the figure is a frame after it.
         if not m.RenderImage(cam, vol, 512, 512, img):
             raise RuntimeError("RenderImage failed")
-        t = time.perf_counter()
-        if not m.RenderImage(cam, vol, 512, 512, img):
-            raise RuntimeError("RenderImage failed")
-        state["frame"] = time.perf_counter() - t
+        best = math.inf
+        for _ in range(FRAMES):
+            t = time.perf_counter()
+            if not m.RenderImage(cam, vol, 512, 512, img):
+                raise RuntimeError("RenderImage failed")
+            best = min(best, time.perf_counter() - t)
+        state["frame"] = best
         state["evaluations"] = m.GetLastEvaluations()
         return f"{m.GetLastEvaluations()} evaluations"
     run.state = state

@@ -199,20 +199,43 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
   }
   const std::vector<std::uint32_t> holder = vtkSAMRParallel::Holders(mp, held, names);
   const char* balance = std::getenv("SAMRVIS_MPI_BALANCE");
-  rust::Box<samrcxx::SamrDistribution> d = (*builder)->distribution(
-    rust::Slice<const std::uint32_t>(holder.data(), holder.size()),
-    static_cast<std::uint32_t>(mp->GetLocalProcessId()),
-    static_cast<std::uint32_t>(mp->GetNumberOfProcesses()), balance && std::string(balance) == "1");
-  vtkSAMRParallel::Exchange(mp, *d, **builder);
+  std::optional<rust::Box<samrcxx::SamrDistribution>> distribution;
+  try
+  {
+    distribution = (*builder)->distribution(
+      rust::Slice<const std::uint32_t>(holder.data(), holder.size()),
+      static_cast<std::uint32_t>(mp->GetLocalProcessId()),
+      static_cast<std::uint32_t>(mp->GetNumberOfProcesses()),
+      balance && std::string(balance) == "1");
+  }
+  catch (const std::exception& e)
+  {
+    error = e.what();
+  }
+  vtkSAMRParallel::Agree(mp, error);
+  samrcxx::SamrDistribution& d = **distribution;
+  vtkSAMRParallel::Exchange(mp, d, **builder);
   if (std::getenv("SAMRVIS_MPI_REPORT"))
   {
     // For benchmarks (tools/bench_mpi.py): what the halo exchange moved.
-    const samrcxx::ExchangeCounts n = d->exchange_counts();
+    const samrcxx::ExchangeCounts n = d.exchange_counts();
     std::cerr << "samrvis: process " << mp->GetLocalProcessId() << " of "
               << mp->GetNumberOfProcesses() << ": " << n.local_cells << " cells output, "
               << n.cells_sent << " sent, " << n.cells_received << " received\n";
   }
-  return Finish((*builder)->build_part(*d), warn);
+  // The last step that can fail on one process alone: agreed, so that the processes stay
+  // in step for whatever collective comes after the conversion.
+  std::optional<rust::Box<samrcxx::SamrHierarchy>> part;
+  try
+  {
+    part = (*builder)->build_part(d);
+  }
+  catch (const std::exception& e)
+  {
+    error = e.what();
+  }
+  vtkSAMRParallel::Agree(mp, error);
+  return Finish(std::move(*part), warn);
 }
 
 //------------------------------------------------------------------------------

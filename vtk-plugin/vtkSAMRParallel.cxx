@@ -95,9 +95,25 @@ void vtkSAMRParallel::Exchange(
 {
   const int n = c->GetNumberOfProcesses();
   const int rank = c->GetLocalProcessId();
+  // A process that cannot pack or take in its samples (a block whose array does not fit its
+  // box, say) goes on with the protocol, sending the size -1 (no data) from then on, so that
+  // no process waits for data that will not come; the processes then agree on the error.
+  std::string error;
   auto send = [&](int to) {
-    const rust::Vec<double> out = d.outgoing(builder, static_cast<std::uint32_t>(to));
-    vtkIdType size = static_cast<vtkIdType>(out.size());
+    vtkIdType size = -1;
+    rust::Vec<double> out;
+    if (error.empty())
+    {
+      try
+      {
+        out = d.outgoing(builder, static_cast<std::uint32_t>(to));
+        size = static_cast<vtkIdType>(out.size());
+      }
+      catch (const std::exception& e)
+      {
+        error = e.what();
+      }
+    }
     c->Send(&size, 1, to, SizeTag);
     if (size > 0)
     {
@@ -107,13 +123,27 @@ void vtkSAMRParallel::Exchange(
   auto receive = [&](int from) {
     vtkIdType size = 0;
     c->Receive(&size, 1, from, SizeTag);
-    std::vector<double> in(static_cast<std::size_t>(std::max<vtkIdType>(size, 0)));
+    if (size < 0)
+    {
+      return; // `from` failed: its own message comes with the agreement below
+    }
+    std::vector<double> in(static_cast<std::size_t>(size));
     if (size > 0)
     {
       c->Receive(in.data(), size, from, DataTag);
     }
-    d.incoming(builder, static_cast<std::uint32_t>(from),
-      rust::Slice<const double>(in.data(), in.size()));
+    if (error.empty())
+    {
+      try
+      {
+        d.incoming(builder, static_cast<std::uint32_t>(from),
+          rust::Slice<const double>(in.data(), in.size()));
+      }
+      catch (const std::exception& e)
+      {
+        error = e.what();
+      }
+    }
   };
   for (int i = 0; i < n; ++i)
   {
@@ -131,4 +161,5 @@ void vtkSAMRParallel::Exchange(
       }
     }
   }
+  Agree(c, error);
 }

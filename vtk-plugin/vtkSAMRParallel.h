@@ -54,7 +54,9 @@ public:
   /**
    * Runs the halo exchange of `d` for `builder`'s samples: every process sends what
    * `d.outgoing` packs for each other one and takes in what they send. Pairs are served in a
-   * fixed order (lower process sends first), which cannot deadlock.
+   * fixed order (lower process sends first), which cannot deadlock. Collective also when it
+   * fails: a process that cannot pack or take in its samples finishes the protocol without
+   * data, and every process throws with its message (Agree).
    */
   static void Exchange(vtkMultiProcessController* c, samrcxx::SamrDistribution& d,
     const samrcxx::Builder& builder);

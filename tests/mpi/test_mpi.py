@@ -34,6 +34,24 @@ def test_union_over_processes_is_serial(processes, balance):
     assert out.count("union") >= 7, out[-4000:]
 
 
+@pytest.mark.parametrize("processes", [2, 3])
+def test_a_bad_block_on_one_process_fails_every_process(processes):
+    # tests/mpi/mpi_errors.py: the last process spoils one of its blocks; a hang in a
+    # collective would run into the timeout.
+    cmd = [shutil.which("mpirun"), "-np", str(processes), sys.executable,
+           str(CHECK.with_name("mpi_errors.py"))]
+    run = subprocess.run(cmd, env=_mpi_env(), capture_output=True, text=True, timeout=120)
+    out = run.stdout + run.stderr
+    print(out)
+    assert run.returncode == 0, out[-4000:]
+    lines = [line for line in run.stdout.splitlines() if line.startswith("process ")]
+    assert len(lines) == processes * 4 * 4, run.stdout  # 4 cases × 4 filters per process
+    short = [line for line in lines if " short " in line]
+    assert all("failed" in line and "samples for the" in line for line in short), short
+    assert all(f"process {processes - 1}: " in line for line in short
+               if not line.startswith(f"process {processes - 1} ")), short
+
+
 def _cells(path):
     """Sorted polygons (by their points' coordinates, orientation kept) and the number of
     points of a .vtp file."""

@@ -132,10 +132,9 @@ impl Distribution {
             for (f, (name, _)) in fields.iter().enumerate() {
                 let v = b
                     .samples_of(f, patch.level, patch.index_in_level, &piece)
-                    .ok_or_else(|| {
+                    .map_err(|why| {
                         Error::InvalidField(format!(
-                            "field '{}' has no samples on level {} patch {}, which this \
-                             process holds",
+                            "field '{}' on level {} patch {} (held by this process): {why}",
                             name, patch.level, patch.index_in_level
                         ))
                     })?;

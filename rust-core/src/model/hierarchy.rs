@@ -286,18 +286,28 @@ impl HierarchyBuilder {
         level: usize,
         index: usize,
         sub: &IndexBox,
-    ) -> Option<Vec<f64>> {
-        let f = self.fields.get(field)?;
-        let (from, samples) = f.data.get(level)?.get(index)?.as_ref()?;
-        let (from, keep) = (f.centering.sample_box(from), f.centering.sample_box(sub));
-        if !from.contains_box(&keep) || samples.len() as u64 != from.num_cells() {
-            return None;
+    ) -> Result<Vec<f64>, String> {
+        let (from, samples) = self
+            .fields
+            .get(field)
+            .and_then(|f| f.data.get(level)?.get(index)?.as_ref())
+            .ok_or("no samples")?;
+        let centering = self.fields[field].centering;
+        let (from, keep) = (centering.sample_box(from), centering.sample_box(sub));
+        if samples.len() as u64 != from.num_cells() {
+            return Err(format!(
+                "{} samples for the {} of its box {from}",
+                samples.len(),
+                from.num_cells()
+            ));
         }
-        Some(
-            keep.cells()
-                .map(|c| samples.get(from.linear_index(c)))
-                .collect(),
-        )
+        if !from.contains_box(&keep) {
+            return Err(format!("samples over {from}, which does not hold {keep}"));
+        }
+        Ok(keep
+            .cells()
+            .map(|c| samples.get(from.linear_index(c)))
+            .collect())
     }
 
     /// Declares a field; samples are set per patch with [`HierarchyBuilder::set_samples`].
