@@ -61,21 +61,24 @@ def hold_display():
 
 def paraview_env():
     """The environment ParaView's programs run in: python3-paraview's unpacked modules, nothing
-    of python3-vtk9 or of this process's Python settings."""
+    of python3-vtk9 or of this process's Python settings; mpirun allowed as root (CI)."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTHON", "VTK", "PV_"))}
     env["PYTHONPATH"] = os.environ["SAMRVIS_PARAVIEW_PYTHON"]
     env["PYTHONDONTWRITEBYTECODE"] = "1"
+    env.update(OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+               OMPI_MCA_rmaps_base_oversubscribe="1")
     return env
 
 
 def run_pipeline(program, spec, tmp):
-    """Runs pv_pipeline.py with `program` (pvbatch, or pvpython for a pvserver) on `spec`
-    (jobs as pv_pipeline.py reads them); returns its result."""
+    """Runs pv_pipeline.py with `program` (pvbatch, or pvpython for a pvserver; a list: with
+    its launcher, mpirun) on `spec` (jobs as pv_pipeline.py reads them); returns its result."""
     spec = dict(spec, plugin=os.environ["SAMRVIS_PARAVIEW_PLUGIN"])
     jobs = tmp / "jobs.json"
     result = tmp / "result.json"
     jobs.write_text(json.dumps(spec))
-    run = subprocess.run([program, str(HERE / "pv_pipeline.py"), str(jobs), str(result)],
+    program = program if isinstance(program, list) else [program]
+    run = subprocess.run(program + [str(HERE / "pv_pipeline.py"), str(jobs), str(result)],
                          env=paraview_env(), capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
     assert "ERR|" not in run.stdout + run.stderr, run.stdout + run.stderr
@@ -87,8 +90,10 @@ def pvbatch(spec, tmp):
     return run_pipeline(os.environ["SAMRVIS_PVBATCH"], spec, tmp)
 
 
-def pvserver_session(spec, tmp):
-    """pv_pipeline.py in pvpython connected to a pvserver of its own (client–server session)."""
+def pvserver_session(spec, tmp, processes=None):
+    """pv_pipeline.py in pvpython connected to a pvserver of its own (client–server session);
+    with `processes`, a parallel pvserver under mpirun."""
+    import shutil
     import socket
     import time
 
@@ -96,7 +101,8 @@ def pvserver_session(spec, tmp):
         s.bind(("localhost", 0))
         port = s.getsockname()[1]
     log = open(tmp / "pvserver.log", "w")
-    server = subprocess.Popen([os.environ["SAMRVIS_PVSERVER"], f"--server-port={port}"],
+    launcher = [shutil.which("mpirun"), "-np", str(processes)] if processes else []
+    server = subprocess.Popen(launcher + [os.environ["SAMRVIS_PVSERVER"], f"--server-port={port}"],
                               env=paraview_env(), stdout=log, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 60
@@ -281,6 +287,56 @@ def test_enzo_pipelines_match_the_vtk_module(tmp_path):
 
 
 SESSIONS = {"builtin": pvbatch, "pvserver": pvserver_session}
+
+
+def _mpirun(processes):
+    import shutil
+
+    return [shutil.which("mpirun"), "-np", str(processes)]
+
+
+# ParaView's parallel sessions (issue 21): the reader spreads the blocks over the processes
+# and every SAMR filter runs on its part, collective through ParaView's global controller.
+MPI_SESSIONS = {
+    "pvbatch-np2": lambda spec, tmp: run_pipeline(_mpirun(2) + [os.environ["SAMRVIS_PVBATCH"]], spec, tmp),
+    "pvbatch-np3": lambda spec, tmp: run_pipeline(_mpirun(3) + [os.environ["SAMRVIS_PVBATCH"]], spec, tmp),
+    "pvserver-np2": lambda spec, tmp: pvserver_session(spec, tmp, processes=2),
+}
+
+
+@pytest.mark.parametrize("session", MPI_SESSIONS)
+def test_parallel_paraview_gives_the_serial_output(session, datasets, tmp_path):
+    """The SAMR filters in pvbatch under mpirun and in a parallel pvserver, on the AMReX
+    plotfile as ParaView's AMReX reader spreads it: the same cells as serial pvbatch (the
+    points of the contours are counted per process piece, where the pieces meet twice)."""
+    amrex = datasets["amrex"]
+    _, amr = amrex.read()
+    iso = median(amr, "phi")
+    jobs = [{"name": f"contour-{mode}", "filter": "SAMRContour",
+             "properties": {"ContourBy": ["CELLS", "phi"], "Isosurfaces": [iso], "Mode": mode},
+             "output": ""} for mode in ("Faces", "Smooth")]
+    jobs += [
+        {"name": "slice", "filter": "SAMRSlice",
+         "properties": {"Scalars": ["CELLS", "phi"], "Normal": [1.0, 0.3, 0.2]}, "output": ""},
+        {"name": "height", "filter": "SAMRHeightField",
+         "properties": {"Scalars": ["CELLS", "phi"], "Axis": "Y"}, "output": ""},
+        {"name": "cell-to-point", "filter": "SAMRCellToPoint",
+         "properties": {"Scalars": ["CELLS", "phi"]}, "output": ""},
+    ]
+    spec = {"file": amrex.require(), "reader": "amrex", "jobs": jobs}
+    serial_dir, mpi_dir = tmp_path / "serial", tmp_path / "mpi"
+    serial_dir.mkdir()
+    mpi_dir.mkdir()
+    serial = pvbatch(spec, serial_dir)
+    parallel = MPI_SESSIONS[session](spec, mpi_dir)
+    for job in jobs:
+        name = job["name"]
+        assert serial[name]["cells"] > 0, name
+        assert parallel[name]["cells"] == serial[name]["cells"], name
+    assert parallel["cell-to-point"]["points"] == serial["cell-to-point"]["points"]
+    # The blocks were spread: each process' piece of the surface has its own copies of the
+    # points where the pieces meet (one process holding everything would give serial's).
+    assert parallel["contour-Faces"]["points"] > serial["contour-Faces"]["points"]
 
 
 @pytest.mark.parametrize("session", SESSIONS)
