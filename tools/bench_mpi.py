@@ -8,7 +8,8 @@ level 0 the whole root³ domain, level 1 its central half, level 2 the central t
 root 128 gives 11.3 M cells in 344 blocks. `run` reads each process' blocks (UpdatePiece),
 times each filter (the slowest process, after a barrier), and prints the cells each process
 output and the halo cells it received (SAMRVIS_MPI_REPORT). SAMRVIS_MPI_BALANCE=1 balances the
-owners by cells instead of keeping the reader's round robin.
+owners by cells instead of keeping the reader's round robin. Last, each process' peak
+resident set.
 """
 
 import argparse
@@ -107,6 +108,12 @@ def run(path):
     timed("contour Smooth", contour("Smooth"))
     timed("slice", samrvis.vtkSAMRSlice)
     timed("cell to point", samrvis.vtkSAMRCellToPoint)
+    # Peak resident set per process (the read blocks, the halo, the filters' work).
+    with open("/proc/self/status") as f:
+        peak = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:"))
+    peaks = comm.gather(peak // 1024, root=0)
+    if rank == 0:
+        print(f"np {size} peak resident set per process (MiB): {peaks}", flush=True)
     c.Finalize(1)
 
 

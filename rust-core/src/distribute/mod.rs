@@ -23,7 +23,7 @@ mod halo;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use crate::model::{self, Centering, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::model::{self, Centering, Hierarchy, HierarchyBuilder, IndexBox, SampleBuf, Samples};
 use crate::Error;
 
 /// Halo width, in level-0 cells, that every algorithm of the crate needs ([`halo`]).
@@ -183,10 +183,18 @@ impl Distribution {
     }
 
     /// The hierarchy of this process: `b` (the local patches' samples set) with the samples
-    /// received for the others, which become remote (zeros where nothing was received).
+    /// received for the others, which become remote (zeros where nothing was received, read
+    /// from one shared buffer).
     pub fn finish(mut self, mut b: HierarchyBuilder) -> Result<Arc<Hierarchy>, Error> {
         let fields = b.declared_fields();
         let h = self.structure.clone();
+        // The others' patches outside this process' halo: one buffer of zeros shared by all
+        // (nothing this process outputs reads them), not an array each.
+        let largest = (0..h.num_patches())
+            .map(|p| Centering::Vertex.sample_box(&h.patch(p).cells).num_cells() as usize)
+            .max()
+            .unwrap_or(0);
+        let zeros: Arc<[f64]> = vec![0.0; largest].into();
         for p in 0..h.num_patches() {
             let patch = h.patch(p);
             let held = self.holder[p] == self.rank;
@@ -199,17 +207,11 @@ impl Distribution {
             }
             for (f, (_, c)) in fields.iter().enumerate() {
                 let n = c.sample_box(&patch.cells).num_cells() as usize;
-                let v = self
-                    .received
-                    .remove(&(p, f))
-                    .unwrap_or_else(|| vec![0.0; n]);
-                b.set_samples(
-                    f,
-                    patch.level,
-                    patch.index_in_level,
-                    patch.cells,
-                    Samples::from_f64(v),
-                )?;
+                let v = match self.received.remove(&(p, f)) {
+                    Some(v) => Samples::from_f64(v),
+                    None => Samples::F64(SampleBuf::shared(zeros.clone(), n)),
+                };
+                b.set_samples(f, patch.level, patch.index_in_level, patch.cells, v)?;
             }
         }
         b.build()

@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use super::canonical::{canonical, dependent_or_leaf, octant_cell, vertex_box, Around};
 use crate::decompose::{Block, KdTree, Locator};
-use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, Samples};
+use crate::model::{Centering, Field, Hierarchy, HierarchyBuilder, IndexBox, SampleBuf, Samples};
 use crate::Error;
 
 /// Resamples cell field `field` of `kd`'s hierarchy to the vertices: a new hierarchy with the
@@ -53,16 +53,26 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
             "field '{field}' is vertex-centred; cell_to_vertex resamples cell-centred data"
         )));
     }
-    // Remote patches outside this process' halo (crate::distribute) stay zero: no output of
-    // this process reads them.
+    // Remote patches outside this process' halo (crate::distribute) have no values to
+    // compute: no output of this process reads them. They get one shared buffer of zeros.
     let mut values: Vec<Vec<f64>> = h
         .patches()
         .iter()
-        .map(|p| vec![0.0; p.cells.num_vertices() as usize])
+        .enumerate()
+        .map(|(pid, p)| match h.has_samples(pid) {
+            true => vec![0.0; p.cells.num_vertices() as usize],
+            false => Vec::new(),
+        })
         .collect();
-    let mut out: Vec<Option<&mut [f64]>> = values.iter_mut().map(|v| Some(&mut v[..])).collect();
+    let mut out: Vec<Option<&mut [f64]>> = values
+        .iter_mut()
+        .enumerate()
+        .map(|(pid, v)| h.has_samples(pid).then_some(&mut v[..]))
+        .collect();
     cell_to_vertex_into(kd, field, &mut out)?;
     drop(out);
+    let largest = h.patches().iter().map(|p| p.cells.num_vertices()).max();
+    let zeros: Arc<[f64]> = vec![0.0; largest.unwrap_or(0) as usize].into();
 
     let mut b = HierarchyBuilder::new(h.origin());
     let mut index_in_level = vec![0usize; h.num_patches()];
@@ -77,13 +87,14 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
     b.mark_canonical(fid);
     for (pid, v) in values.into_iter().enumerate() {
         let p = h.patch(pid);
-        b.set_samples(
-            fid,
-            p.level,
-            index_in_level[pid],
-            p.cells,
-            Samples::from_f64(v),
-        )?;
+        let v = match h.has_samples(pid) {
+            true => Samples::from_f64(v),
+            false => {
+                let n = p.cells.num_vertices() as usize;
+                Samples::F64(SampleBuf::shared(zeros.clone(), n))
+            }
+        };
+        b.set_samples(fid, p.level, index_in_level[pid], p.cells, v)?;
     }
     b.build()
 }
@@ -92,7 +103,8 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
 /// a caller with its own arrays (the VTK filter's output) holds no second copy (issue 18).
 /// `out` has one entry per patch; a patch with samples but no buffer (another process'
 /// patch in this one's halo) is computed into scratch, as its values feed its finer
-/// neighbours'; a buffer of a patch without samples is left as it is. Fails as
+/// neighbours'; a buffer of a patch without samples is left as it is, and such a patch reads
+/// as zeros. Fails as
 /// [`cell_to_vertex`] does, or if `out` or a buffer has the wrong length.
 pub fn cell_to_vertex_into(
     kd: &KdTree,
@@ -128,6 +140,10 @@ pub fn cell_to_vertex_into(
         finest: h.finest_level(),
     };
     let mut scratch: Vec<Vec<f64>> = vec![Vec::new(); h.num_patches()];
+    // What the patches without samples read as (a remote patch outside the halo): zeros, as
+    // its samples are; only vertices that no output of this process uses read them.
+    let largest = h.patches().iter().map(|p| p.cells.num_vertices()).max();
+    let zeros = vec![0.0; largest.unwrap_or(0) as usize];
     // Level by level, coarse first: the dependent value of a dangling vertex (5.3.0.1) is
     // interpolated from the corners of a strictly coarser leaf cell, whose resampled values are
     // then complete and are read instead of being classified again for every vertex on that
@@ -141,7 +157,12 @@ pub fn cell_to_vertex_into(
         let done: Vec<&[f64]> = coarser
             .iter()
             .zip(coarser_scratch.iter())
-            .map(|(o, s)| o.as_deref().unwrap_or(s))
+            .enumerate()
+            .map(|(pid, (o, s))| match (o.as_deref(), h.has_samples(pid)) {
+                (Some(b), _) => b,
+                (None, true) => s,
+                (None, false) => &zeros[..h.patch(pid).cells.num_vertices() as usize],
+            })
             .collect();
         rest[..end - first]
             .par_iter_mut()

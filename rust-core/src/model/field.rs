@@ -70,6 +70,19 @@ impl<T> SampleBuf<T> {
         }
     }
 
+    /// The first `len` values of `values` (all if it has fewer), shared rather than copied:
+    /// one buffer of zeros serves every patch a process holds no samples for
+    /// (crate::distribute), so that those cost no memory of their own.
+    pub fn shared(values: Arc<[T]>, len: usize) -> Self
+    where
+        T: Send + Sync,
+    {
+        let len = len.min(values.len());
+        let ptr = values.as_ptr();
+        // SAFETY: an `Arc<[T]>` is never written and lives as long as `keep`.
+        unsafe { Self::external(ptr, len, Arc::new(values)) }
+    }
+
     /// Whether the values are another library's, read in place.
     pub fn is_external(&self) -> bool {
         matches!(self.store, Store::External { .. })
@@ -234,5 +247,12 @@ mod tests {
         // SAFETY: no values to read.
         let empty = unsafe { SampleBuf::<f32>::external(std::ptr::null(), 0, Arc::new(())) };
         assert!(empty.is_empty());
+        let zeros: Arc<[f64]> = vec![0.0; 5].into();
+        let (a, b) = (
+            SampleBuf::shared(zeros.clone(), 3),
+            SampleBuf::shared(zeros.clone(), 9),
+        );
+        assert_eq!((&*a, b.len()), (&[0.0; 3][..], 5));
+        assert_eq!(a.as_ptr(), b.as_ptr());
     }
 }
