@@ -77,69 +77,65 @@ samrcxx::SampleTarget Target(std::size_t field, unsigned int level, unsigned int
   return t;
 }
 
-// Hands one array to Rust without loss: float and double as they are (read in place with
-// `inPlace`, else copied), other numeric types widened to double.
+// The bridge's setters of each sample type: copying, and reading in place.
+template <typename T>
+struct Setters;
+template <>
+struct Setters<float>
+{
+  static constexpr auto Copy = &samrcxx::Builder::set_samples_f32;
+  static constexpr auto InPlace = &samrcxx::Builder::set_samples_shared_f32;
+};
+template <>
+struct Setters<double>
+{
+  static constexpr auto Copy = &samrcxx::Builder::set_samples_f64;
+  static constexpr auto InPlace = &samrcxx::Builder::set_samples_shared_f64;
+};
+
+// Hands `a` to Rust as T samples: read in place (`inPlace`) or copied from a contiguous T
+// array, else converted value by value.
+template <typename T>
+void SetTyped(
+  samrcxx::Builder& builder, const samrcxx::SampleTarget& t, vtkDataArray* a, bool inPlace)
+{
+  const rust::Slice<const std::int64_t> lo(t.data_lo.data(), 3);
+  const rust::Slice<const std::int64_t> hi(t.data_hi.data(), 3);
+  const auto n = static_cast<std::size_t>(a->GetNumberOfTuples());
+  if (auto* typed = vtkAOSDataArrayTemplate<T>::FastDownCast(a))
+  {
+    if (inPlace)
+    {
+      (builder.*Setters<T>::InPlace)(t, typed->GetPointer(0), n, std::make_unique<SharedArray>(a));
+    }
+    else
+    {
+      (builder.*Setters<T>::Copy)(
+        t.field, t.level, t.index, lo, hi, rust::Slice<const T>(typed->GetPointer(0), n));
+    }
+    return;
+  }
+  std::vector<T> v(n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    v[i] = static_cast<T>(a->GetComponent(static_cast<vtkIdType>(i), 0));
+  }
+  (builder.*Setters<T>::Copy)(t.field, t.level, t.index, lo, hi, rust::Slice<const T>(v.data(), n));
+}
+
+// Hands one array to Rust without loss: float as float, every other numeric type as double.
 void SetSamples(samrcxx::Builder& builder, std::size_t field, unsigned int level,
   unsigned int index, const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi,
   vtkDataArray* a, bool inPlace)
 {
-  const rust::Slice<const std::int64_t> slo(lo.data(), 3);
-  const rust::Slice<const std::int64_t> shi(hi.data(), 3);
-  const auto n = static_cast<std::size_t>(a->GetNumberOfTuples());
-  switch (a->GetDataType())
+  const samrcxx::SampleTarget t = Target(field, level, index, lo, hi);
+  if (a->GetDataType() == VTK_FLOAT)
   {
-    case VTK_FLOAT:
-    {
-      if (auto* f = vtkAOSDataArrayTemplate<float>::FastDownCast(a))
-      {
-        if (inPlace)
-        {
-          builder.set_samples_shared_f32(Target(field, level, index, lo, hi),
-            f->GetPointer(0), n, std::make_unique<SharedArray>(a));
-        }
-        else
-        {
-          builder.set_samples_f32(
-            field, level, index, slo, shi, rust::Slice<const float>(f->GetPointer(0), n));
-        }
-      }
-      else
-      {
-        std::vector<float> v(n);
-        for (std::size_t i = 0; i < n; ++i)
-        {
-          v[i] = static_cast<float>(a->GetComponent(static_cast<vtkIdType>(i), 0));
-        }
-        builder.set_samples_f32(field, level, index, slo, shi, rust::Slice<const float>(v.data(), n));
-      }
-      return;
-    }
-    case VTK_DOUBLE:
-      if (auto* d = vtkAOSDataArrayTemplate<double>::FastDownCast(a))
-      {
-        if (inPlace)
-        {
-          builder.set_samples_shared_f64(Target(field, level, index, lo, hi),
-            d->GetPointer(0), n, std::make_unique<SharedArray>(a));
-        }
-        else
-        {
-          builder.set_samples_f64(
-            field, level, index, slo, shi, rust::Slice<const double>(d->GetPointer(0), n));
-        }
-        return;
-      }
-      VTK_FALLTHROUGH;
-    default:
-    {
-      std::vector<double> v(n);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        v[i] = a->GetComponent(static_cast<vtkIdType>(i), 0);
-      }
-      builder.set_samples_f64(field, level, index, slo, shi, rust::Slice<const double>(v.data(), n));
-      return;
-    }
+    SetTyped<float>(builder, t, a, inPlace);
+  }
+  else
+  {
+    SetTyped<double>(builder, t, a, inPlace);
   }
 }
 
