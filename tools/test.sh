@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every test: Rust unit/property tests, formatting and lints, a fuzzing smoke, C++
+# Runs every test: Rust unit/property tests, formatting and lints, a fuzzing smoke, Miri on
+# the core's unsafe code (where installed), C++
 # (ctest), Python (pytest with Debian's /usr/bin/python3) and CLI tests (both registered in
 # ctest), then the install: a C++ application built against an installed prefix and the
 # Debian package.
@@ -18,5 +19,13 @@ cargo test --release --locked -p samr --features gpu --test gpu
 # Coverage-guided fuzzing smoke (libFuzzer on stable Rust, rust-core/fuzz): the instrumented
 # build (into build/cargo-fuzz) and SAMR_FUZZ_SECONDS (default 20) per target; a crash fails.
 bash tools/fuzz.sh "${SAMR_FUZZ_SECONDS:-20}"
+# The core's one unsafe type (model::field::SampleBuf: samples read in place, e.g. VTK's
+# arrays) under Miri, where a nightly toolchain has it (`rustup component add miri rust-src
+# --toolchain nightly`; Miri does not run on stable).
+if cargo +nightly miri --version >/dev/null 2>&1; then
+  CARGO_TARGET_DIR="$PWD/build/cargo-miri" cargo +nightly miri test --locked -p samr --lib model::field
+else
+  echo "test.sh: Miri is not installed for a nightly toolchain; the SampleBuf check under Miri is skipped"
+fi
 xvfb-run -a -s "-screen 0 1280x1024x24" ctest --test-dir build --output-on-failure
 bash tools/test_install.sh
