@@ -80,7 +80,8 @@ def _mpi_env():
 
 @pytest.mark.parametrize("name", ["amrex", "chombo", "enzo"])
 @pytest.mark.parametrize("command", [["contour", "--iso", "MID"], ["contour", "--iso", "MID", "--smooth"],
-                                     ["slice", "--normal", "1", "0.3", "0.2"], ["height", "--axis", "1"]])
+                                     ["slice", "--normal", "1", "0.3", "0.2"], ["height", "--axis", "1"],
+                                     ["blocks"]])
 def test_command_under_mpirun_writes_the_serial_output(tmp_path, datasets, name, command):
     cli = os.environ.get("SAMRVIS_CLI")
     if not cli:
@@ -93,7 +94,8 @@ def test_command_under_mpirun_writes_the_serial_output(tmp_path, datasets, name,
                   for l in range(amr.GetNumberOfLevels()) for i in range(amr.GetNumberOfDataSets(l))]
         mid = 0.5 * (min(r[0] for r in ranges) + max(r[1] for r in ranges))
         command = [repr(mid) if c == "MID" else c for c in command]
-    args = command[:1] + [path] + command[1:] + ["--array", dataset.arrays[0], "-o"]
+    array = [] if command[0] == "blocks" else ["--array", dataset.arrays[0]]
+    args = command[:1] + [path] + command[1:] + array + ["-o"]
     serial = subprocess.run([cli] + args + [str(tmp_path / "serial.vtp")], capture_output=True,
                             text=True, timeout=300)
     assert serial.returncode == 0, serial.stderr

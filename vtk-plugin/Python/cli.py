@@ -1142,8 +1142,12 @@ def cmd_blocks(args):
     flt = samrvis.vtkSAMRDecomposition()
     flt.SetMaxLevel(args.max_level)
     flt.SetLeavesOnly(not args.all_nodes)
-    run_filter(flt, reader, "decompose", args.quiet)
-    poly = flt.GetOutput()
+    run_filter(flt, reader, "decompose", args.quiet or mpi_size() > 1)
+    # Under mpirun each process outputs its own blocks; process 0 appends them and writes
+    # (the blocks are disjoint boxes, no point to merge).
+    poly = gather_polydata(flt.GetOutput(), welded=False)
+    if poly is None:
+        return 0
     write_polydata(poly, args.output)
     if args.png:
         render_png(poly, args.png)
@@ -1284,9 +1288,9 @@ def main(argv=None):
     def command():
         try:
             precheck.check_args(args)  # limits and finite numbers, before any work
-            if mpi_size() > 1 and args.run not in (cmd_slice, cmd_height, cmd_contour):
-                raise CliError(f"'{args.command}' does not run under mpirun yet (slice, height "
-                               "and contour do); run it without mpirun")
+            if mpi_size() > 1 and args.run not in (cmd_slice, cmd_height, cmd_contour, cmd_blocks):
+                raise CliError(f"'{args.command}' does not run under mpirun yet (slice, height, "
+                               "contour and blocks do); run it without mpirun")
             return args.run(args)
         except precheck.InputError as e:  # CliError too
             print(f"samrvis: error: {e}", file=sys.stderr)
