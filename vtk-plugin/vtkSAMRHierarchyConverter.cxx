@@ -231,6 +231,27 @@ rust::Box<samrcxx::SamrHierarchy> vtkSAMRHierarchyConverter::Convert(vtkOverlapp
     error = e.what();
   }
   vtkSAMRParallel::Agree(mp, error);
+  // The array asked for, rejected on one process only (a NaN in a block outside the others'
+  // halos), is unusable everywhere: every process fails with that process' reason, rather
+  // than one process failing and the others outputting their parts. (Converting every
+  // array, for the decomposition and its summary, only warns, as serially.)
+  std::string rejected;
+  for (const samrcxx::RejectedField& r : (*part)->rejected_fields())
+  {
+    rejected += "array '" + std::string(r.name) + "' skipped: " + std::string(r.reason) + "\n";
+  }
+  const std::vector<std::string> everyone = vtkSAMRParallel::AllGather(mp, rejected);
+  if (!only.empty() &&
+    std::any_of(everyone.begin(), everyone.end(),
+      [&](const std::string& e) { return e != everyone.front(); }))
+  {
+    const auto culprit = static_cast<std::size_t>(
+      std::find_if(everyone.begin(), everyone.end(), [](const std::string& e) { return !e.empty(); }) -
+      everyone.begin());
+    const std::string& theirs = everyone[culprit];
+    Fail("process " + std::to_string(culprit) + ": " + theirs.substr(0, theirs.find('\n')) +
+      " (there alone; so it is unusable on every process)");
+  }
   return Finish(std::move(*part), warn);
 }
 

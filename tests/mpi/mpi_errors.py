@@ -6,7 +6,8 @@ Run under mpirun (tests/mpi/test_mpi.py does, for 2 and 3 processes):
 
 Every process reads its blocks of the Chombo data set (UpdatePiece); the last process then
 spoils one of its own blocks: a NaN in the array, the array one value short, or the array
-removed. Every samrvis filter must fail on every process (its request fails and it reports
+removed; and a row of blocks, one per process, whose last block has a NaN that no other
+process' halo reaches. Every samrvis filter must fail on every process (its request fails and it reports
 an error), not hang in a collective the failing process never reaches (mpirun's timeout in
 the test catches that), and a clean read afterwards must work again on all. Process 0 prints
 one line per case, filter and process; exits non-zero on any process where a case went
@@ -20,6 +21,7 @@ import sys
 from mpi4py import MPI  # before the VTK controller: it initialises MPI (see the README)
 
 from vtkmodules.vtkCommonCore import vtkDoubleArray
+from vtkmodules.vtkCommonDataModel import vtkAMRBox, vtkOverlappingAMR, vtkUniformGrid
 from vtkmodules.vtkParallelCore import vtkMultiProcessController
 from vtkmodules.vtkParallelMPI import vtkMPIController
 
@@ -74,6 +76,37 @@ def message(err):
     return err.strip() or "no message"
 
 
+def row_of_blocks():
+    """One level of SIZE blocks of 16³ cells in a row along x, process p holding block p (the
+    others null), and a cell array 'f'; the last block's last cell is NaN, 14 cells beyond
+    the halo (2 cells) any other process receives of it."""
+    n = 16
+    amr = vtkOverlappingAMR()
+    amr.Initialize(1, [SIZE])
+    amr.SetOrigin([0.0, 0.0, 0.0])
+    amr.SetSpacing(0, [1.0, 1.0, 1.0])
+    amr.SetGridDescription(8)
+    amr.SetRefinementRatio(0, 2)
+    for b in range(SIZE):
+        amr.SetAMRBox(0, b, vtkAMRBox([b * n, 0, 0], [b * n + n - 1, n - 1, n - 1]))
+        if b != RANK:
+            continue
+        g = vtkUniformGrid()
+        g.SetOrigin(b * n, 0.0, 0.0)
+        g.SetSpacing(1.0, 1.0, 1.0)
+        g.SetDimensions(n + 1, n + 1, n + 1)
+        a = vtkDoubleArray()
+        a.SetName("f")
+        a.SetNumberOfValues(n ** 3)
+        for k in range(n ** 3):
+            a.SetValue(k, float(k % n + b * n))
+        if b == SIZE - 1:
+            a.SetValue(n ** 3 - 1, math.nan)
+        g.GetCellData().AddArray(a)
+        amr.SetDataSet(0, b, g)
+    return amr
+
+
 def filters(array):
     contour = samrvis.vtkSAMRContour()
     contour.SetValue(0, 10.0)
@@ -90,12 +123,15 @@ def main():
     dataset = next(d for d in DATASETS if d.name == "chombo")
     array = dataset.arrays[0]
     bad, lines = [], []
-    for how in ("nan", "short", "missing", None):
-        reader = dataset.reader()
-        reader.UpdatePiece(RANK, SIZE, 0)
-        amr = reader.GetOutputDataObject(0)
-        spoil(amr, array, how)
-        for name, f in filters(array).items():
+    for how in ("nan", "short", "missing", "nan outside the halos", None):
+        if how == "nan outside the halos":
+            amr, name_of_array = row_of_blocks(), "f"
+        else:
+            reader = dataset.reader()
+            reader.UpdatePiece(RANK, SIZE, 0)
+            amr, name_of_array = reader.GetOutputDataObject(0), array
+            spoil(amr, array, how)
+        for name, f in filters(name_of_array).items():
             f.SetInputData(amr)
             ok, err = run(f)
             expected = how is None

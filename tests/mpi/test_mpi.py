@@ -45,7 +45,9 @@ def test_a_bad_block_on_one_process_fails_every_process(processes):
     print(out)
     assert run.returncode == 0, out[-4000:]
     lines = [line for line in run.stdout.splitlines() if line.startswith("process ")]
-    assert len(lines) == processes * 4 * 4, run.stdout  # 4 cases × 4 filters per process
+    assert len(lines) == processes * 5 * 4, run.stdout  # 5 cases × 4 filters per process
+    far = [line for line in lines if "outside the halos" in line]
+    assert all("failed" in line and "not finite" in line for line in far), far
     short = [line for line in lines if " short " in line]
     assert all("failed" in line and "samples for the" in line for line in short), short
     assert all(f"process {processes - 1}: " in line for line in short
