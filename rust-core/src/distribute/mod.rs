@@ -190,11 +190,7 @@ impl Distribution {
         let h = self.structure.clone();
         // The others' patches outside this process' halo: one buffer of zeros shared by all
         // (nothing this process outputs reads them), not an array each.
-        let largest = (0..h.num_patches())
-            .map(|p| Centering::Vertex.sample_box(&h.patch(p).cells).num_cells() as usize)
-            .max()
-            .unwrap_or(0);
-        let zeros: Arc<[f64]> = vec![0.0; largest].into();
+        let zeros = h.shared_zeros();
         for p in 0..h.num_patches() {
             let patch = h.patch(p);
             let held = self.holder[p] == self.rank;

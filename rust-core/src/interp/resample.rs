@@ -71,8 +71,7 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
         .collect();
     cell_to_vertex_into(kd, field, &mut out)?;
     drop(out);
-    let largest = h.patches().iter().map(|p| p.cells.num_vertices()).max();
-    let zeros: Arc<[f64]> = vec![0.0; largest.unwrap_or(0) as usize].into();
+    let zeros = h.shared_zeros();
 
     let mut b = HierarchyBuilder::new(h.origin());
     let mut index_in_level = vec![0usize; h.num_patches()];
@@ -104,8 +103,7 @@ pub fn cell_to_vertex(kd: &KdTree, field: &str) -> Result<Arc<Hierarchy>, Error>
 /// `out` has one entry per patch; a patch with samples but no buffer (another process'
 /// patch in this one's halo) is computed into scratch, as its values feed its finer
 /// neighbours'; a buffer of a patch without samples is left as it is, and such a patch reads
-/// as zeros. Fails as
-/// [`cell_to_vertex`] does, or if `out` or a buffer has the wrong length.
+/// as zeros. Fails as [`cell_to_vertex`] does, or if `out` or a buffer has the wrong length.
 pub fn cell_to_vertex_into(
     kd: &KdTree,
     field: &str,
@@ -142,8 +140,7 @@ pub fn cell_to_vertex_into(
     let mut scratch: Vec<Vec<f64>> = vec![Vec::new(); h.num_patches()];
     // What the patches without samples read as (a remote patch outside the halo): zeros, as
     // its samples are; only vertices that no output of this process uses read them.
-    let largest = h.patches().iter().map(|p| p.cells.num_vertices()).max();
-    let zeros = vec![0.0; largest.unwrap_or(0) as usize];
+    let zeros = h.shared_zeros();
     // Level by level, coarse first: the dependent value of a dangling vertex (5.3.0.1) is
     // interpolated from the corners of a strictly coarser leaf cell, whose resampled values are
     // then complete and are read instead of being classified again for every vertex on that

@@ -82,6 +82,13 @@ impl Hierarchy {
     pub fn num_patches(&self) -> usize {
         self.patches.len()
     }
+    /// Zeros as many as the most samples a patch's field can have (its vertex count): one
+    /// buffer that every patch without samples of its own reads
+    /// ([`SampleBuf::shared`](crate::model::SampleBuf::shared)).
+    pub(crate) fn shared_zeros(&self) -> Arc<[f64]> {
+        let most = self.patches.iter().map(|p| p.cells.num_vertices()).max();
+        vec![0.0; most.unwrap_or(0) as usize].into()
+    }
     pub fn patch(&self, id: usize) -> &Patch {
         &self.patches[id]
     }
