@@ -48,10 +48,10 @@ enum Store<T: 'static> {
     },
 }
 
-// SAFETY: the buffer is only ever read (shared references to plain numbers), and `keep`,
-// the only other state, is Send + Sync itself.
-unsafe impl<T: Sync> Send for SampleBuf<T> {}
-unsafe impl<T: Sync> Sync for SampleBuf<T> {}
+// SAFETY: an owned buffer is a Vec<T> (Send and Sync for such T); an external one is only
+// ever read through shared references, and `keep`, its other state, is Send + Sync itself.
+unsafe impl<T: Send + Sync> Send for SampleBuf<T> {}
+unsafe impl<T: Send + Sync> Sync for SampleBuf<T> {}
 
 impl<T> SampleBuf<T> {
     /// Reads `len` values at `ptr` in place, without copying them.
