@@ -159,7 +159,7 @@ def status_kib(key):
 
 
 def source(amr):
-    from vtkmodules.vtkFiltersSources import vtkPointSource  # noqa: F401  (keeps VTK loaded)
+    """A producer of `amr`, for the filters' input connections."""
     from vtkmodules.vtkCommonExecutionModel import vtkTrivialProducer
 
     p = vtkTrivialProducer()
